@@ -1,0 +1,201 @@
+"""Component catalogues: CSV files with a units/range schema and provenance on every row.
+
+``load_catalogs()`` reads ``catalogs/schema.yaml`` and every family it declares, validates each
+row (units are declared per column in the schema, values must parse and lie in range, ids are
+unique, provenance is present) and returns a :class:`Catalogs` mapping of families to parts.
+"""
+from __future__ import annotations
+
+import csv
+import hashlib
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from types import MappingProxyType
+from typing import Any, Iterator, Mapping
+
+import yaml
+
+from .errors import CatalogError
+
+PROVENANCE_COLUMNS = ("source", "location", "kind", "estimated_fields", "note")
+PROVENANCE_KINDS = ("datasheet", "paper", "measured", "estimated", "derived")
+TEXT_COLUMNS = ("id", "maker", "model")
+DEFAULT_DIR = Path(__file__).resolve().parent.parent / "catalogs"
+
+
+@dataclass(frozen=True)
+class Part:
+    """One catalogue row: numeric values in SI, text fields, and its provenance."""
+
+    family: str
+    id: str
+    values: Mapping[str, Any]
+    provenance: Mapping[str, str]
+
+    def __getitem__(self, key: str) -> Any:
+        try:
+            return self.values[key]
+        except KeyError:
+            raise CatalogError(f"catalogue {self.family}: part {self.id!r} has no column {key!r}") from None
+
+    def get(self, key: str, default: Any = None) -> Any:
+        v = self.values.get(key, default)
+        return default if (isinstance(v, float) and math.isnan(v)) else v
+
+    @property
+    def estimated_fields(self) -> tuple[str, ...]:
+        raw = self.provenance.get("estimated_fields", "")
+        return tuple(s for s in raw.split(";") if s)
+
+    def is_estimated(self, column: str) -> bool:
+        return self.provenance.get("kind") == "estimated" or column in self.estimated_fields
+
+
+@dataclass(frozen=True)
+class Family:
+    name: str
+    path: Path
+    units: Mapping[str, str]
+    parts: Mapping[str, Part]
+    sha256: str
+
+    def __getitem__(self, part_id: str) -> Part:
+        try:
+            return self.parts[part_id]
+        except KeyError:
+            valid = ", ".join(sorted(self.parts))
+            raise CatalogError(f"unknown {self.name} id {part_id!r} (valid: {valid})") from None
+
+    def __iter__(self) -> Iterator[Part]:
+        return iter(self.parts.values())
+
+    def __len__(self) -> int:
+        return len(self.parts)
+
+    def to_dataframe(self):
+        import pandas as pd
+
+        rows = [{"id": p.id, **p.values, **p.provenance} for p in self]
+        return pd.DataFrame(rows)
+
+
+@dataclass(frozen=True)
+class Catalogs:
+    directory: Path
+    families: Mapping[str, Family] = field(default_factory=dict)
+
+    def __getitem__(self, name: str) -> Family:
+        try:
+            return self.families[name]
+        except KeyError:
+            raise CatalogError(f"no catalogue family {name!r} (have: {', '.join(self.families)})") from None
+
+    def hashes(self) -> dict[str, str]:
+        return {name: fam.sha256 for name, fam in self.families.items()}
+
+
+def _parse_number(text: str, where: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise CatalogError(f"{where}: {text!r} is not a number") from None
+    if not math.isfinite(value):
+        raise CatalogError(f"{where}: {text!r} is not a finite number")
+    return value
+
+
+def load_family(name: str, spec: Mapping[str, Any], directory: Path) -> Family:
+    """Load and validate one family CSV against its schema entry."""
+    path = directory / spec["file"]
+    label = f"{path.parent.name}/{path.name}"
+    if not path.is_file():
+        raise CatalogError(f"{label}: file not found")
+    raw = path.read_bytes()
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise CatalogError(f"{label}: not UTF-8 ({exc.reason} at byte {exc.start})") from None
+    reader = csv.reader(text.splitlines())
+    try:
+        header = next(reader)
+    except StopIteration:
+        raise CatalogError(f"{label}: empty file (no header row)") from None
+    columns: Mapping[str, Mapping[str, Any]] = spec["columns"]
+    needed = ["id", *columns, *PROVENANCE_COLUMNS]
+    missing = [c for c in needed if c not in header]
+    if missing:
+        raise CatalogError(f"{label}: header lacks column(s) {', '.join(missing)}")
+    if len(set(header)) != len(header):
+        dup = sorted({c for c in header if header.count(c) > 1})
+        raise CatalogError(f"{label}: duplicate header column(s) {', '.join(dup)}")
+    parts: dict[str, Part] = {}
+    for rownum, cells in enumerate(reader, start=2):
+        if not cells or all(not c.strip() for c in cells):
+            continue
+        if len(cells) != len(header):
+            raise CatalogError(f"{label} row {rownum}: {len(cells)} cells, header has {len(header)}")
+        row = dict(zip(header, (c.strip() for c in cells)))
+        pid = row["id"]
+        if not pid:
+            raise CatalogError(f"{label} row {rownum} column id: empty")
+        if pid in parts:
+            raise CatalogError(f"{label} row {rownum} column id: duplicate id {pid!r}")
+        values: dict[str, Any] = {c: row[c] for c in TEXT_COLUMNS if c in row and c != "id"}
+        for col, decl in columns.items():
+            cell = row[col]
+            where = f"{label} row {rownum} column {col}"
+            if cell == "":
+                if decl.get("required", True):
+                    raise CatalogError(f"{where}: required value is empty")
+                values[col] = math.nan
+                continue
+            if "choices" in decl:
+                if cell not in decl["choices"]:
+                    raise CatalogError(f"{where}: {cell!r} not one of {', '.join(decl['choices'])}")
+                values[col] = cell
+                continue
+            if "min" not in decl and "max" not in decl:
+                values[col] = cell
+                continue
+            v = _parse_number(cell, where)
+            lo, hi = float(decl.get("min", -math.inf)), float(decl.get("max", math.inf))
+            if not lo <= v <= hi:
+                raise CatalogError(f"{where}: {v:g} outside [{lo:g}, {hi:g}] {decl.get('unit', '')}".rstrip())
+            values[col] = v
+        prov = {c: row[c] for c in PROVENANCE_COLUMNS}
+        for c in ("source", "location", "kind"):
+            if not prov[c]:
+                raise CatalogError(f"{label} row {rownum} column {c}: provenance is missing")
+        if prov["kind"] not in PROVENANCE_KINDS:
+            raise CatalogError(
+                f"{label} row {rownum} column kind: {prov['kind']!r} not one of {', '.join(PROVENANCE_KINDS)}"
+            )
+        for est in filter(None, prov["estimated_fields"].split(";")):
+            if est not in columns:
+                raise CatalogError(f"{label} row {rownum} column estimated_fields: {est!r} is not a column")
+        for a, op, b in spec.get("checks", []):
+            va, vb = values.get(a), values.get(b)
+            if isinstance(va, float) and isinstance(vb, float) and not (math.isnan(va) or math.isnan(vb)):
+                ok = va >= vb if op == ">=" else va > vb
+                if not ok:
+                    raise CatalogError(f"{label} row {rownum} column {a}: {va:g} must be {op} {b} ({vb:g})")
+        parts[pid] = Part(name, pid, MappingProxyType(values), MappingProxyType(prov))
+    if not parts:
+        raise CatalogError(f"{label}: no data rows")
+    units = MappingProxyType({c: str(d.get("unit", "")) for c, d in columns.items()})
+    return Family(name, path, units, MappingProxyType(parts), hashlib.sha256(raw).hexdigest())
+
+
+def load_catalogs(directory: str | Path | None = None) -> Catalogs:
+    """Load every family declared in ``<directory>/schema.yaml`` (default: the bundled catalogues)."""
+    directory = Path(directory) if directory is not None else DEFAULT_DIR
+    schema_path = directory / "schema.yaml"
+    if not schema_path.is_file():
+        raise CatalogError(f"{schema_path}: catalogue schema not found")
+    try:
+        schema = yaml.safe_load(schema_path.read_text())
+    except yaml.YAMLError as exc:
+        raise CatalogError(f"{schema_path}: invalid YAML ({str(exc).splitlines()[0]})") from None
+    fams = {name: load_family(name, spec, directory) for name, spec in schema["families"].items()}
+    return Catalogs(directory, MappingProxyType(fams))

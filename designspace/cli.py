@@ -1,0 +1,153 @@
+"""Command line: one sub-command per capability, each a thin call into the library.
+
+Errors print one line to stderr and exit with status 2; ``--json`` prints machine-readable output.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from typing import Sequence
+
+from .errors import DesignspaceError
+
+
+def _fmt(v) -> str:
+    if v is None:
+        return "-"
+    if isinstance(v, (list, tuple)):
+        return "[" + ", ".join(_fmt(x) for x in v) + "]"
+    if isinstance(v, float):
+        return f"{v:.4g}"
+    return str(v)
+
+
+def _print_table(headers: list[str], rows: list[list], title: str | None = None) -> None:
+    try:
+        from rich.console import Console
+        from rich.table import Table
+
+        table = Table(title=title, show_lines=False)
+        for h in headers:
+            table.add_column(h)
+        for r in rows:
+            table.add_row(*[_fmt(x) for x in r])
+        Console(width=160).print(table)
+    except ImportError:  # pragma: no cover
+        print("\t".join(headers))
+        for r in rows:
+            print("\t".join(_fmt(x) for x in r))
+
+
+def cmd_evaluate(args) -> int:
+    from .catalogs import load_catalogs
+    from .design import load_design, load_requirements
+    from .evaluate import evaluate
+
+    catalogs = load_catalogs(args.catalogs)
+    design = load_design(args.design)
+    req = load_requirements(args.requirements)
+    ev = evaluate(design, req, catalogs)
+    if args.json:
+        json.dump(ev.to_json_dict(), sys.stdout, indent=1)
+        sys.stdout.write("\n")
+    else:
+        rows = [[c.name, c.value, c.limit, c.unit, ("pass" if c.passed else "FAIL") + ("" if c.severity == "required" else " (advisory)")]
+                for c in ev.checks]
+        _print_table(["check", "value", "limit", "unit", "result"], rows,
+                     title=f"{design.name} ({design.mechanism}) against {req.source}")
+        n_fail = sum(not c.passed and c.severity == "required" for c in ev.checks)
+        print(f"{len(ev.checks)} checks, {n_fail} required check(s) failed")
+    return 1 if (args.strict and not ev.passed) else 0
+
+
+def cmd_reproduce(args) -> int:
+    from .catalogs import load_catalogs
+    from .io import atomic_write_text
+    from .reproduce import reproduction_rows, to_markdown
+
+    rows = reproduction_rows(load_catalogs(args.catalogs))
+    if args.write_doc:
+        atomic_write_text(args.write_doc, to_markdown(rows))
+    if args.json:
+        json.dump([r.as_dict() for r in rows], sys.stdout, indent=1)
+        sys.stdout.write("\n")
+    elif not args.write_doc:
+        _print_table(["quantity", "paper", "model", "unit", "error", "status"],
+                     [[r.quantity, r.paper, r.model, r.unit, f"{r.rel_error:+.1%}", r.status] for r in rows])
+    return 0
+
+
+def cmd_catalog(args) -> int:
+    from .catalogs import load_catalogs
+
+    cats = load_catalogs(args.catalogs)
+    if args.family:
+        fam = cats[args.family]
+        df = fam.to_dataframe()
+        if args.json:
+            sys.stdout.write(df.to_json(orient="records", indent=1) + "\n")
+        else:
+            print(df.to_string(max_colwidth=40))
+    else:
+        summary = {name: {"rows": len(f), "sha256": f.sha256} for name, f in cats.families.items()}
+        if args.json:
+            json.dump(summary, sys.stdout, indent=1)
+            sys.stdout.write("\n")
+        else:
+            _print_table(["family", "rows", "sha256"], [[k, v["rows"], v["sha256"][:12]] for k, v in summary.items()])
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(prog="designspace", description="Active car-seat suspension design tool")
+    ap.add_argument("--catalogs", default=None, help="catalogue folder (default: the bundled catalogs/)")
+    sub = ap.add_subparsers(dest="command", required=True)
+
+    p = sub.add_parser("evaluate", help="check a design file against the requirements")
+    p.add_argument("design")
+    p.add_argument("--requirements", default=None, help="requirements YAML (default: the paper's Table 1)")
+    p.add_argument("--json", action="store_true")
+    p.add_argument("--strict", action="store_true", help="exit 1 when a required check fails")
+    p.set_defaults(func=cmd_evaluate)
+
+    p = sub.add_parser("reproduce", help="reproduce the reference paper's numbers")
+    p.add_argument("--json", action="store_true")
+    p.add_argument("--write-doc", default=None, metavar="PATH", help="write the markdown report (docs/reproduction.md)")
+    p.set_defaults(func=cmd_reproduce)
+
+    p = sub.add_parser("catalog", help="validate and list the catalogues")
+    p.add_argument("family", nargs="?")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=cmd_catalog)
+
+    _register_optional(sub)
+    return ap
+
+
+def _register_optional(sub) -> None:
+    """Sub-commands of later capabilities register here when their modules exist."""
+    for modname in ("designspace.ride_cli", "designspace.identify_cli"):
+        try:
+            mod = __import__(modname, fromlist=["register"])
+        except ModuleNotFoundError as exc:
+            if exc.name != modname:
+                raise
+            continue
+        mod.register(sub)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except DesignspaceError as exc:
+        print(f"designspace: error: {exc}", file=sys.stderr)
+        return 2
+    except BrokenPipeError:  # pragma: no cover
+        return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,361 @@
+"""The one visible orchestration: design + catalogues -> parameters -> envelope -> checks.
+
+``resolve()`` turns a :class:`~designspace.design.Design` into a flat, frozen set of SI numbers
+(:class:`DesignParameters`), the same set an optimiser varies. ``envelope()`` evaluates every model
+over the stroke; it broadcasts, so a batch of designs (arrays of shape (N, 1)) runs in one call.
+``evaluate()`` adds the requirement checks.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field
+from typing import Any, Mapping
+
+import numpy as np
+
+from . import drive, loads, spindle, spring, stiffness
+from .catalogs import Catalogs, load_catalogs
+from .design import Design, Requirements
+from .errors import CatalogError, DesignError
+from .mechanisms import get_mechanism
+
+N_POINTS = 41
+
+
+@dataclass(frozen=True)
+class DesignParameters:
+    """Every number the models need, in SI. Built by :func:`resolve`; an optimiser may build it directly."""
+
+    mechanism: str
+    lever_length_m: float
+    seat_height_low_m: float
+    seat_height_high_m: float
+    lead_m: float
+    efficiency: float
+    max_torque_Nm: float
+    rated_torque_Nm: float
+    rated_speed_rad_s: float
+    max_speed_motor_rad_s: float
+    motor_inertia_kg_m2: float
+    coupling_inertia_kg_m2: float
+    screw_inertia_kg_m2: float
+    seat_mass_kg: float
+    carrier_mass_kg: float
+    spring_rate_N_m: float              # one spring, at the arm end (Eq. 10)
+    spring_count: int
+    bearing_stiffness_N_m: float
+    nut_stiffness_N_m: float
+    screw_core_diameter_m: float
+    screw_youngs_modulus_Pa: float
+    screw_free_length_min_m: float      # effective screw length at the nut's nearest position
+    extra_compliance_m_N: float         # sum of 1/k of the extra series elements, divided by the paths
+    near_bearing_at_low: bool
+    torque_constant: float = 1.0        # K_m (calibration); delivered torque = K_m * reference
+    friction_torque_Nm: float = 0.0     # identified friction at the motor shaft (calibration)
+
+    def as_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+
+def _part(catalogs: Catalogs, family: str, part_id: str, field_name: str):
+    try:
+        return catalogs[family][part_id]
+    except CatalogError as exc:
+        raise DesignError(f"parts.{field_name}: {exc}") from None
+
+
+def resolve(design: Design, catalogs: Catalogs | None = None) -> DesignParameters:
+    """Look up the catalogue parts and compute the derived constants of a design."""
+    catalogs = catalogs or load_catalogs()
+    p = design.parts
+    motor = _part(catalogs, "servomotors", p.motor, "motor")
+    screw = _part(catalogs, "ball_screws", p.ball_screw, "ball_screw")
+    coup = _part(catalogs, "couplings", p.coupling, "coupling")
+    mat = _part(catalogs, "materials", p.spring_material, "spring_material")
+    for j, joint in enumerate(design.joints):
+        _part(catalogs, "bearings", joint.bearing, f"joints[{j}].bearing")
+    if p.lever_material:
+        _part(catalogs, "materials", p.lever_material, "lever_material")
+    if p.linear_guide:
+        _part(catalogs, "linear_guides", p.linear_guide, "linear_guide")
+    j_motor = motor.get("rotor_inertia_brake_kg_m2") if p.motor_brake else None
+    if j_motor is None:
+        j_motor = motor["rotor_inertia_kg_m2"]
+    g, st, sp = design.geometry, design.stiffness, design.spring
+    free_min = st.support_bearing_width_m / 2 + st.bearing_to_thread_m + st.thread_runout_m + screw["nut_length_m"] / 2
+    extra = sum(1 / k for k in st.extra_series_N_m) / st.parallel_paths
+    cal = design.calibration or {}
+    return DesignParameters(
+        mechanism=design.mechanism,
+        lever_length_m=g.lever_length_m,
+        seat_height_low_m=g.seat_height_low_m,
+        seat_height_high_m=g.seat_height_high_m,
+        lead_m=screw["lead_m"],
+        efficiency=design.efficiency.overall,
+        max_torque_Nm=motor["max_torque_Nm"],
+        rated_torque_Nm=motor["rated_torque_Nm"],
+        rated_speed_rad_s=motor["rated_speed_rad_s"],
+        max_speed_motor_rad_s=motor["max_speed_rad_s"],
+        motor_inertia_kg_m2=j_motor,
+        coupling_inertia_kg_m2=coup["inertia_kg_m2"],
+        screw_inertia_kg_m2=screw["inertia_per_length_kg_m2_per_m"] * g.screw_length_m,
+        seat_mass_kg=design.masses.seat_mass_kg,
+        carrier_mass_kg=design.masses.carrier_mass_kg,
+        spring_rate_N_m=spring.torsion_spring_rate_N_m(
+            sp.wire_diameter_m, sp.arm_length_m, sp.active_coils, sp.coil_diameter_m, mat["youngs_modulus_Pa"]
+        ),
+        spring_count=sp.count,
+        bearing_stiffness_N_m=screw["bearing_stiffness_N_m"],
+        nut_stiffness_N_m=screw["nut_stiffness_N_m"],
+        screw_core_diameter_m=screw["core_diameter_m"],
+        screw_youngs_modulus_Pa=st.screw_youngs_modulus_Pa,
+        screw_free_length_min_m=free_min,
+        extra_compliance_m_N=extra,
+        near_bearing_at_low=(st.nut_near_bearing_at == "low"),
+        torque_constant=float(cal.get("torque_constant", {}).get("K_m", 1.0)) if isinstance(cal.get("torque_constant"), dict) else 1.0,
+        friction_torque_Nm=float(cal.get("coulomb", {}).get("coulomb_Nm", 0.0)) if isinstance(cal.get("coulomb"), dict) else 0.0,
+    )
+
+
+def envelope(p: Mapping[str, Any] | DesignParameters, req: Requirements | None = None, n_points: int = N_POINTS) -> dict[str, Any]:
+    """Every model over the stroke. Scalars give arrays of ``n_points``; arrays of shape (N, 1) give (N, n_points).
+
+    Seat force and acceleration come from Eq. 9 with the delivered torque ``K_m M - M_fric``;
+    the requirement side (actuator force, motor torque and speed, nut acceleration) from Eq. 5-8
+    and the exact nut kinematics.
+    """
+    if isinstance(p, DesignParameters):
+        p = p.as_dict()
+    req = req or Requirements()
+    mech = get_mechanism(p["mechanism"])
+    s = np.linspace(0.0, 1.0, n_points)
+    L = p["lever_length_m"]
+    y_low, y_high = p["seat_height_low_m"], p["seat_height_high_m"]
+    y = y_low + (y_high - y_low) * s
+    phi = mech.angle(y, L)
+    x = mech.nut_position(y, L)
+    r = mech.ratio(y, L)
+    lead, eta = p["lead_m"], p["efficiency"]
+    j_tot = drive.drive_inertia_kg_m2(p["motor_inertia_kg_m2"], p["coupling_inertia_kg_m2"], p["screw_inertia_kg_m2"])
+    km, mfric = p.get("torque_constant", 1.0), p.get("friction_torque_Nm", 0.0)
+    args = (r, lead, eta, p["seat_mass_kg"], p["carrier_mass_kg"], j_tot)
+    f_max, a_max = drive.seat_force_at_torque(km * p["max_torque_Nm"] - mfric, *args)
+    f_rated, a_rated = drive.seat_force_at_torque(km * p["rated_torque_Nm"] - mfric, *args)
+    f_act_req = req.seat_force_N / r
+    v_act_req = req.seat_speed_m_s * r
+    omega_req = drive.motor_speed_rad_s(v_act_req, lead)
+    torque_req = drive.motor_torque_Nm(f_act_req, lead, eta)
+    _, _, nut_acc = mech.nut_motion(y, req.seat_speed_m_s, req.seat_accel_m_s2, L)
+    x_near = mech.nut_position(y_low if p["near_bearing_at_low"] else y_high, L)
+    k_screw = stiffness.screw_axial_stiffness_N_m(
+        p["screw_core_diameter_m"], p["screw_free_length_min_m"] + np.abs(x - x_near), p["screw_youngs_modulus_Pa"]
+    )
+    k_spin = 1 / (1 / p["bearing_stiffness_N_m"] + 1 / p["nut_stiffness_N_m"] + 1 / k_screw + p["extra_compliance_m_N"])
+    m2 = drive.reflected_mass_at_seat_kg(r, p["carrier_mass_kg"], j_tot, lead)
+    k1 = p["spring_rate_N_m"] * p["spring_count"]
+    f1, f2 = stiffness.two_mass_frequencies_Hz(k1, p["seat_mass_kg"], k_spin * r**2, m2)
+    return {
+        "seat_height_m": y,
+        "seat_position_m": y - 0.5 * (y_low + y_high),
+        "lever_angle_rad": phi,
+        "nut_position_m": x,
+        "transmission_ratio": r,
+        "force_max_N": f_max,
+        "force_rated_N": f_rated,
+        "accel_max_m_s2": a_max,
+        "accel_rated_m_s2": a_rated,
+        "actuator_force_required_N": f_act_req,
+        "actuator_speed_required_m_s": v_act_req,
+        "motor_speed_required_rad_s": omega_req,
+        "motor_torque_required_Nm": torque_req,
+        "nut_accel_required_m_s2": np.abs(nut_acc),
+        "screw_stiffness_N_m": k_screw,
+        "drivetrain_stiffness_N_m": k_spin,
+        "reflected_mass_kg": m2,
+        "motor_side_inertia_kg_m2": drive.motor_side_inertia_kg_m2(r, j_tot, lead, p["carrier_mass_kg"], p["seat_mass_kg"]),
+        "frequency_low_Hz": f1,
+        "frequency_high_Hz": f2,
+        "drive_inertia_kg_m2": j_tot + 0 * y,
+    }
+
+
+@dataclass(frozen=True)
+class Check:
+    name: str
+    value: float
+    limit: Any
+    unit: str
+    passed: bool
+    comparison: str
+    severity: str = "required"   # required | advisory
+    note: str = ""
+
+    def as_dict(self) -> dict[str, Any]:
+        return {
+            "name": self.name, "value": _num(self.value), "limit": _num(self.limit), "unit": self.unit,
+            "passed": bool(self.passed), "comparison": self.comparison, "severity": self.severity, "note": self.note,
+        }
+
+
+def _num(v):
+    if isinstance(v, (list, tuple)):
+        return [_num(x) for x in v]
+    if v is None:
+        return None
+    f = float(v)
+    return f if math.isfinite(f) else None
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    design: Design
+    requirements: Requirements
+    parameters: DesignParameters
+    envelope: dict[str, Any]
+    checks: tuple[Check, ...]
+    figures: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def passed(self) -> bool:
+        return all(c.passed for c in self.checks if c.severity == "required")
+
+    def to_json_dict(self) -> dict[str, Any]:
+        env = {k: np.asarray(v).tolist() for k, v in self.envelope.items()}
+        freqs = np.stack([self.envelope["frequency_low_Hz"], self.envelope["frequency_high_Hz"]], axis=-1).tolist()
+        return {
+            "design": self.design.name,
+            "mechanism": self.design.mechanism,
+            "passed": self.passed,
+            "checks": [c.as_dict() for c in self.checks],
+            "envelope": env,
+            "natural_frequencies_Hz": freqs,
+            "figures": {k: _num(v) for k, v in self.figures.items()},
+        }
+
+
+def _check(name, value, limit, unit, comparison, severity="required", note="") -> Check:
+    value = float(value)
+    tol = 1e-9  # relative: a design exactly at its limit passes despite rounding in the last digit
+    if comparison == "<=":
+        ok = value <= limit * (1 + tol)
+    elif comparison == ">=":
+        ok = value >= limit * (1 - tol)
+    elif comparison == "within":
+        ok = limit[0] * (1 - tol) <= value <= limit[1] * (1 + tol)
+    else:  # pragma: no cover - programming error
+        raise ValueError(comparison)
+    return Check(name, value, limit, unit, bool(ok), comparison, severity, note)
+
+
+def evaluate(design: Design, requirements: Requirements | None = None, catalogs: Catalogs | None = None,
+             n_points: int = N_POINTS) -> Evaluation:
+    """Evaluate a design against the requirements: envelope over the stroke plus every check."""
+    catalogs = catalogs or load_catalogs()
+    req = requirements or Requirements()
+    p = resolve(design, catalogs)
+    env = envelope(p, req, n_points)
+    screw = catalogs["ball_screws"][design.parts.ball_screw]
+    coup = catalogs["couplings"][design.parts.coupling]
+    motor = catalogs["servomotors"][design.parts.motor]
+    mat = catalogs["materials"][design.parts.spring_material]
+    g, sp = design.geometry, design.spring
+    mech = get_mechanism(design.mechanism)
+
+    stroke = g.seat_height_high_m - g.seat_height_low_m
+    phi_min = float(np.min(env["lever_angle_rad"]))
+    nut_travel = float(np.ptp(env["nut_position_m"]))
+    f_act_req = float(np.max(env["actuator_force_required_N"]))
+    torque_req = float(np.max(env["motor_torque_required_Nm"]))
+    omega_req = float(np.max(env["motor_speed_required_rad_s"]))
+    f_seat_max = float(env["force_max_N"][0])
+    f_act_max = drive.actuator_force_N(p.torque_constant * p.max_torque_Nm - p.friction_torque_Nm, p.lead_m, p.efficiency)
+    k_total = p.spring_rate_N_m * p.spring_count
+    static_per_spring = req.spring_static_load_N / sp.count
+    f_spring_max = spring.spring_max_force_N(static_per_spring, stroke, p.spring_rate_N_m)
+    sigma = spring.torsion_spring_stress_Pa(f_spring_max, sp.arm_length_m, sp.wire_diameter_m, sp.coil_diameter_m)
+    backlash = loads.backlash_m(
+        [catalogs["bearings"][j.bearing]["clearance_max_m"] * j.count for j in design.joints]
+    )
+    screw_max_speed = screw["max_speed_rad_s"]
+    crit = spindle.critical_speed_rad_s(screw["core_diameter_m"], g.screw_length_m, design.stiffness.screw_mounting)
+    footprint = float(mech.footprint(g.seat_height_low_m, g.lever_length_m))
+    a_max = np.asarray(env["accel_max_m_s2"])
+    covered = float(np.mean(a_max >= req.seat_accel_m_s2))
+    threaded_needed = nut_travel + screw["nut_length_m"] + 2 * design.stiffness.thread_runout_m
+
+    checks = [
+        _check("suspension stroke", stroke, req.stroke_m, "m", ">="),
+        _check("seat force at max torque, lowest over stroke (Eq. 9)", np.min(env["force_max_N"]), req.seat_force_N, "N", ">="),
+        _check("seat acceleration at max torque, lowest over stroke (Eq. 9)", np.min(a_max), req.seat_accel_m_s2, "m/s^2", ">=",
+               note=f"required acceleration reached over {covered:.0%} of the stroke"),
+        _check("required motor torque (Eq. 8, no inertia)", torque_req, motor["max_torque_Nm"], "N m", "<="),
+        _check("required motor speed (Eq. 7)", omega_req, motor["rated_speed_rad_s"], "rad/s", "<="),
+        _check("spindle speed against its permissible speed", omega_req, req.spindle_speed_fraction * screw_max_speed, "rad/s", "<=",
+               note=f"{req.spindle_speed_fraction:.0%} of the catalogue maximum"),
+        _check("spindle critical speed margin", omega_req, req.critical_speed_fraction * crit, "rad/s", "<=",
+               note=f"critical speed {crit:.0f} rad/s ({design.stiffness.screw_mounting})"),
+        _check("spindle load factor C_dyn / F_act,req", spindle.load_factor(screw["dynamic_load_N"], f_act_req), req.spindle_load_factor_min, "1", ">="),
+        _check("spindle threaded length", threaded_needed, g.screw_threaded_length_m, "m", "<=",
+               note="nut travel + nut length + thread run-out"),
+        _check("nut acceleration at required seat motion", np.max(env["nut_accel_required_m_s2"]), req.nut_accel_max_m_s2, "m/s^2", "<=",
+               severity="advisory", note="preferably below 1 g (§3.1.2, Zou et al.)"),
+        _check("coupling rated torque against motor max torque", coup["rated_torque_Nm"], motor["max_torque_Nm"], "N m", ">="),
+        _check("spring total stiffness", k_total,
+               [req.spring_stiffness_N_m * (1 - req.spring_stiffness_tolerance), req.spring_stiffness_N_m * (1 + req.spring_stiffness_tolerance)],
+               "N/m", "within"),
+        _check("spring stress at largest deflection (Eq. 11 with q)", sigma, req.spring_stress_fraction * mat["yield_strength_Pa"], "Pa", "<="),
+        _check("drivetrain mode, lowest over stroke (Eq. 12)", np.min(env["frequency_high_Hz"]), req.bandwidth_Hz, "Hz", ">="),
+        _check("backlash estimate (joint clearances)", backlash, req.backlash_max_m, "m", "<="),
+        _check("installation height", g.seat_height_high_m + req.joint_allowance_m, req.installation_height_m, "m", "<="),
+        _check("installation length (both mechanisms)", footprint, req.installation_length_m, "m", "<="),
+    ]
+    if not math.isnan(motor.get("flange_m", math.nan) or math.nan):
+        checks.append(_check("motor flange within installation height", motor["flange_m"], req.installation_height_m, "m", "<="))
+    if req.seat_force_rms_N is not None:
+        rms_torque = drive.motor_torque_Nm(req.seat_force_rms_N / float(np.min(env["transmission_ratio"])), p.lead_m, p.efficiency)
+        checks.append(_check("RMS motor torque (thermal)", rms_torque, motor["rated_torque_Nm"], "N m", "<=",
+                             note="RMS seat force at the lowest transmission ratio"))
+
+    if design.mechanism == "scott_russell":
+        lf = loads.scott_russell_lever_loads_N(f_seat_max, f_act_max, phi_min)
+        lever = {"lever_load_F1_N": lf[0], "lever_load_F2_N": lf[1], "short_lever_force_N": lf[2]}
+    else:
+        lever = {"lever_force_N": loads.kempe_lever_force_N(f_act_max, phi_min)}
+    screw_data = catalogs["ball_screws"][design.parts.ball_screw]
+    figures = {
+        "lever_angle_min_deg": math.degrees(phi_min),
+        "lever_angle_max_deg": math.degrees(float(np.max(env["lever_angle_rad"]))),
+        "nut_travel_m": nut_travel,
+        "actuator_force_required_N": f_act_req,
+        "actuator_speed_required_m_s": float(np.max(env["actuator_speed_required_m_s"])),
+        "motor_speed_required_rpm": omega_req * 60 / (2 * math.pi),
+        "motor_torque_required_Nm": torque_req,
+        "actuator_force_max_N": f_act_max,
+        "seat_force_max_lowest_N": f_seat_max,
+        "accel_coverage_fraction": covered,
+        "drive_inertia_kg_m2": float(np.asarray(env["drive_inertia_kg_m2"]).ravel()[0]),
+        "spring_rate_N_m": p.spring_rate_N_m,
+        "spring_total_N_m": k_total,
+        "spring_max_force_N": f_spring_max,
+        "spring_stress_Pa": sigma,
+        "spring_stress_uncorrected_Pa": spring.torsion_spring_stress_Pa(f_spring_max, sp.arm_length_m, sp.wire_diameter_m),
+        "spring_preload_angle_rad": spring.preload_angle_rad(static_per_spring, p.spring_rate_N_m, sp.arm_length_m),
+        "wire_length_m": spring.wire_length_m(sp.active_coils, sp.coil_diameter_m),
+        "coil_length_m": spring.coil_length_m(sp.active_coils, sp.wire_diameter_m, sp.coil_gap_m),
+        "drivetrain_stiffness_min_N_m": float(np.min(env["drivetrain_stiffness_N_m"])),
+        "drivetrain_stiffness_max_N_m": float(np.max(env["drivetrain_stiffness_N_m"])),
+        "screw_stiffness_min_N_m": float(np.min(env["screw_stiffness_N_m"])),
+        "screw_stiffness_max_N_m": float(np.max(env["screw_stiffness_N_m"])),
+        "frequency_low_min_Hz": float(np.min(env["frequency_low_Hz"])),
+        "frequency_low_max_Hz": float(np.max(env["frequency_low_Hz"])),
+        "frequency_high_min_Hz": float(np.min(env["frequency_high_Hz"])),
+        "frequency_high_max_Hz": float(np.max(env["frequency_high_Hz"])),
+        "friction_torque_estimate_Nm": drive.friction_torque_estimate_Nm(
+            p.max_torque_Nm, screw_data["efficiency"], design.efficiency.guide, design.efficiency.bearing, design.efficiency.bearings_in_path),
+        "backlash_m": backlash,
+        "critical_speed_rad_s": crit,
+        "footprint_m": footprint,
+        "min_threaded_length_m": nut_travel + screw["nut_length_m"],
+        **lever,
+    }
+    return Evaluation(design, req, p, env, tuple(checks), figures)
