@@ -13,6 +13,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
+from . import _math as _m
 from . import drive, loads, spindle, spring, stiffness
 from .catalogs import Catalogs, load_catalogs
 from .design import Design, Requirements
@@ -129,6 +130,10 @@ def envelope(p: Mapping[str, Any] | DesignParameters, req: Requirements | None =
     req = req or Requirements()
     mech = get_mechanism(p["mechanism"])
     s = np.linspace(0.0, 1.0, n_points)
+    if _m.is_symbolic(*(v for v in p.values() if not isinstance(v, (str, bool)))):
+        import casadi as ca
+
+        s = ca.DM(s)
     L = p["lever_length_m"]
     y_low, y_high = p["seat_height_low_m"], p["seat_height_high_m"]
     y = y_low + (y_high - y_low) * s
@@ -148,7 +153,7 @@ def envelope(p: Mapping[str, Any] | DesignParameters, req: Requirements | None =
     _, _, nut_acc = mech.nut_motion(y, req.seat_speed_m_s, req.seat_accel_m_s2, L)
     x_near = mech.nut_position(y_low if p["near_bearing_at_low"] else y_high, L)
     k_screw = stiffness.screw_axial_stiffness_N_m(
-        p["screw_core_diameter_m"], p["screw_free_length_min_m"] + np.abs(x - x_near), p["screw_youngs_modulus_Pa"]
+        p["screw_core_diameter_m"], p["screw_free_length_min_m"] + _m.fabs(x - x_near), p["screw_youngs_modulus_Pa"]
     )
     k_spin = 1 / (1 / p["bearing_stiffness_N_m"] + 1 / p["nut_stiffness_N_m"] + 1 / k_screw + p["extra_compliance_m_N"])
     m2 = drive.reflected_mass_at_seat_kg(r, p["carrier_mass_kg"], j_tot, lead)
@@ -168,7 +173,7 @@ def envelope(p: Mapping[str, Any] | DesignParameters, req: Requirements | None =
         "actuator_speed_required_m_s": v_act_req,
         "motor_speed_required_rad_s": omega_req,
         "motor_torque_required_Nm": torque_req,
-        "nut_accel_required_m_s2": np.abs(nut_acc),
+        "nut_accel_required_m_s2": _m.fabs(nut_acc),
         "screw_stiffness_N_m": k_screw,
         "drivetrain_stiffness_N_m": k_spin,
         "reflected_mass_kg": m2,

@@ -24,6 +24,8 @@ def two_mass_frequencies_Hz(k1_N_m, m1_kg, k2_N_m, m2_kg):
     B = k1_N_m / m1_kg + (k2_N_m / m2_kg) * (1 + m2_kg / m1_kg)
     C = 4 * k1_N_m * k2_N_m / (m1_kg * m2_kg)
     root = m.sqrt(B**2 - C)
-    low = m.sqrt((B - root) / 2) / (2 * math.pi)
-    high = m.sqrt((B + root) / 2) / (2 * math.pi)
+    w2_high = (B + root) / 2
+    # the low root as C / (4 w2_high): the same value without the cancellation in B - root
+    low = m.sqrt(C / (4 * w2_high)) / (2 * math.pi)
+    high = m.sqrt(w2_high) / (2 * math.pi)
     return low, high
