@@ -538,3 +538,56 @@ def requirements_from_simulations(sims, reserve: float = 1.25, source: str = "ri
         spring_static_load_N=base.spring_static_load_N, spring_stiffness_N_m=base.spring_stiffness_N_m,
     ), {"peak_stroke_m": stroke, "peak_stroke_velocity_m_s": vel, "peak_relative_accel_m_s2": acc,
         "peak_actuator_force_N": force, "rms_actuator_force_N": rms}
+
+
+def q_from_paper(q_paper: float, scaling: str = "si") -> float:
+    """The paper's q in SI units: ``si`` takes it as printed; ``per_g2`` reads it as ``q / g^2``
+    (paper-notes: the paper may have used another scaling)."""
+    if scaling == "si":
+        return q_paper
+    if scaling == "per_g2":
+        return q_paper / G**2
+    raise ParameterError(f"unknown q scaling {scaling!r} (valid: si, per_g2)")
+
+
+def _interp_by_stroke(df, ctrl, strokes, col="rms_seat_accel_m_s2"):
+    d = df[df["controller"] == ctrl].sort_values("rms_stroke_m")
+    return np.interp(strokes, d["rms_stroke_m"], d[col], left=np.nan, right=np.nan)
+
+
+def tradeoff_summary(df, params: RideParameters, road_class: str) -> dict:
+    """The paper's claims, in this model's numbers."""
+    pas = df[df["controller"] == "PAS"]
+    fas = df[df["controller"] == "FAS"]
+    out: dict = {"road_class": road_class, "speed_m_s": params.speed_m_s}
+    if len(pas):
+        best = pas.loc[pas["rms_seat_accel_m_s2"].idxmin()]
+        out["best_passive"] = {"seat_damping_N_s_m": float(best["seat_damping_N_s_m"]),
+                               "rms_seat_accel_m_s2": float(best["rms_seat_accel_m_s2"]), "rms_stroke_m": float(best["rms_stroke_m"])}
+        for b in (1e3, 1e5):
+            mp = ride_model(params.with_(seat_damping_N_s_m=b))
+            r = rms_frequency_domain(mp, np.zeros((1, 10)), road_velocity_intensity(road_class, params.speed_m_s))
+            out[f"passive_b_{b:.0e}"] = {"rms_seat_accel_m_s2": r["seat_accel"], "rms_stroke_m": r["stroke"]}
+    if len(fas) and len(pas):
+        strokes = np.array([1.0, 2.0, 3.0]) * out["best_passive"]["rms_stroke_m"]
+        acc = _interp_by_stroke(df, "FAS", strokes)
+        out["fas_reduction_vs_best_passive"] = [
+            {"rms_stroke_m": float(s), "reduction": float(1 - a / out["best_passive"]["rms_seat_accel_m_s2"])}
+            for s, a in zip(strokes, acc) if np.isfinite(a)]
+    if len(fas) and len(df[df["controller"] == "FASr"]):
+        s = np.sort(fas["rms_stroke_m"].to_numpy())
+        ratio = _interp_by_stroke(df, "FASr", s) / _interp_by_stroke(df, "FAS", s)
+        ok = np.isfinite(ratio)
+        out["fasr_over_fas_at_equal_stroke"] = {"median": float(np.median(ratio[ok])), "max": float(np.max(ratio[ok])),
+                                                "max_at_rms_stroke_m": float(s[ok][np.argmax(ratio[ok])]),
+                                                "stroke_range_m": [float(s[ok].min()), float(s[ok].max())]}
+    model = ride_model(params)
+    W = road_velocity_intensity(road_class, params.speed_m_s)
+    readings = {}
+    for scaling in ("si", "per_g2"):
+        r_fas = rms_frequency_domain(model, lqr_gain(model, q_from_paper(1e4, scaling)), W)
+        r_fasr = rms_frequency_domain(model, reduced_gain(model, q_from_paper(5e4, scaling)), W)
+        readings[scaling] = {"FAS_q1e4_rms_stroke_m": r_fas["stroke"], "FASr_q5e4_rms_stroke_m": r_fasr["stroke"],
+                             "FAS_q1e4_rms_seat_accel_m_s2": r_fas["seat_accel"], "FASr_q5e4_rms_seat_accel_m_s2": r_fasr["seat_accel"]}
+    out["paper_q_readings"] = readings
+    return out
