@@ -574,6 +574,10 @@ def tradeoff_summary(df, params: RideParameters, road_class: str) -> dict:
         out["fas_reduction_vs_best_passive"] = [
             {"rms_stroke_m": float(s), "reduction": float(1 - a / out["best_passive"]["rms_seat_accel_m_s2"])}
             for s, a in zip(strokes, acc) if np.isfinite(a)]
+        d = fas.sort_values("rms_stroke_m")
+        red = 1 - d["rms_seat_accel_m_s2"].to_numpy() / out["best_passive"]["rms_seat_accel_m_s2"]
+        out["fas_rms_stroke_for_90pct_reduction_m"] = (float(np.interp(0.9, red, d["rms_stroke_m"].to_numpy()))
+                                                       if red.max() >= 0.9 else None)
     if len(fas) and len(df[df["controller"] == "FASr"]):
         s = np.sort(fas["rms_stroke_m"].to_numpy())
         ratio = _interp_by_stroke(df, "FASr", s) / _interp_by_stroke(df, "FAS", s)

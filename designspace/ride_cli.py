@@ -171,7 +171,10 @@ def ride_report_markdown() -> str:
     for r in s["fas_reduction_vs_best_passive"]:
         L.append(f"| {r['rms_stroke_m'] * 1e3:.1f} mm | {r['reduction']:.0%} |")
     fr = s["fasr_over_fas_at_equal_stroke"]
-    L += ["", f"FAS reaches close to 90 % lower RMS seat acceleration only with about three times the passive stroke; "
+    s90 = s.get("fas_rms_stroke_for_90pct_reduction_m")
+    L += ["", (f"FAS reaches 90 % lower RMS seat acceleration than the best passive seat at {s90 * 1e3:.1f} mm RMS stroke "
+               f"({s90 / bp['rms_stroke_m']:.1f} times the passive stroke; about ±{3 * s90 * 1e2:.1f} cm as a 3-sigma peak). "
+               if s90 else "FAS does not reach 90 % lower RMS seat acceleration within the sweep. ") +
           f"FASr over FAS (RMS seat acceleration) at equal RMS stroke: median {fr['median']:.2f}, worst {fr['max']:.2f} "
           f"at {fr['max_at_rms_stroke_m'] * 1e3:.2f} mm RMS stroke.", "",
           "## Which q the paper means", "",
