@@ -360,7 +360,7 @@ def comfort_tradeoff(params: RideParameters | None = None, road_class: str = "C"
     the seat damping for PAS. Returns a tidy pandas DataFrame; ``progress(i, n)`` is called per point."""
     import pandas as pd
 
-    from .comfort import weighting_gain
+    from .comfort import msdv_m_s15, weighting_gain
 
     params = params or RideParameters()
     W = road_velocity_intensity(road_class, params.speed_m_s)
@@ -379,7 +379,9 @@ def comfort_tradeoff(params: RideParameters | None = None, road_class: str = "C"
         r = rms_frequency_domain(model, K, W, correlation, omega, wts)
         rows.append({"controller": ctrl, "q": q, "seat_damping_N_s_m": b, "rms_stroke_m": r["stroke"],
                      "rms_seat_accel_m_s2": r["seat_accel"], "rms_seat_accel_wk_m_s2": r["rms_seat_accel_wk_m_s2"],
-                     "rms_seat_accel_wf_m_s2": r["rms_seat_accel_wf_m_s2"], "rms_stroke_velocity_m_s": r["stroke_velocity"],
+                     "rms_seat_accel_wf_m_s2": r["rms_seat_accel_wf_m_s2"],
+                     "msdv_1h_m_s15": msdv_m_s15(r["rms_seat_accel_wf_m_s2"], 3600.0),
+                     "rms_stroke_velocity_m_s": r["stroke_velocity"],
                      "rms_actuator_force_N": r["actuator_force"], "rms_heave_accel_m_s2": r["heave_accel"],
                      "stable": closed_loop_stable(model, K) if ctrl != "PAS" else True, "gain_bound_active": bound})
         done += 1

@@ -66,7 +66,7 @@ def cmd_comfort(args) -> int:
         sys.stdout.write("\n")
     else:
         cols = ["controller", "q", "seat_damping_N_s_m", "rms_stroke_m", "rms_seat_accel_m_s2", "rms_seat_accel_wk_m_s2",
-                "rms_seat_accel_wf_m_s2", "rms_actuator_force_N"]
+                "rms_seat_accel_wf_m_s2", "msdv_1h_m_s15", "rms_actuator_force_N"]
         print(df[cols].to_string(index=False, float_format=lambda v: f"{v:.4g}"))
         print(json.dumps(summary, indent=1))
     return 0
@@ -124,7 +124,7 @@ def register(sub) -> None:
     p.add_argument("--correlation", choices=["delay", "none", "same"], default="delay",
                    help="rear input: delayed copy (exact), uncorrelated, or the same (delay ignored)")
     p.add_argument("--measure", default="rms_seat_accel_m_s2",
-                   choices=["rms_seat_accel_m_s2", "rms_seat_accel_wk_m_s2", "rms_seat_accel_wf_m_s2"])
+                   choices=["rms_seat_accel_m_s2", "rms_seat_accel_wk_m_s2", "rms_seat_accel_wf_m_s2", "msdv_1h_m_s15"])
     p.add_argument("--plot", default=None, metavar="HTML", help="write the plotly trade-off figure")
     p.set_defaults(func=cmd_comfort)
 
