@@ -1,0 +1,235 @@
+"""Rig logs (``../shared/rig-log-format.md``): a CSV of samples and a YAML sidecar with the declared hardware.
+
+``read_log`` validates both files and returns a frozen :class:`RigLog`; every problem is one line naming
+the file and the row, column or field. ``write_log`` writes both files atomically.
+"""
+from __future__ import annotations
+
+import csv
+import math
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Mapping
+
+import numpy as np
+
+from .errors import LogError
+from .io import atomic_write_text, dump_yaml, read_yaml
+
+REQUIRED_COLUMNS = ("time_s", "motor_angle_rad", "motor_speed_rad_s", "torque_ref_Nm", "seat_position_m")
+OPTIONAL_COLUMNS = ("seat_accel_m_s2", "angle_ref_rad")
+EXPERIMENTS = ("slow_sine", "presliding", "spring", "locked", "speed_step", "free")
+DECLARED_FIELDS = {
+    # name: (min, max) physical range
+    "lever_length_m": (1e-3, 5.0),
+    "central_height_m": (1e-4, 5.0),
+    "screw_lead_m": (1e-4, 0.2),
+    "carrier_mass_kg": (0.0, 1e4),
+    "seat_mass_kg": (0.0, 1e4),
+    "drive_inertia_kg_m2": (1e-8, 10.0),
+    "torque_constant": (1e-3, 1e3),
+    "spring_stiffness_N_m": (0.0, 1e9),
+    "spring_preload_N": (-1e6, 1e6),
+    "coulomb_friction_Nm": (0.0, 1e3),
+    "gravity_m_s2": (0.0, 30.0),
+}
+# plausibility limits that catch unit mistakes (degrees for radians, mm for m)
+MAX_SPEED_RAD_S = 2000.0
+MAX_TORQUE_NM = 2000.0
+
+
+@dataclass(frozen=True)
+class Declared:
+    mechanism: str
+    lever_length_m: float
+    central_height_m: float
+    screw_lead_m: float
+    carrier_mass_kg: float
+    seat_mass_kg: float
+    drive_inertia_kg_m2: float
+    torque_constant: float
+    spring_stiffness_N_m: float
+    spring_preload_N: float
+    coulomb_friction_Nm: float
+    gravity_m_s2: float
+
+    def as_dict(self) -> dict[str, Any]:
+        return dict(self.__dict__)
+
+
+@dataclass(frozen=True)
+class RigLog:
+    csv_path: Path
+    experiment: str
+    description: str
+    excitation: Mapping[str, Any]
+    declared: Declared
+    data: Mapping[str, np.ndarray]
+    extra_columns: tuple[str, ...] = field(default=())
+
+    @property
+    def n(self) -> int:
+        return len(self.data["time_s"])
+
+    @property
+    def dt_s(self) -> float:
+        return float(np.median(np.diff(self.data["time_s"])))
+
+
+def sidecar_path(csv_path: str | Path) -> Path:
+    return Path(csv_path).with_suffix(".yaml")
+
+
+def _declared_from_design(path: Path, where: str) -> dict[str, Any]:
+    from .catalogs import load_catalogs
+    from .design import load_design
+    from .errors import DesignError
+    from .evaluate import resolve
+
+    try:
+        d = load_design(path)
+        p = resolve(d, load_catalogs())
+    except DesignError as exc:
+        raise LogError(f"{where}: declared.design: {exc}") from None
+    return {
+        "mechanism": d.mechanism, "lever_length_m": d.geometry.lever_length_m,
+        "central_height_m": 0.5 * (d.geometry.seat_height_low_m + d.geometry.seat_height_high_m),
+        "screw_lead_m": p.lead_m, "carrier_mass_kg": d.masses.carrier_mass_kg, "seat_mass_kg": d.masses.seat_mass_kg,
+        "drive_inertia_kg_m2": p.motor_inertia_kg_m2 + p.coupling_inertia_kg_m2 + p.screw_inertia_kg_m2,
+        "torque_constant": p.torque_constant, "spring_stiffness_N_m": p.spring_rate_N_m * p.spring_count,
+        "spring_preload_N": 0.0, "coulomb_friction_Nm": p.friction_torque_Nm, "gravity_m_s2": 9.81,
+    }
+
+
+def _read_sidecar(path: Path) -> tuple[dict, Declared]:
+    label = str(path)
+    if not path.is_file():
+        raise LogError(f"{label}: sidecar file not found (a log is NAME.csv plus NAME.yaml)")
+    meta = read_yaml(path, LogError)
+    if not isinstance(meta, dict):
+        raise LogError(f"{label}: expected a mapping at the top level")
+    exp = meta.get("experiment")
+    if exp is None:
+        raise LogError(f"{label}: field experiment is missing")
+    if exp not in EXPERIMENTS:
+        raise LogError(f"{label}: field experiment: {exp!r} not one of {', '.join(EXPERIMENTS)}")
+    dec = meta.get("declared")
+    if not isinstance(dec, dict):
+        raise LogError(f"{label}: field declared is missing or not a mapping")
+    if "design" in dec:
+        dpath = Path(dec["design"])
+        if not dpath.is_absolute():
+            dpath = (path.parent / dpath).resolve()
+        dec = {**_declared_from_design(dpath, label), **{k: v for k, v in dec.items() if k != "design"}}
+    mech = dec.get("mechanism")
+    if mech is None:
+        raise LogError(f"{label}: field declared.mechanism is missing")
+    if mech not in ("scott_russell", "kempe"):
+        raise LogError(f"{label}: field declared.mechanism: {mech!r} not one of scott_russell, kempe")
+    values = {}
+    for name, (lo, hi) in DECLARED_FIELDS.items():
+        if name not in dec:
+            raise LogError(f"{label}: field declared.{name} is missing")
+        v = dec[name]
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+            raise LogError(f"{label}: field declared.{name}: {v!r} is not a finite number")
+        if not lo <= v <= hi:
+            raise LogError(f"{label}: field declared.{name}: {v:g} outside its physical range [{lo:g}, {hi:g}]")
+        values[name] = float(v)
+    if values["lever_length_m"] <= values["central_height_m"]:
+        raise LogError(f"{label}: field declared.lever_length_m: {values['lever_length_m']:g} is shorter than "
+                       f"declared.central_height_m ({values['central_height_m']:g}); the lever cannot reach the central position")
+    return meta, Declared(mechanism=mech, **values)
+
+
+def read_log(csv_path: str | Path) -> RigLog:
+    """Read and validate ``NAME.csv`` and ``NAME.yaml``."""
+    csv_path = Path(csv_path)
+    label = str(csv_path)
+    if not csv_path.is_file():
+        raise LogError(f"{label}: file not found")
+    meta, declared = _read_sidecar(sidecar_path(csv_path))
+    with open(csv_path, newline="") as fh:
+        reader = csv.reader(fh)
+        try:
+            header = [h.strip() for h in next(reader)]
+        except StopIteration:
+            raise LogError(f"{label}: empty file (no header row)") from None
+        except csv.Error as exc:
+            raise LogError(f"{label} row 1: {exc}") from None
+        missing = [c for c in REQUIRED_COLUMNS if c not in header]
+        if missing:
+            raise LogError(f"{label}: header lacks required column(s) {', '.join(missing)}")
+        if len(set(header)) != len(header):
+            raise LogError(f"{label}: duplicate column names in the header")
+        wanted = [c for c in header if c in REQUIRED_COLUMNS or c in OPTIONAL_COLUMNS]
+        idx = [header.index(c) for c in wanted]
+        rows = []
+        for rownum, cells in enumerate(reader, start=2):
+            if len(cells) != len(header):
+                raise LogError(f"{label} row {rownum}: {len(cells)} cells, header has {len(header)} (truncated or malformed row)")
+            vals = []
+            for c, i in zip(wanted, idx):
+                cell = cells[i].strip()
+                if cell == "":
+                    raise LogError(f"{label} row {rownum} column {c}: missing value")
+                try:
+                    v = float(cell)
+                except ValueError:
+                    raise LogError(f"{label} row {rownum} column {c}: {cell!r} is not a number") from None
+                if not math.isfinite(v):
+                    raise LogError(f"{label} row {rownum} column {c}: {cell!r} is not a finite number")
+                vals.append(v)
+            rows.append(vals)
+    if len(rows) < 10:
+        raise LogError(f"{label}: only {len(rows)} data rows")
+    arr = np.asarray(rows)
+    data = {c: arr[:, j].copy() for j, c in enumerate(wanted)}
+    t = data["time_s"]
+    bad = np.flatnonzero(np.diff(t) <= 0)
+    if bad.size:
+        r = int(bad[0]) + 3
+        raise LogError(f"{label} row {r} column time_s: {t[bad[0] + 1]!r} does not increase (previous {t[bad[0]]!r})")
+    _check_ranges(label, data, declared)
+    return RigLog(csv_path, meta["experiment"], str(meta.get("description", "")), dict(meta.get("excitation") or {}),
+                  declared, data, tuple(c for c in header if c not in wanted))
+
+
+def _check_ranges(label: str, data: Mapping[str, np.ndarray], d: Declared) -> None:
+    k = d.screw_lead_m / (2 * math.pi)
+    if d.mechanism == "scott_russell":
+        x_c = math.sqrt(d.lever_length_m**2 - d.central_height_m**2)
+        # x = x_c - k theta must stay in (0, L): the lever cannot pass vertical or horizontal
+        th_max, th_min = x_c / k, -(d.lever_length_m - x_c) / k
+    else:
+        th_max, th_min = (d.lever_length_m - d.central_height_m) / k, -d.central_height_m / k
+    th = data["motor_angle_rad"]
+    for i in (int(np.argmax(th)), int(np.argmin(th))):
+        if not th_min < th[i] < th_max:
+            raise LogError(f"{label} row {i + 2} column motor_angle_rad: {th[i]:.6g} rad is outside the declared mechanism's "
+                           f"travel ({th_min:.4g} to {th_max:.4g} rad); degrees instead of radians?")
+    w = data["motor_speed_rad_s"]
+    i = int(np.argmax(np.abs(w)))
+    if abs(w[i]) > MAX_SPEED_RAD_S:
+        raise LogError(f"{label} row {i + 2} column motor_speed_rad_s: {w[i]:.6g} exceeds {MAX_SPEED_RAD_S:g} rad/s; rpm or deg/s instead of rad/s?")
+    z = data["seat_position_m"]
+    i = int(np.argmax(np.abs(z)))
+    if abs(z[i]) > d.lever_length_m:
+        raise LogError(f"{label} row {i + 2} column seat_position_m: {z[i]:.6g} m is larger than the lever ({d.lever_length_m:g} m); mm instead of m?")
+    tq = data["torque_ref_Nm"]
+    i = int(np.argmax(np.abs(tq)))
+    if abs(tq[i]) > MAX_TORQUE_NM:
+        raise LogError(f"{label} row {i + 2} column torque_ref_Nm: {tq[i]:.6g} exceeds {MAX_TORQUE_NM:g} N m")
+
+
+def write_log(csv_path: str | Path, data: Mapping[str, np.ndarray], sidecar: Mapping[str, Any]) -> Path:
+    """Write ``NAME.csv`` and ``NAME.yaml`` (each through a temporary file and a rename)."""
+    csv_path = Path(csv_path)
+    cols = [c for c in (*REQUIRED_COLUMNS, *OPTIONAL_COLUMNS) if c in data] + [c for c in data if c not in REQUIRED_COLUMNS + OPTIONAL_COLUMNS]
+    arr = np.column_stack([np.asarray(data[c], dtype=float) for c in cols])
+    lines = [",".join(cols)]
+    lines += [",".join(f"{v:.10g}" for v in row) for row in arr]
+    atomic_write_text(sidecar_path(csv_path), dump_yaml(dict(sidecar)))
+    atomic_write_text(csv_path, "\n".join(lines) + "\n")
+    return csv_path

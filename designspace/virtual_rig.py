@@ -1,0 +1,212 @@
+"""Virtual rig: writes contract logs of the paper's experiments with any mix of effects.
+
+The simulation is written independently of the identification's predictor: it integrates the
+Lagrange equation ``M(th) th'' + 0.5 M'(th) th'^2 = tau - Q - V'(th)`` with ``M = J + m_H k^2 + m_s y'(th)^2``,
+where ``y(th)`` is the rig's own kinematics and ``y'``, ``y''`` are central finite differences; friction is
+a Dahl state (Coulomb level possibly speed- and position-dependent); the drive delivers
+``K_m tau_ref(t - d)``; a position (P) and speed (PI) controller closes the loop at the 0.5 ms sample
+time. Sensors: rotary encoder 131 072 counts/rev, linear encoder 2 um, noisy drive speed.
+
+Effect parameters (``effects`` mapping, names as in the log contract):
+coulomb {coulomb_Nm}, viscous {viscous_Nm_s_rad}, stribeck {static_extra_Nm, stribeck_speed_rad_s},
+presliding {sigma0_Nm_rad}, position_friction {seat_friction_N}, cogging {amplitude_Nm, periods_per_rev, phase_rad},
+torque_constant {K_m}, inertia {inertia_extra_kg_m2}, payload {seat_payload_kg}, spring {stiffness_N_m, preload_N},
+lever_length {lever_length_m}, backlash {backlash_m}, compliance {stiffness_N_m}, delay {delay_s};
+and, outside the library, pickup {frequency_Hz, amplitude_Nm} (added to the logged torque only).
+"""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any, Mapping
+
+import numpy as np
+
+from .riglog import write_log
+
+ENCODER_COUNTS = 131072
+LINEAR_RESOLUTION_M = 2e-6
+SAMPLE_S = 0.5e-3
+LOCK_STIFFNESS_N_M = 7696.0 / 0.23e-3     # §6.5.2: 0.23 mm of lock deflection for 7696 N peak to peak
+
+PAPER_DESIGN1_RIG = {
+    # Design 1 on the rig without seat and springs (§6): seat frame ~10 kg, carrier 10 kg
+    "mechanism": "scott_russell", "lever_length_m": 0.260, "central_height_m": 0.120, "screw_lead_m": 0.010,
+    "carrier_mass_kg": 10.0, "seat_mass_kg": 10.0, "drive_inertia_kg_m2": 1.24e-4, "torque_constant": 1.0,
+    "spring_stiffness_N_m": 0.0, "spring_preload_N": 0.0, "coulomb_friction_Nm": 0.075, "gravity_m_s2": 9.81,
+}
+
+
+def _truth(declared: Mapping[str, Any], effects: Mapping[str, Mapping[str, float]]):
+    e = {k: dict(v) for k, v in (effects or {}).items()}
+    g = lambda name, key, default: float(e.get(name, {}).get(key, default))
+    return {
+        "J": declared["drive_inertia_kg_m2"] + g("inertia", "inertia_extra_kg_m2", 0.0),
+        "Km": g("torque_constant", "K_m", declared["torque_constant"]),
+        "ms": declared["seat_mass_kg"] + g("payload", "seat_payload_kg", 0.0),
+        "mH": declared["carrier_mass_kg"],
+        "ks": declared["spring_stiffness_N_m"] + g("spring", "stiffness_N_m", 0.0),
+        "p": declared["spring_preload_N"] + g("spring", "preload_N", 0.0),
+        "L": g("lever_length", "lever_length_m", declared["lever_length_m"]),
+        "Fc": declared["coulomb_friction_Nm"] + g("coulomb", "coulomb_Nm", 0.0),
+        "Fs": g("stribeck", "static_extra_Nm", 0.0), "ws": g("stribeck", "stribeck_speed_rad_s", 1.0),
+        "Fj": g("position_friction", "seat_friction_N", 0.0),
+        "b": g("viscous", "viscous_Nm_s_rad", 0.0),
+        "sigma0": g("presliding", "sigma0_Nm_rad", 2.0e4),
+        "Acog": g("cogging", "amplitude_Nm", 0.0), "ncog": g("cogging", "periods_per_rev", 1.0), "phcog": g("cogging", "phase_rad", 0.0),
+        "delay": g("delay", "delay_s", 0.0),
+        "kc": g("compliance", "stiffness_N_m", 1e13), "gap": g("backlash", "backlash_m", 0.0),
+        "pick_f": g("pickup", "frequency_Hz", 0.0), "pick_a": g("pickup", "amplitude_Nm", 0.0),
+        "g": declared["gravity_m_s2"],
+    }
+
+
+class _Kinematics:
+    """The rig's own seat-height function of the seat-side carrier coordinate (true lever length)."""
+
+    def __init__(self, declared, L_true):
+        self.k = declared["screw_lead_m"] / (2 * math.pi)
+        self.sr = declared["mechanism"] == "scott_russell"
+        yc = declared["central_height_m"]
+        # the initialisation puts the seat at its central height (paper §5.3), whatever the true lever length
+        self.xc = math.sqrt(L_true**2 - yc**2) if self.sr else 0.0
+        self.L = L_true
+        self.yc = yc
+        self.y0 = self.y(0.0)
+
+    def y(self, th):
+        if self.sr:
+            x = self.xc - self.k * th
+            return math.sqrt(self.L**2 - x * x)
+        return self.yc + self.k * th
+
+    def derivs(self, th, h=1e-5):
+        a, b, c = self.y(th - h), self.y(th), self.y(th + h)
+        return b, (c - a) / (2 * h), (c - 2 * b + a) / (h * h)
+
+
+def simulate_experiment(declared: Mapping[str, Any], effects: Mapping[str, Mapping[str, float]] | None = None, *,
+                        experiment: str = "slow_sine", duration_s: float = 20.0, frequency_Hz: float = 0.05,
+                        amplitude_rad: float | None = None, speed_rad_s: float = 31.4, step_s: float = 0.25,
+                        torque_amplitude_Nm: float = 4.8, seed: int = 0, substeps: int = 8,
+                        speed_noise_rad_s: float = 0.005) -> dict[str, np.ndarray]:
+    """Run one experiment and return the logged columns (SI)."""
+    tr = _truth(declared, effects or {})
+    kin = _Kinematics(declared, tr["L"])
+    k = kin.k
+    rng = np.random.default_rng(seed)
+    n = int(round(duration_s / SAMPLE_S))
+    dt = SAMPLE_S / substeps
+    if amplitude_rad is None:
+        # the stroke of ±40 mm at the seat, less a margin: nut travel over the lever ratio at the centre
+        amplitude_rad = 0.035 / (kin.derivs(0.0)[1])
+    # controller tuned on the declared model at the central position
+    _, yp0, _ = kin.derivs(0.0)
+    Jm = declared["drive_inertia_kg_m2"] + declared["carrier_mass_kg"] * k**2 + declared["seat_mass_kg"] * yp0**2
+    wc = 250.0
+    Kv, Ti, Kp = Jm * wc, 4.0 / wc, wc / 6.0
+    tau_max = 7.1 * 2
+    locked = experiment == "locked"
+    delay_n = int(round(tr["delay"] / dt))
+    buf = [0.0] * delay_n          # dead time in substeps (empty buffer: no delay)
+    th, w, alpha, F, integ, s_gap = 0.0, 0.0, 0.0, 0.0, 0.0, 1.0
+    q = 2 * math.pi / ENCODER_COUNTS
+    out = {c: np.empty(n) for c in ("time_s", "motor_angle_rad", "motor_speed_rad_s", "torque_ref_Nm", "seat_position_m",
+                                    "seat_accel_m_s2", "angle_ref_rad")}
+    tau_ref = 0.0
+    c_lock = None
+    seat_z = 0.0      # locked test: seat deflection against the lock [m]
+    defl = 0.0        # nut-to-seat deflection along the carrier (compliance + gap) [m]
+    for i in range(n):
+        t = i * SAMPLE_S
+        # ---- sensors
+        th_meas = round(th / q) * q
+        w_meas = w + speed_noise_rad_s * rng.standard_normal()
+        y, yp, ypp = kin.derivs(th)
+        if locked:
+            z = seat_z
+        else:
+            z = y - kin.y0 - (yp / k) * defl
+        z_meas = round(z / LINEAR_RESOLUTION_M) * LINEAR_RESOLUTION_M
+        # ---- controller
+        ramp = 0.5 * (1 - math.cos(math.pi * min(t, 1.0))) if t < 1.0 else 1.0
+        th_ref = 0.0
+        if experiment in ("slow_sine", "spring", "presliding", "free"):
+            th_ref = amplitude_rad * ramp * math.sin(2 * math.pi * frequency_Hz * t)
+            w_ff = amplitude_rad * ramp * 2 * math.pi * frequency_Hz * math.cos(2 * math.pi * frequency_Hz * t)
+            w_ref = w_ff + Kp * (th_ref - th_meas)
+        elif experiment == "speed_step":
+            phase = (t / step_s) % 4.0
+            w_ref = speed_rad_s * (1.0 if phase < 1 or phase >= 3 else -1.0) if t > 0.2 else 0.0
+        if locked:
+            tau_ref = torque_amplitude_Nm * ramp * math.sin(2 * math.pi * frequency_Hz * t)
+        else:
+            err = w_ref - w_meas
+            integ += err * SAMPLE_S / Ti
+            tau_ref = Kv * (err + integ)
+            if abs(tau_ref) > tau_max:
+                integ -= err * SAMPLE_S / Ti
+                tau_ref = math.copysign(tau_max, tau_ref)
+        out["time_s"][i] = t
+        out["motor_angle_rad"][i] = th_meas
+        out["motor_speed_rad_s"][i] = round(w_meas, 4)
+        out["torque_ref_Nm"][i] = tau_ref + (tr["pick_a"] * math.sin(2 * math.pi * tr["pick_f"] * t) if tr["pick_a"] else 0.0)
+        out["seat_position_m"][i] = z_meas
+        out["seat_accel_m_s2"][i] = (ypp * w * w + yp * alpha) + 0.01 * rng.standard_normal()
+        out["angle_ref_rad"][i] = th_ref
+        # ---- plant, substeps
+        for _ in range(substeps):
+            buf.append(tau_ref)
+            tau_del = tr["Km"] * buf.pop(0)
+            y, yp, ypp = kin.derivs(th)
+            # Dahl friction with a Coulomb level that may depend on speed (Stribeck) and position (joint friction)
+            Fc = tr["Fc"] + tr["Fs"] * math.exp(-(w / tr["ws"]) ** 2) + tr["Fj"] * abs(yp)
+            dth = w * dt
+            if Fc > 0:
+                F += tr["sigma0"] * (1.0 - math.copysign(1.0, dth) * F / Fc) * dth if dth != 0 else 0.0
+                F = max(-Fc, min(Fc, F))
+            else:
+                F = 0.0
+            Q = F + tr["b"] * w + tr["Acog"] * math.sin(tr["ncog"] * th + tr["phcog"])
+            if locked:
+                # seat held by the lock; the drivetrain (compliance + gap) carries the force quasi-statically
+                if c_lock is None:
+                    c_lock = (k / yp) ** 2 / LOCK_STIFFNESS_N_M
+                xh = k * th
+                u = abs(xh) - 0.5 * tr["gap"]
+                Fx = math.copysign(u * tr["kc"] / (1 + tr["kc"] * c_lock), xh) if u > 0 else 0.0
+                seat_z = Fx * (k / yp) / LOCK_STIFFNESS_N_M
+                M = tr["J"] + tr["mH"] * k * k
+                alpha = (tau_del - Q - Fx * k) / M
+            else:
+                M = tr["J"] + tr["mH"] * k * k + tr["ms"] * yp * yp
+                dM = 2 * tr["ms"] * yp * ypp
+                Fs_up = tr["p"] - tr["ks"] * (y - kin.y0)
+                dV = (tr["ms"] * tr["g"] - Fs_up) * yp
+                alpha = (tau_del - Q - dV - 0.5 * dM * w * w) / M
+                # nut-to-seat deflection (compliance + gap) under the seat-side force, quasi-static
+                Fseat = tr["ms"] * (ypp * w * w + yp * alpha + tr["g"]) - Fs_up
+                Fx = Fseat * yp / k
+                if abs(Fx) > 1.0:
+                    s_gap = math.copysign(1.0, Fx)
+                defl = Fx / tr["kc"] + 0.5 * tr["gap"] * s_gap
+            w += alpha * dt
+            th += w * dt
+    return out
+
+
+def write_experiment(path: str | Path, declared: Mapping[str, Any] | None = None, effects=None, *, experiment="slow_sine",
+                     description: str = "", **kw) -> Path:
+    """Simulate and write ``path`` (.csv) and its sidecar; ``declared`` defaults to Design 1 on the rig."""
+    declared = dict(declared or PAPER_DESIGN1_RIG)
+    data = simulate_experiment(declared, effects, experiment=experiment, **kw)
+    excitation = {"kind": "none"}
+    if experiment in ("slow_sine", "spring", "presliding", "free"):
+        excitation = {"kind": "sine", "frequency_Hz": kw.get("frequency_Hz", 0.05)}
+    elif experiment == "speed_step":
+        excitation = {"kind": "step", "speed_rad_s": kw.get("speed_rad_s", 31.4)}
+    elif experiment == "locked":
+        excitation = {"kind": "sine", "frequency_Hz": kw.get("frequency_Hz", 0.05), "torque_amplitude_Nm": kw.get("torque_amplitude_Nm", 4.8)}
+    sidecar = {"experiment": experiment, "description": description or f"virtual rig: {experiment}",
+               "excitation": excitation, "declared": declared}
+    return write_log(path, data, sidecar)
