@@ -114,8 +114,16 @@ def resolve(design: Design, catalogs: Catalogs | None = None) -> DesignParameter
         extra_compliance_m_N=extra,
         near_bearing_at_low=(st.nut_near_bearing_at == "low"),
         torque_constant=float(cal.get("torque_constant", {}).get("K_m", 1.0)) if isinstance(cal.get("torque_constant"), dict) else 1.0,
-        friction_torque_Nm=float(cal.get("coulomb", {}).get("coulomb_Nm", 0.0)) if isinstance(cal.get("coulomb"), dict) else 0.0,
+        friction_torque_Nm=_calibrated_friction(cal),
     )
+
+
+def _calibrated_friction(cal: Mapping[str, Any]) -> float:
+    """Friction at the motor shaft from an identification (``designspace identify --update``) [N m]."""
+    c = cal.get("coulomb")
+    if isinstance(c, dict):
+        return float(c.get("total_coulomb_Nm", c.get("coulomb_Nm", 0.0)))
+    return 0.0
 
 
 def envelope(p: Mapping[str, Any] | DesignParameters, req: Requirements | None = None, n_points: int = N_POINTS) -> dict[str, Any]:

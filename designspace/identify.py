@@ -351,14 +351,20 @@ class _Problem:
         self.y = np.concatenate(target) if target else np.zeros(0)
         self.floor = max((noise_floor(c, channel) for c in self.ctxs), default=0.0)
         self.n_eval = max(1, int(self.mask.sum()))
+        self._cache: dict = {}
 
     def columns(self, effect: Effect, nl):
-        """Effect columns, each passed through the same smoothing as the measured signals."""
-        parts = []
-        for c in self.ctxs:
-            X = np.asarray(effect.columns(c, nl), dtype=float)
-            parts.append(np.column_stack([c.smooth(X[:, j]) for j in range(X.shape[1])]))
-        return np.concatenate(parts, axis=0)
+        """Effect columns, each passed through the same smoothing as the measured signals (cached)."""
+        key = (effect.name, None if nl is None else float(nl))
+        if key not in self._cache:
+            parts = []
+            for c in self.ctxs:
+                X = np.asarray(effect.columns(c, nl), dtype=float)
+                parts.append(np.column_stack([c.smooth(X[:, j]) for j in range(X.shape[1])]))
+            if len(self._cache) > 400:
+                self._cache.clear()
+            self._cache[key] = np.concatenate(parts, axis=0)
+        return self._cache[key]
 
     def bandwidth_share(self, effect: Effect, nl, smoothed) -> float:
         """RMS of the smoothed columns over the RMS of the raw ones (1: inside the filter's passband)."""
@@ -369,9 +375,18 @@ class _Problem:
         return num / den if den > 0 else 1.0
 
     def _solve(self, X, y, rows):
+        """Least squares through the normal equations (few columns, many rows), lstsq if ill-conditioned."""
         if X is None or X.shape[1] == 0:
             return np.zeros(0)
-        coef, *_ = np.linalg.lstsq(X[rows], y[rows], rcond=None)
+        Xr = X[rows]
+        A = Xr.T @ Xr
+        b = Xr.T @ y[rows]
+        try:
+            if np.linalg.cond(A) < 1e10:
+                return np.linalg.solve(A, b)
+        except np.linalg.LinAlgError:
+            pass
+        coef, *_ = np.linalg.lstsq(Xr, y[rows], rcond=None)
         return coef
 
     def cv_sse(self, X, fixed):
@@ -399,6 +414,8 @@ def _best_nl(prob: _Problem, effect: Effect, base_X, base_fixed):
     if not grid:
         return None
     tr = prob.train & prob.mask
+    if effect.name == "cogging":
+        grid = _cogging_prescreen(prob, base_X, base_fixed, grid, tr)
 
     def train_sse(v):
         col = prob.columns(effect, v)
@@ -423,6 +440,17 @@ def _best_nl(prob: _Problem, effect: Effect, base_X, base_fixed):
     return best
 
 
+def _cogging_prescreen(prob: _Problem, base_X, base_fixed, grid, rows, keep: int = 3):
+    """Periods per revolution whose raw sin/cos columns carry the most residual power (one pass each)."""
+    y = prob.y - base_fixed
+    coef = prob._solve(base_X, y, rows)
+    r = (y - (base_X @ coef if coef.size else 0.0))[rows]
+    th = np.concatenate([c.th for c in prob.ctxs])[rows]
+    power = [abs(np.mean(r * np.exp(-1j * n * th))) for n in grid]
+    best = np.argsort(power)[::-1][:keep]
+    return tuple(grid[i] for i in sorted(best))
+
+
 def _jackknife(prob: _Problem, fit_fn):
     """Parameter spread over the ten time blocks (leave one block out): honest for correlated residuals."""
     starts = np.cumsum([0] + [len(c.t) for c in prob.ctxs])
@@ -443,6 +471,33 @@ def _jackknife(prob: _Problem, fit_fn):
 
 def _rms(x):
     return float(np.sqrt(np.mean(x**2))) if len(x) else None
+
+
+def _assemble(prob: _Problem, accepted):
+    X, fixed = None, np.zeros_like(prob.y)
+    for eff, nl in accepted:
+        col = prob.columns(eff, nl)
+        if eff.fixed:
+            fixed = fixed + col[:, 0]
+        else:
+            X = _with(X, col)
+    return X, fixed
+
+
+def _backward_eliminate(prob: _Problem, accepted):
+    """Drop, one at a time, any accepted effect whose removal costs less than ``MIN_GAIN`` of held-out error."""
+    accepted = list(accepted)
+    while len(accepted) > 1:
+        full = prob.cv_sse(*_assemble(prob, accepted))
+        costs = []
+        for i in range(len(accepted)):
+            rest = accepted[:i] + accepted[i + 1:]
+            costs.append(prob.cv_sse(*_assemble(prob, rest)) / full - 1 if full > 0 else 0.0)
+        i = int(np.argmin(costs))
+        if costs[i] >= MIN_GAIN:
+            break
+        accepted.pop(i)
+    return accepted
 
 
 def _diagnose_channel(ctxs, channel, names, diag):
@@ -488,6 +543,8 @@ def _diagnose_channel(ctxs, channel, names, diag):
         accepted.append((eff, nl))
         pool = [e for e in pool if e.name != eff.name]
         base_X, base_fixed, base_sse = X, fixed, prob.cv_sse(X, fixed)
+    accepted = _backward_eliminate(prob, accepted)
+    base_X, base_fixed = _assemble(prob, accepted)
     # final joint fit of the accepted effects, their parameters, uncertainty and error drop
     resid = prob.y - base_fixed
     coef = prob.fit(base_X, base_fixed)
@@ -498,14 +555,23 @@ def _diagnose_channel(ctxs, channel, names, diag):
         w = 0 if eff.fixed else prob.columns(eff, nl).shape[1]
         spans.append((col, w))
         col += w
+    # torque-channel coefficients are in reference units: a delivered torque is coefficient x K_m(true)/K_m(declared)
+    km_ratio_of = lambda cf: 1.0
+    for (eff, nl), (lo, w) in zip(accepted, spans):
+        if eff.name == "torque_constant":
+            km_ratio_of = lambda cf, lo=lo: 1.0 / (1.0 + cf[lo]) if cf.size else 1.0
+
+    def params_of(eff, nl, cf, lo, w):
+        scale = 1.0 if eff.name == "torque_constant" or channel != "torque" else km_ratio_of(cf)
+        return eff.to_params(cf[lo:lo + w] * scale if cf.size else cf, nl, prob.ctxs[0])
+
     sse_chain = prob.cv_sse(None, np.zeros_like(prob.y))
     X_so_far, fixed_so_far = None, np.zeros_like(prob.y)
     for (eff, nl), (lo, w) in zip(accepted, spans):
-        params = eff.to_params(coef[lo:lo + w], nl, prob.ctxs[0])
+        params = params_of(eff, nl, coef, lo, w)
 
         def refit(keep, lo=lo, w=w, eff=eff, nl=nl):
-            cf = prob._solve(base_X, prob.y - base_fixed, keep)
-            return eff.to_params(cf[lo:lo + w] if cf.size else cf, nl, prob.ctxs[0])
+            return params_of(eff, nl, prob._solve(base_X, prob.y - base_fixed, keep), lo, w)
 
         unc = _jackknife(prob, refit) if w else {}
         colv = prob.columns(eff, nl)

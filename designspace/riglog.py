@@ -150,6 +150,42 @@ def read_log(csv_path: str | Path) -> RigLog:
     if not csv_path.is_file():
         raise LogError(f"{label}: file not found")
     meta, declared = _read_sidecar(sidecar_path(csv_path))
+    data, header = _fast_read(csv_path)
+    if data is None:
+        data, header = _validating_read(csv_path, label)
+    wanted = [c for c in header if c in REQUIRED_COLUMNS or c in OPTIONAL_COLUMNS]
+    t = data["time_s"]
+    bad = np.flatnonzero(np.diff(t) <= 0)
+    if bad.size:
+        r = int(bad[0]) + 3
+        raise LogError(f"{label} row {r} column time_s: {t[bad[0] + 1]!r} does not increase (previous {t[bad[0]]!r})")
+    _check_ranges(label, data, declared)
+    return RigLog(csv_path, meta["experiment"], str(meta.get("description", "")), dict(meta.get("excitation") or {}),
+                  declared, data, tuple(c for c in header if c not in wanted))
+
+
+def _fast_read(csv_path: Path):
+    """pandas' C parser for well-formed files; ``(None, None)`` sends anything unusual to the validating reader."""
+    import pandas as pd
+
+    try:
+        df = pd.read_csv(csv_path, skipinitialspace=True)
+    except Exception:  # noqa: BLE001 - any parser complaint: let the validating reader name the place
+        return None, None
+    header = [str(h).strip() for h in df.columns]
+    if any(c not in header for c in REQUIRED_COLUMNS) or len(set(header)) != len(header) or len(df) < 10:
+        return None, None
+    wanted = [c for c in header if c in REQUIRED_COLUMNS or c in OPTIONAL_COLUMNS]
+    try:
+        arr = df[wanted].to_numpy(dtype=float)
+    except (ValueError, TypeError):
+        return None, None
+    if not np.all(np.isfinite(arr)) or df.isna().to_numpy().any():
+        return None, None
+    return {c: arr[:, j].copy() for j, c in enumerate(wanted)}, header
+
+
+def _validating_read(csv_path: Path, label: str):
     with open(csv_path, newline="") as fh:
         reader = csv.reader(fh)
         try:
@@ -185,15 +221,7 @@ def read_log(csv_path: str | Path) -> RigLog:
     if len(rows) < 10:
         raise LogError(f"{label}: only {len(rows)} data rows")
     arr = np.asarray(rows)
-    data = {c: arr[:, j].copy() for j, c in enumerate(wanted)}
-    t = data["time_s"]
-    bad = np.flatnonzero(np.diff(t) <= 0)
-    if bad.size:
-        r = int(bad[0]) + 3
-        raise LogError(f"{label} row {r} column time_s: {t[bad[0] + 1]!r} does not increase (previous {t[bad[0]]!r})")
-    _check_ranges(label, data, declared)
-    return RigLog(csv_path, meta["experiment"], str(meta.get("description", "")), dict(meta.get("excitation") or {}),
-                  declared, data, tuple(c for c in header if c not in wanted))
+    return {c: arr[:, j].copy() for j, c in enumerate(wanted)}, header
 
 
 def _check_ranges(label: str, data: Mapping[str, np.ndarray], d: Declared) -> None:

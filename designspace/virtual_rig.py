@@ -210,3 +210,41 @@ def write_experiment(path: str | Path, declared: Mapping[str, Any] | None = None
     sidecar = {"experiment": experiment, "description": description or f"virtual rig: {experiment}",
                "excitation": excitation, "declared": declared}
     return write_log(path, data, sidecar)
+
+
+W_PER_100RPM = 100 * 2 * math.pi / 60
+
+# The paper's sizes where it gives them (§6): 0.19 Nm Coulomb of which 0.075 is the motor's, 0.03 Nm per
+# 100 rpm, sigma0 0.5 Nm/deg, K_m 1.27, backlash 0.1 mm, 5.6 kN/mm; the rest are sizes of our choosing.
+# name: (effects, experiment, simulation options, [(effect, parameter, injected value, tolerance)])
+STANDARD_CASES = {
+    "coulomb": ({"coulomb": {"coulomb_Nm": 0.115}}, "slow_sine", {"frequency_Hz": 0.05, "duration_s": 20.0},
+                [("coulomb", "total_coulomb_Nm", 0.19, 0.10)]),
+    "viscous": ({"viscous": {"viscous_Nm_s_rad": 0.03 / W_PER_100RPM}}, "slow_sine", {"frequency_Hz": 0.5, "duration_s": 10.0},
+                [("viscous", "viscous_Nm_per_100rpm", 0.03, 0.10)]),
+    "stribeck": ({"stribeck": {"static_extra_Nm": 0.1, "stribeck_speed_rad_s": 2.0}}, "slow_sine", {"frequency_Hz": 0.1, "duration_s": 20.0},
+                 [("stribeck", "static_extra_Nm", 0.1, 0.10), ("stribeck", "stribeck_speed_rad_s", 2.0, 0.10)]),
+    "presliding": ({"presliding": {"sigma0_Nm_rad": 0.5 * 180 / math.pi}}, "presliding",
+                   {"frequency_Hz": 0.05, "amplitude_rad": math.radians(2.0), "duration_s": 40.0},
+                   [("presliding", "sigma0_Nm_deg", 0.5, 0.10)]),
+    "position_friction": ({"position_friction": {"seat_friction_N": 20.0}}, "slow_sine", {"frequency_Hz": 0.05, "duration_s": 20.0},
+                          [("position_friction", "seat_friction_N", 20.0, 0.10)]),
+    "cogging": ({"cogging": {"amplitude_Nm": 0.04, "periods_per_rev": 8, "phase_rad": 0.3}}, "slow_sine", {"frequency_Hz": 0.1, "duration_s": 20.0},
+                [("cogging", "amplitude_Nm", 0.04, 0.10), ("cogging", "periods_per_rev", 8, 0.0)]),
+    "torque_constant": ({"torque_constant": {"K_m": 1.27}}, "speed_step", {"duration_s": 8.0},
+                        [("torque_constant", "K_m", 1.27, 0.10)]),
+    "inertia": ({"inertia": {"inertia_extra_kg_m2": 0.5e-4}}, "speed_step", {"duration_s": 8.0},
+                [("inertia", "inertia_extra_kg_m2", 0.5e-4, 0.10)]),
+    "payload": ({"payload": {"seat_payload_kg": 5.0}}, "speed_step", {"duration_s": 8.0},
+                [("payload", "seat_payload_kg", 5.0, 0.10)]),
+    "spring": ({"spring": {"stiffness_N_m": 9230.0, "preload_N": 50.0}}, "spring", {"frequency_Hz": 0.5, "duration_s": 10.0},
+               [("spring", "stiffness_N_m", 9230.0, 0.10), ("spring", "preload_N", 50.0, 0.10)]),
+    "lever_length": ({"lever_length": {"lever_length_m": 0.264}}, "slow_sine", {"frequency_Hz": 0.5, "duration_s": 10.0},
+                     [("lever_length", "lever_length_m", 0.264, 0.10)]),
+    "backlash": ({"backlash": {"backlash_m": 0.1e-3}}, "locked", {"duration_s": 20.0},
+                 [("backlash", "backlash_m", 0.1e-3, 0.10)]),
+    "compliance": ({"compliance": {"stiffness_N_m": 5.6e6}}, "locked", {"duration_s": 20.0},
+                   [("compliance", "stiffness_N_m", 5.6e6, 0.10)]),
+    "delay": ({"delay": {"delay_s": 1e-3}}, "speed_step", {"duration_s": 8.0},
+              [("delay", "delay_s", 1e-3, 0.25)]),      # stated resolution: half the 0.5 ms sample (0.25 ms)
+}

@@ -1,0 +1,171 @@
+"""Measured-data loop: every effect of the log contract, clean logs, two effects, a disturbance outside the
+library, several logs at once, bad input, and the design update."""
+import builtins
+import json
+import math
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+import yaml
+
+from designspace.cli import main
+from designspace.errors import LogError
+from designspace.identify import contract_json, identify_logs
+from designspace.riglog import read_log
+from designspace.virtual_rig import PAPER_DESIGN1_RIG, STANDARD_CASES, W_PER_100RPM, write_experiment
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def _identify(path):
+    return contract_json(identify_logs([read_log(path)]))
+
+
+@pytest.mark.parametrize("name", list(STANDARD_CASES))
+def test_each_effect_is_found_with_its_parameters(tmp_path, name):
+    effects, exp, kw, checks = STANDARD_CASES[name]
+    path = write_experiment(tmp_path / f"{name}.csv", PAPER_DESIGN1_RIG, effects, experiment=exp, seed=3, **kw)
+    js = _identify(path)
+    added = {e["effect"]: e for e in js["effects_added"]}
+    assert set(added) == {checks[0][0]}, js["effects_added"]
+    for eff, key, injected, tol in checks:
+        got = added[eff]["params"][key]
+        assert got == pytest.approx(injected, rel=tol) if tol else got == injected, (eff, key, got)
+    channel = "position_rms_m" if exp == "locked" or name == "lever_length" else "torque_rms_Nm"
+    assert js["after"][channel] * 3 <= js["before"][channel]
+    assert not js["unexplained_residual"]
+    assert all(0 < e["error_drop"] <= 1 for e in js["effects_added"])
+
+
+@pytest.mark.parametrize("exp,kw", [("slow_sine", {"duration_s": 20.0}), ("speed_step", {"duration_s": 8.0}),
+                                    ("locked", {"duration_s": 20.0}), ("spring", {"duration_s": 10.0, "frequency_Hz": 0.5}),
+                                    ("presliding", {"duration_s": 40.0, "amplitude_rad": math.radians(2)})])
+def test_clean_logs_get_no_effect(tmp_path, exp, kw):
+    path = write_experiment(tmp_path / "clean.csv", PAPER_DESIGN1_RIG, None, experiment=exp, seed=5, **kw)
+    js = _identify(path)
+    assert js["effects_added"] == []
+    assert js["unexplained_residual"] is False
+
+
+def test_two_effects_are_both_found(tmp_path):
+    eff = {"coulomb": {"coulomb_Nm": 0.115}, "viscous": {"viscous_Nm_s_rad": 0.03 / W_PER_100RPM}}
+    js = _identify(write_experiment(tmp_path / "two.csv", PAPER_DESIGN1_RIG, eff, frequency_Hz=0.5, duration_s=10.0, seed=2))
+    added = {e["effect"]: e["params"] for e in js["effects_added"]}
+    assert set(added) == {"coulomb", "viscous"}
+    assert added["coulomb"]["total_coulomb_Nm"] == pytest.approx(0.19, rel=0.1)
+    assert added["viscous"]["viscous_Nm_per_100rpm"] == pytest.approx(0.03, rel=0.1)
+
+
+def test_disturbance_outside_the_library_is_flagged_not_explained(tmp_path):
+    eff = {"pickup": {"frequency_Hz": 50.0, "amplitude_Nm": 0.02}}
+    js = _identify(write_experiment(tmp_path / "hum.csv", PAPER_DESIGN1_RIG, eff, duration_s=20.0, seed=4))
+    assert js["effects_added"] == []
+    assert js["unexplained_residual"] is True
+    hz = float(js["residual_note"].split(" Hz")[0].split()[-1])
+    assert hz == pytest.approx(50.0, abs=0.5)          # Welch bins are 0.49 Hz wide
+
+
+def test_several_logs_share_parameters(tmp_path):
+    eff = {"coulomb": {"coulomb_Nm": 0.115}, "viscous": {"viscous_Nm_s_rad": 0.03 / W_PER_100RPM}}
+    paths = [write_experiment(tmp_path / f"s{f}.csv", PAPER_DESIGN1_RIG, eff, frequency_Hz=f, duration_s=d, seed=i)
+             for i, (f, d) in enumerate(((0.05, 20.0), (0.1, 10.0), (0.5, 6.0)))]
+    js = contract_json(identify_logs([read_log(p) for p in paths]))
+    assert js["log"] == [p.name for p in paths]
+    added = {e["effect"]: e["params"] for e in js["effects_added"]}
+    assert added["coulomb"]["total_coulomb_Nm"] == pytest.approx(0.19, rel=0.05)
+    assert added["viscous"]["viscous_Nm_per_100rpm"] == pytest.approx(0.03, rel=0.05)
+
+
+def test_logs_from_another_writer_and_only_the_two_files_are_read(tmp_path, monkeypatch):
+    src = write_experiment(tmp_path / "rig" / "a.csv", PAPER_DESIGN1_RIG, {"coulomb": {"coulomb_Nm": 0.115}}, duration_s=20.0, seed=6)
+    other = tmp_path / "bench"
+    other.mkdir()
+    df = pd.read_csv(src)
+    df["temperature_C"] = 21.5                           # unknown extra column, different order
+    df = df[["temperature_C", "seat_position_m", "time_s", "torque_ref_Nm", "motor_speed_rad_s", "motor_angle_rad"]]
+    df.to_csv(other / "run7.csv", index=False, float_format="%.9g")
+    meta = yaml.safe_load(src.with_suffix(".yaml").read_text())
+    (other / "run7.yaml").write_text(yaml.safe_dump({"declared": meta["declared"], "experiment": "slow_sine"}))
+    opened = []
+    real_open = builtins.open
+
+    def spy(file, *a, **k):
+        opened.append(str(file))
+        return real_open(file, *a, **k)
+
+    monkeypatch.setattr(builtins, "open", spy)
+    js = _identify(other / "run7.csv")
+    monkeypatch.setattr(builtins, "open", real_open)
+    data_files = {Path(f).name for f in opened if not f.endswith((".py", ".pyc", ".so")) and "site-packages" not in f}
+    assert data_files <= {"run7.csv", "run7.yaml"}
+    assert [e["effect"] for e in js["effects_added"]] == ["coulomb"]
+
+
+def test_sidecar_may_name_a_design(tmp_path):
+    path = write_experiment(tmp_path / "d.csv", PAPER_DESIGN1_RIG, None, duration_s=12.0, seed=7)
+    meta = yaml.safe_load(path.with_suffix(".yaml").read_text())
+    shutil.copy(ROOT / "designs" / "design1_scott_russell.yaml", tmp_path / "d1.yaml")
+    meta["declared"] = {"design": "d1.yaml", "seat_mass_kg": 10.0, "coulomb_friction_Nm": 0.075, "spring_stiffness_N_m": 0.0,
+                        "drive_inertia_kg_m2": PAPER_DESIGN1_RIG["drive_inertia_kg_m2"]}
+    path.with_suffix(".yaml").write_text(yaml.safe_dump(meta))
+    log = read_log(path)
+    assert log.declared.lever_length_m == 0.26 and log.declared.central_height_m == pytest.approx(0.12)
+    assert _identify(path)["effects_added"] == []
+
+
+@pytest.fixture
+def good_log(tmp_path):
+    return write_experiment(tmp_path / "g.csv", PAPER_DESIGN1_RIG, None, duration_s=3.0, seed=8)
+
+
+def _lines(path):
+    return path.read_text().splitlines()
+
+
+@pytest.mark.parametrize("mutate,expect", [
+    (lambda p: p.write_text("\n".join(_lines(p)[:-1] + [_lines(p)[-1].rsplit(",", 2)[0]]) + "\n"), "cells, header has"),
+    (lambda p: p.write_text(_lines(p)[0] + "\n" + "\n".join(_lines(p)[1:50] + [_lines(p)[50].replace(_lines(p)[50].split(",")[3], "nan", 1)] + _lines(p)[51:]) + "\n"),
+     "row 51 column torque_ref_Nm"),
+    (lambda p: p.write_text("\n".join(_lines(p)[:20] + [_lines(p)[21], _lines(p)[20]] + _lines(p)[22:]) + "\n"), "column time_s"),
+    (lambda p: p.with_suffix(".yaml").write_text(p.with_suffix(".yaml").read_text().replace("screw_lead_m", "screw_pitch")), "declared.screw_lead_m is missing"),
+    (lambda p: pd.read_csv(p).assign(motor_angle_rad=lambda d: np.degrees(d.motor_angle_rad)).to_csv(p, index=False), "degrees instead of radians"),
+    (lambda p: p.with_suffix(".yaml").write_text(p.with_suffix(".yaml").read_text().replace("carrier_mass_kg: 10.0", "carrier_mass_kg: -10.0")), "declared.carrier_mass_kg"),
+    (lambda p: p.with_suffix(".yaml").write_text(p.with_suffix(".yaml").read_text().replace("lever_length_m: 0.26", "lever_length_m: 0.1")), "lever_length_m"),
+])
+def test_bad_logs_give_one_line_errors(good_log, capsys, mutate, expect):
+    mutate(good_log)
+    with pytest.raises(LogError, match=None) as exc:
+        read_log(good_log)
+    assert expect in str(exc.value) and "\n" not in str(exc.value)
+    assert main(["identify", str(good_log)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and expect in err[0]
+
+
+def test_update_writes_calibration_that_evaluate_uses(tmp_path, capsys):
+    path = write_experiment(tmp_path / "k.csv", PAPER_DESIGN1_RIG, {"torque_constant": {"K_m": 1.27}}, experiment="speed_step",
+                            duration_s=8.0, seed=9)
+    design = tmp_path / "d1.yaml"
+    shutil.copy(ROOT / "designs" / "design1_scott_russell.yaml", design)
+    assert main(["evaluate", str(design), "--json"]) == 0
+    before = json.loads(capsys.readouterr().out)
+    assert main(["identify", str(path), "--update", str(design), "--report", str(tmp_path / "rep"), "--json"]) == 0
+    capsys.readouterr()
+    cal = yaml.safe_load(design.read_text())["calibration"]
+    assert cal["torque_constant"]["K_m"] == pytest.approx(1.27, rel=0.05)
+    assert main(["evaluate", str(design), "--json"]) == 0
+    after = json.loads(capsys.readouterr().out)
+    ratio = np.array(after["envelope"]["force_max_N"]) / np.array(before["envelope"]["force_max_N"])
+    np.testing.assert_allclose(ratio, cal["torque_constant"]["K_m"], rtol=1e-9)
+    for f in ("residuals.html", "candidates.csv", "parameters.csv", "report.md", "identification.json"):
+        assert (tmp_path / "rep" / f).stat().st_size > 0
+
+
+def test_identification_doc_is_current():
+    from designspace.identify_cli import identification_markdown
+
+    assert (ROOT / "docs" / "identification.md").read_text() == identification_markdown(), \
+        "regenerate with: designspace identify-report --write-doc docs/identification.md"
