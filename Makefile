@@ -22,6 +22,7 @@ test: $(STAMP)
 bench: $(STAMP)
 	$(PY) benchmarks/bench_evaluate.py
 	$(PY) benchmarks/bench_ride.py
+	$(PY) benchmarks/bench_identify.py
 
 reproduce-docs: $(STAMP)
 	$(PY) -m designspace.cli reproduce --write-doc docs/reproduction.md

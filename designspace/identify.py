@@ -446,7 +446,14 @@ def _cogging_prescreen(prob: _Problem, base_X, base_fixed, grid, rows, keep: int
     coef = prob._solve(base_X, y, rows)
     r = (y - (base_X @ coef if coef.size else 0.0))[rows]
     th = np.concatenate([c.th for c in prob.ctxs])[rows]
-    power = [abs(np.mean(r * np.exp(-1j * n * th))) for n in grid]
+    base = np.exp(-1j * th)
+    z = np.ones_like(base)
+    power, n_prev = [], 0
+    for n in grid:                        # e^{-i n th} by repeated multiplication (grid ascending integers)
+        for _ in range(int(n) - n_prev):
+            z *= base
+        n_prev = int(n)
+        power.append(abs(np.mean(r * z)))
     best = np.argsort(power)[::-1][:keep]
     return tuple(grid[i] for i in sorted(best))
 
