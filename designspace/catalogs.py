@@ -17,6 +17,7 @@ from typing import Any, Iterator, Mapping
 import yaml
 
 from .errors import CatalogError
+from .io import parse_finite
 
 PROVENANCE_COLUMNS = ("source", "location", "kind", "estimated_fields", "note")
 PROVENANCE_KINDS = ("datasheet", "paper", "measured", "estimated", "derived")
@@ -96,13 +97,7 @@ class Catalogs:
 
 
 def _parse_number(text: str, where: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise CatalogError(f"{where}: {text!r} is not a number") from None
-    if not math.isfinite(value):
-        raise CatalogError(f"{where}: {text!r} is not a finite number")
-    return value
+    return parse_finite(text, where, CatalogError)
 
 
 def load_family(name: str, spec: Mapping[str, Any], directory: Path) -> Family:

@@ -157,13 +157,9 @@ def identification_markdown() -> str:
 
 
 def cmd_identify_report(args) -> int:
-    from .io import atomic_write_text
+    from .io import write_doc_or_print
 
-    text = identification_markdown()
-    if args.write_doc:
-        atomic_write_text(args.write_doc, text)
-    else:
-        sys.stdout.write(text + "\n")
+    write_doc_or_print(identification_markdown(), args.write_doc)
     return 0
 
 

@@ -1,7 +1,9 @@
 """File helpers: YAML read with one-line errors, and atomic writes (temp file, then rename)."""
 from __future__ import annotations
 
+import math
 import os
+import sys
 import tempfile
 from pathlib import Path
 from typing import Any
@@ -50,3 +52,22 @@ def atomic_write_text(path: str | Path, text: str) -> Path:
 
 def dump_yaml(data: Any) -> str:
     return yaml.safe_dump(data, sort_keys=False, allow_unicode=True)
+
+
+def parse_finite(text: str, where: str, error_cls=DesignError) -> float:
+    """``float(text)``, or a one-line ``error_cls`` naming ``where`` when it is not a finite number."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise error_cls(f"{where}: {text!r} is not a number") from None
+    if not math.isfinite(value):
+        raise error_cls(f"{where}: {text!r} is not a finite number")
+    return value
+
+
+def write_doc_or_print(text: str, path: str | Path | None) -> None:
+    """A generated document: written atomically to ``path``, or printed when no path is given."""
+    if path:
+        atomic_write_text(path, text)
+    else:
+        sys.stdout.write(text + "\n")

@@ -225,13 +225,9 @@ def ride_report_markdown() -> str:
 
 
 def cmd_ride_report(args) -> int:
-    from .io import atomic_write_text
+    from .io import write_doc_or_print
 
-    text = ride_report_markdown()
-    if args.write_doc:
-        atomic_write_text(args.write_doc, text)
-    else:
-        sys.stdout.write(text + "\n")
+    write_doc_or_print(ride_report_markdown(), args.write_doc)
     return 0
 
 

@@ -15,7 +15,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from .errors import LogError
-from .io import atomic_write_text, dump_yaml, read_yaml
+from .io import atomic_write_text, dump_yaml, parse_finite, read_yaml
 
 REQUIRED_COLUMNS = ("time_s", "motor_angle_rad", "motor_speed_rad_s", "torque_ref_Nm", "seat_position_m")
 OPTIONAL_COLUMNS = ("seat_accel_m_s2", "angle_ref_rad")
@@ -210,13 +210,7 @@ def _validating_read(csv_path: Path, label: str):
                 cell = cells[i].strip()
                 if cell == "":
                     raise LogError(f"{label} row {rownum} column {c}: missing value")
-                try:
-                    v = float(cell)
-                except ValueError:
-                    raise LogError(f"{label} row {rownum} column {c}: {cell!r} is not a number") from None
-                if not math.isfinite(v):
-                    raise LogError(f"{label} row {rownum} column {c}: {cell!r} is not a finite number")
-                vals.append(v)
+                vals.append(parse_finite(cell, f"{label} row {rownum} column {c}", LogError))
             rows.append(vals)
     if len(rows) < 10:
         raise LogError(f"{label}: only {len(rows)} data rows")
