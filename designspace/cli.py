@@ -79,6 +79,15 @@ def cmd_reproduce(args) -> int:
     return 0
 
 
+def cmd_export(args) -> int:
+    from .design import load_design, load_requirements
+    from .export import export_yaml
+
+    path = export_yaml(load_design(args.design), args.output, load_requirements(args.requirements), seed=args.seed)
+    print(path)
+    return 0
+
+
 def cmd_catalog(args) -> int:
     from .catalogs import load_catalogs
 
@@ -116,6 +125,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true")
     p.add_argument("--write-doc", default=None, metavar="PATH", help="write the markdown report (docs/reproduction.md)")
     p.set_defaults(func=cmd_reproduce)
+
+    p = sub.add_parser("export", help="export a design with its evaluation summary and provenance (YAML)")
+    p.add_argument("design")
+    p.add_argument("-o", "--output", required=True)
+    p.add_argument("--requirements", default=None)
+    p.add_argument("--seed", type=int, default=None, help="search seed to record")
+    p.set_defaults(func=cmd_export)
 
     p = sub.add_parser("catalog", help="validate and list the catalogues")
     p.add_argument("family", nargs="?")

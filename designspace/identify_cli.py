@@ -14,29 +14,35 @@ def _fmt(v):
     return str(v)
 
 
+def residual_figure(diag):
+    """Plotly figure of each channel's residual before and after the added effects (decimated)."""
+    import numpy as np
+    from plotly.subplots import make_subplots
+
+    channels = list(diag.residuals_after)
+    fig = make_subplots(rows=max(1, len(channels)), cols=1, subplot_titles=[f"{ch} residual" for ch in channels])
+    for i, ch in enumerate(channels, start=1):
+        prob, after = diag.residuals_after[ch]
+        t = np.concatenate([c.t for c in prob.ctxs])
+        step = max(1, len(t) // 20000)
+        m = prob.mask
+        fig.add_scatter(x=t[m][::step], y=prob.y[m][::step], name=f"{ch} before", mode="lines", row=i, col=1)
+        fig.add_scatter(x=t[m][::step], y=after[m][::step], name=f"{ch} after", mode="lines", row=i, col=1)
+        fig.update_yaxes(title_text="N m" if ch == "torque" else "m", row=i, col=1)
+    fig.update_layout(height=380 * max(1, len(channels)), title="Residual (measured - model) before and after the added effects")
+    return fig
+
+
 def write_report(diag, out_dir: Path) -> None:
     """Residual plots before and after (plotly HTML), candidates table and identified parameters."""
-    import numpy as np
     import pandas as pd
-    import plotly.graph_objects as go
-    from plotly.subplots import make_subplots
 
     from .identify import contract_json
     from .io import atomic_write_text
 
     out_dir.mkdir(parents=True, exist_ok=True)
     js = contract_json(diag)
-    channels = list(diag.residuals_after)
-    fig = make_subplots(rows=len(channels), cols=1, subplot_titles=[f"{ch} residual" for ch in channels])
-    for i, ch in enumerate(channels, start=1):
-        prob, after = diag.residuals_after[ch]
-        t = np.concatenate([c.t + (j * 1e-9) for j, c in enumerate(prob.ctxs)])
-        step = max(1, len(t) // 20000)
-        m = prob.mask
-        fig.add_scatter(x=t[m][::step], y=prob.y[m][::step], name=f"{ch} before", mode="lines", row=i, col=1)
-        fig.add_scatter(x=t[m][::step], y=after[m][::step], name=f"{ch} after", mode="lines", row=i, col=1)
-        fig.update_yaxes(title_text="N m" if ch == "torque" else "m", row=i, col=1)
-    fig.update_layout(height=400 * len(channels), title="Residual (measured - model) before and after the added effects")
+    fig = residual_figure(diag)
     atomic_write_text(out_dir / "residuals.html", fig.to_html(include_plotlyjs="cdn"))
     atomic_write_text(out_dir / "candidates.csv", pd.DataFrame(js["candidates"]).to_csv(index=False))
     rows = []

@@ -52,3 +52,26 @@ def test_streamlit_serves_the_page():
     finally:
         proc.terminate()
         proc.wait(timeout=20)
+
+
+def test_design_explorer_page():
+    at = AppTest.from_file(str(ROOT / "app" / "pages" / "1_Design_explorer.py"), default_timeout=60).run()
+    assert not at.exception, at.exception
+    names = set(at.dataframe[0].value["name"])
+    assert "spring stress at largest deflection (Eq. 11 with q)" in names
+    at.sidebar.slider[0].set_value(300.0).run()       # a longer lever changes the evaluation
+    assert not at.exception
+
+
+def test_ride_page():
+    at = AppTest.from_file(str(ROOT / "app" / "pages" / "2_Ride_comfort.py"), default_timeout=120)
+    at.run()
+    assert not at.exception, at.exception
+
+
+def test_identification_page_with_a_virtual_rig_log():
+    at = AppTest.from_file(str(ROOT / "app" / "pages" / "3_Identification.py"), default_timeout=120).run()
+    assert not at.exception, at.exception
+    at.selectbox[0].set_value("coulomb").run()
+    assert not at.exception, at.exception
+    assert "coulomb" in set(at.dataframe[0].value["effect"])

@@ -104,3 +104,17 @@ def test_invalid_yaml_names_line(tmp_path):
 def test_catalog_command(capsys):
     assert main(["catalog", "--json"]) == 0
     assert json.loads(capsys.readouterr().out)["servomotors"]["rows"] >= 8
+
+
+def test_export_round_trip(tmp_path):
+    from designspace.design import load_design
+
+    out = tmp_path / "chosen.yaml"
+    assert main(["export", str(D1), "-o", str(out), "--seed", "7"]) == 0
+    back = load_design(out)
+    orig = load_design(D1)
+    assert back.model_dump(exclude={"provenance"}) == orig.model_dump(exclude={"provenance"})
+    prov = back.provenance
+    assert prov["seed"] == 7 and set(prov["catalog_sha256"]) >= {"servomotors", "ball_screws"}
+    assert prov["checks_passed"] is False and prov["failed_checks"]
+    assert main(["evaluate", str(out)]) == 0
