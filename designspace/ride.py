@@ -506,6 +506,7 @@ def scenario_figure(sims: dict):
         for i, (col, _) in enumerate(panels):
             fig.add_scatter(x=df["time_s"], y=df[col], name=name, legendgroup=name, showlegend=(i == 0),
                             row=i // 2 + 1, col=i % 2 + 1, line={"color": ["#444", "#1f77b4", "#d62728"][j % 3]})
+    fig.update_xaxes(title_text="time [s]", row=4)
     fig.update_layout(height=1000, title="Time responses")
     return fig
 

@@ -17,6 +17,16 @@ st.set_page_config(page_title="Identification", layout="wide")
 st.title("Identification from rig logs")
 
 tmp = Path(tempfile.mkdtemp(prefix="designspace-"))
+
+
+@st.cache_resource
+def _example(case: str) -> Path:
+    """A virtual-rig log for one standard case, written once per session of the server."""
+    effects, exp, kw = ({}, "slow_sine", {"duration_s": 20.0}) if case == "(none)" else STANDARD_CASES[case][:3]
+    out = Path(tempfile.mkdtemp(prefix="designspace-rig-")) / f"{case.strip('()')}.csv"
+    return write_experiment(out, PAPER_DESIGN1_RIG, effects, experiment=exp, **kw)
+
+
 source = st.radio("Log", ["virtual-rig example", "upload CSV + YAML"], horizontal=True)
 path = None
 if source == "upload CSV + YAML":
@@ -28,9 +38,8 @@ if source == "upload CSV + YAML":
         path.with_suffix(".yaml").write_bytes(up_yaml.getvalue())
 else:
     case = st.selectbox("Effect injected on the virtual rig", ["(none)"] + list(STANDARD_CASES))
-    effects, exp, kw = ({}, "slow_sine", {"duration_s": 20.0}) if case == "(none)" else STANDARD_CASES[case][:3]
     with st.spinner("Simulating the rig"):
-        path = write_experiment(tmp / f"{case.strip('()')}.csv", PAPER_DESIGN1_RIG, effects, experiment=exp, **kw)
+        path = _example(case)
 
 if path is not None:
     try:
