@@ -563,10 +563,10 @@ def _diagnose_channel(ctxs, channel, names, diag):
         spans.append((col, w))
         col += w
     # torque-channel coefficients are in reference units: a delivered torque is coefficient x K_m(true)/K_m(declared)
-    km_ratio_of = lambda cf: 1.0
-    for (eff, nl), (lo, w) in zip(accepted, spans):
-        if eff.name == "torque_constant":
-            km_ratio_of = lambda cf, lo=lo: 1.0 / (1.0 + cf[lo]) if cf.size else 1.0
+    km_col = next((lo for (eff, _), (lo, _) in zip(accepted, spans) if eff.name == "torque_constant"), None)
+
+    def km_ratio_of(cf):
+        return 1.0 / (1.0 + cf[km_col]) if km_col is not None and cf.size else 1.0
 
     def params_of(eff, nl, cf, lo, w):
         scale = 1.0 if eff.name == "torque_constant" or channel != "torque" else km_ratio_of(cf)

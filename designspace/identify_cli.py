@@ -120,7 +120,7 @@ def identification_markdown() -> str:
             js = contract_json(identify_logs([read_log(path)]))
             added = {e["effect"]: e for e in js["effects_added"]}
             ch = "position_rms_m" if exp == "locked" or name == "lever_length" else "torque_rms_Nm"
-            for eff, key, injected, tol in checks:
+            for eff, key, injected, _tol in checks:
                 got = added.get(eff, {}).get("params", {}).get(key)
                 unc = added.get(eff, {}).get("uncertainty", {}).get(key)
                 rows.append((name, exp, f"{eff}.{key}", injected, got, unc, js["before"][ch], js["after"][ch], ch,

@@ -80,7 +80,6 @@ def reproduction_rows(catalogs: Catalogs | None = None) -> list[Row]:
     jreason = (f"the motor inertia is not in the text (Table 2 lost); with {jnote.split(' from')[0]} the drivetrain mode "
                f"is lower; the paper's 89 Hz at 7.9 kN/mm implies J_tot = {j_implied * 1e4:.2f} kg cm^2")
     screw = catalogs["ball_screws"][d1.parts.ball_screw]
-    mat = catalogs["materials"][d1.parts.spring_material]
     sp = d1.spring
     top = math.radians(f1["lever_angle_max_deg"])
     nut_acc_simple = req.seat_accel_m_s2 * math.tan(top) / G
