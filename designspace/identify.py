@@ -476,6 +476,32 @@ def _jackknife(prob: _Problem, fit_fn):
     return out
 
 
+def _nl_jackknife(prob: _Problem, effect: Effect, nl: float, others) -> float | None:
+    """Jackknife spread of a fixed effect's nonlinear parameter: re-optimised with each time block left out,
+    the other accepted effects refitted alongside."""
+    X_o, fixed_o = _assemble(prob, others)
+    starts = np.cumsum([0] + [len(c.t) for c in prob.ctxs])
+    lo, hi = 0.8 * nl, 1.25 * nl
+
+    def sse(v, rows):
+        y = prob.y - fixed_o - prob.columns(effect, v)[:, 0]
+        coef = prob._solve(X_o, y, rows)
+        r = y[rows] - (X_o[rows] @ coef if coef.size else 0.0)
+        return float(np.sum(r**2))
+
+    est = []
+    for b in range(N_BLOCKS):
+        keep = prob.mask.copy()
+        for j in range(len(prob.ctxs)):
+            edges = np.linspace(starts[j], starts[j + 1], N_BLOCKS + 1).astype(int)
+            keep[edges[b]:edges[b + 1]] = False
+        res = optimize.minimize_scalar(lambda v: sse(v, keep), bounds=(lo, hi), method="bounded",
+                                       options={"xatol": 1e-6 * abs(nl)})
+        est.append(float(res.x))
+    est = np.array(est)
+    return float(math.sqrt((len(est) - 1) / len(est) * np.sum((est - est.mean()) ** 2)))
+
+
 def _rms(x):
     return float(np.sqrt(np.mean(x**2))) if len(x) else None
 
@@ -581,6 +607,13 @@ def _diagnose_channel(ctxs, channel, names, diag):
             return params_of(eff, nl, prob._solve(base_X, prob.y - base_fixed, keep), lo, w)
 
         unc = _jackknife(prob, refit) if w else {}
+        if eff.fixed and nl is not None:
+            others = [a for a in accepted if a[0].name != eff.name]
+            spread = _nl_jackknife(prob, eff, float(nl), others)
+            nl_name = next(k for k, v in params.items() if isinstance(v, float) and math.isclose(v, float(nl)))
+            unc = {nl_name: spread}
+            if eff.name == "presliding":
+                unc["sigma0_Nm_deg"] = spread * math.pi / 180
         colv = prob.columns(eff, nl)
         if eff.fixed:
             fixed_so_far = fixed_so_far + colv[:, 0]

@@ -157,7 +157,7 @@ def identification_markdown() -> str:
         err = "-" if got is None else f"{(got - inj) / inj:+.1%}"
         L.append(f"| {name} | {exp} | {key} | {inj:.4g} | {'-' if got is None else f'{got:.4g}'} | "
                  f"{'-' if unc is None else f'{unc:.2g}'} | {err} | {b:.3g} | {a:.3g} | {ch.split('_')[0]} | {added} |")
-    L += ["", "The delay is resolved to about half the 0.5 ms sample period. A clean log gets no effect; a log with a "
+    L += ["", "The delay is resolved to about half the 0.5 ms sample period (the jackknife spread is statistical only and does not include that systematic resolution). A clean log gets no effect; a log with a "
           "50 Hz pickup on the torque signal gets `unexplained_residual: true` and no effect (see the tests).", ""]
     return "\n".join(L)
 
