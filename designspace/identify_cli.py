@@ -105,8 +105,8 @@ def cmd_identify(args) -> int:
     return 0
 
 
-def identification_markdown() -> str:
-    """docs/identification.md: the method and a virtual-rig table for every effect."""
+def identification_markdown(progress=None) -> str:
+    """docs/identification.md: the method and a virtual-rig table for every effect; ``progress(i, n)`` per log."""
     import tempfile
 
     from .identify import contract_json, identify_logs
@@ -115,7 +115,9 @@ def identification_markdown() -> str:
 
     rows = []
     with tempfile.TemporaryDirectory() as d:
-        for name, (effects, exp, kw, checks) in STANDARD_CASES.items():
+        for i_case, (name, (effects, exp, kw, checks)) in enumerate(STANDARD_CASES.items(), start=1):
+            if progress:
+                progress(i_case, len(STANDARD_CASES))
             path = write_experiment(Path(d) / f"{name}.csv", PAPER_DESIGN1_RIG, effects, experiment=exp, seed=1, **kw)
             js = contract_json(identify_logs([read_log(path)]))
             added = {e["effect"]: e for e in js["effects_added"]}
@@ -165,7 +167,15 @@ def identification_markdown() -> str:
 def cmd_identify_report(args) -> int:
     from .io import write_doc_or_print
 
-    write_doc_or_print(identification_markdown(), args.write_doc)
+    from .ride_cli import _progress
+
+    prog, update = _progress("virtual-rig logs")
+    try:
+        text = identification_markdown(update)
+    finally:
+        if prog:
+            prog.stop()
+    write_doc_or_print(text, args.write_doc)
     return 0
 
 
