@@ -571,8 +571,9 @@ def _diagnose_channel(ctxs, channel, names, diag):
             break
         gain, eff, nl, X, fixed = max(trials, key=lambda t: t[0])
         heldout_rms = math.sqrt(base_sse / prob.n_eval)
-        if gain < MIN_GAIN or heldout_rms < 2 * prob.floor:
-            break                         # nothing that generalises, or only sensor-level noise is left
+        rms_drop = heldout_rms * (1 - math.sqrt(max(0.0, 1 - gain)))
+        if gain < MIN_GAIN or heldout_rms < 2 * prob.floor or rms_drop < 0.5 * prob.floor:
+            break                         # nothing that generalises, or nothing above the sensors' resolution
         accepted.append((eff, nl))
         pool = [e for e in pool if e.name != eff.name]
         base_X, base_fixed, base_sse = X, fixed, prob.cv_sse(X, fixed)

@@ -169,3 +169,18 @@ def test_identification_doc_is_current():
 
     assert (ROOT / "docs" / "identification.md").read_text() == identification_markdown(), \
         "regenerate with: designspace identify-report --write-doc docs/identification.md"
+
+
+def test_torque_constant_with_coulomb_on_a_slow_sine(tmp_path):
+    eff = {"torque_constant": {"K_m": 1.27}, "coulomb": {"coulomb_Nm": 0.115}}
+    js = _identify(write_experiment(tmp_path / "kc.csv", PAPER_DESIGN1_RIG, eff, frequency_Hz=0.1, duration_s=20.0, seed=10))
+    added = {e["effect"]: e["params"] for e in js["effects_added"]}
+    assert set(added) == {"torque_constant", "coulomb"}
+    assert added["torque_constant"]["K_m"] == pytest.approx(1.27, rel=0.02)
+    assert added["coulomb"]["total_coulomb_Nm"] == pytest.approx(0.19, rel=0.05)   # delivered torque, scaled by K_m
+
+
+def test_coulomb_on_a_speed_step_adds_nothing_else(tmp_path):
+    js = _identify(write_experiment(tmp_path / "cs.csv", PAPER_DESIGN1_RIG, {"coulomb": {"coulomb_Nm": 0.115}},
+                                    experiment="speed_step", duration_s=8.0, seed=11))
+    assert [e["effect"] for e in js["effects_added"]] == ["coulomb"]
