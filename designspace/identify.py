@@ -458,21 +458,30 @@ def _cogging_prescreen(prob: _Problem, base_X, base_fixed, grid, rows, keep: int
     return tuple(grid[i] for i in sorted(best))
 
 
-def _jackknife(prob: _Problem, fit_fn):
-    """Parameter spread over the ten time blocks (leave one block out): honest for correlated residuals."""
+def _leave_one_block_out(prob: _Problem):
+    """The evaluation mask with one of the ten time blocks (of every log) left out, block by block."""
     starts = np.cumsum([0] + [len(c.t) for c in prob.ctxs])
-    est = []
     for b in range(N_BLOCKS):
         keep = prob.mask.copy()
         for j in range(len(prob.ctxs)):
             edges = np.linspace(starts[j], starts[j + 1], N_BLOCKS + 1).astype(int)
             keep[edges[b]:edges[b + 1]] = False
-        est.append(fit_fn(keep))
+        yield keep
+
+
+def _jack_spread(vals) -> float:
+    vals = np.asarray(vals, float)
+    return float(math.sqrt((len(vals) - 1) / len(vals) * np.sum((vals - vals.mean()) ** 2)))
+
+
+def _jackknife(prob: _Problem, fit_fn):
+    """Parameter spread over the ten time blocks (leave one block out): honest for correlated residuals."""
+    est = [fit_fn(keep) for keep in _leave_one_block_out(prob)]
     out = {}
     for k in est[0]:
-        vals = np.array([e[k] for e in est if isinstance(e.get(k), (int, float)) and math.isfinite(e[k])], float)
+        vals = [e[k] for e in est if isinstance(e.get(k), (int, float)) and math.isfinite(e[k])]
         if len(vals) > 1:
-            out[k] = float(math.sqrt((len(vals) - 1) / len(vals) * np.sum((vals - vals.mean()) ** 2)))
+            out[k] = _jack_spread(vals)
     return out
 
 
@@ -480,7 +489,6 @@ def _nl_jackknife(prob: _Problem, effect: Effect, nl: float, others) -> float | 
     """Jackknife spread of a fixed effect's nonlinear parameter: re-optimised with each time block left out,
     the other accepted effects refitted alongside."""
     X_o, fixed_o = _assemble(prob, others)
-    starts = np.cumsum([0] + [len(c.t) for c in prob.ctxs])
     lo, hi = 0.8 * nl, 1.25 * nl
 
     def sse(v, rows):
@@ -489,17 +497,9 @@ def _nl_jackknife(prob: _Problem, effect: Effect, nl: float, others) -> float | 
         r = y[rows] - (X_o[rows] @ coef if coef.size else 0.0)
         return float(np.sum(r**2))
 
-    est = []
-    for b in range(N_BLOCKS):
-        keep = prob.mask.copy()
-        for j in range(len(prob.ctxs)):
-            edges = np.linspace(starts[j], starts[j + 1], N_BLOCKS + 1).astype(int)
-            keep[edges[b]:edges[b + 1]] = False
-        res = optimize.minimize_scalar(lambda v: sse(v, keep), bounds=(lo, hi), method="bounded",
-                                       options={"xatol": 1e-6 * abs(nl)})
-        est.append(float(res.x))
-    est = np.array(est)
-    return float(math.sqrt((len(est) - 1) / len(est) * np.sum((est - est.mean()) ** 2)))
+    est = [optimize.minimize_scalar(lambda v, keep=keep: sse(v, keep), bounds=(lo, hi), method="bounded",
+                                    options={"xatol": 1e-6 * abs(nl)}).x for keep in _leave_one_block_out(prob)]
+    return _jack_spread(est)
 
 
 def _rms(x):
