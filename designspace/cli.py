@@ -10,16 +10,7 @@ import sys
 from typing import Sequence
 
 from .errors import DesignspaceError
-
-
-def _fmt(v) -> str:
-    if v is None:
-        return "-"
-    if isinstance(v, (list, tuple)):
-        return "[" + ", ".join(_fmt(x) for x in v) + "]"
-    if isinstance(v, float):
-        return f"{v:.4g}"
-    return str(v)
+from .terminal import fmt as _fmt
 
 
 def _print_table(headers: list[str], rows: list[list], title: str | None = None) -> None:

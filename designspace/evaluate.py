@@ -36,7 +36,6 @@ class DesignParameters:
     max_torque_Nm: float
     rated_torque_Nm: float
     rated_speed_rad_s: float
-    max_speed_motor_rad_s: float
     motor_inertia_kg_m2: float
     coupling_inertia_kg_m2: float
     screw_inertia_kg_m2: float
@@ -96,7 +95,6 @@ def resolve(design: Design, catalogs: Catalogs | None = None) -> DesignParameter
         max_torque_Nm=motor["max_torque_Nm"],
         rated_torque_Nm=motor["rated_torque_Nm"],
         rated_speed_rad_s=motor["rated_speed_rad_s"],
-        max_speed_motor_rad_s=motor["max_speed_rad_s"],
         motor_inertia_kg_m2=j_motor,
         coupling_inertia_kg_m2=coup["inertia_kg_m2"],
         screw_inertia_kg_m2=screw["inertia_per_length_kg_m2_per_m"] * g.screw_length_m,
@@ -113,17 +111,19 @@ def resolve(design: Design, catalogs: Catalogs | None = None) -> DesignParameter
         screw_free_length_min_m=free_min,
         extra_compliance_m_N=extra,
         near_bearing_at_low=(st.nut_near_bearing_at == "low"),
-        torque_constant=float(cal.get("torque_constant", {}).get("K_m", 1.0)) if isinstance(cal.get("torque_constant"), dict) else 1.0,
-        friction_torque_Nm=_calibrated_friction(cal),
+        torque_constant=_calibrated(cal, "torque_constant", ("K_m",), 1.0),
+        friction_torque_Nm=_calibrated(cal, "coulomb", ("total_coulomb_Nm", "coulomb_Nm"), 0.0),
     )
 
 
-def _calibrated_friction(cal: Mapping[str, Any]) -> float:
-    """Friction at the motor shaft from an identification (``designspace identify --update``) [N m]."""
-    c = cal.get("coulomb")
-    if isinstance(c, dict):
-        return float(c.get("total_coulomb_Nm", c.get("coulomb_Nm", 0.0)))
-    return 0.0
+def _calibrated(cal: Mapping[str, Any], effect: str, keys: tuple[str, ...], default: float) -> float:
+    """A parameter of an identified effect (``designspace identify --update``): the first of ``keys`` present."""
+    params = cal.get(effect)
+    if isinstance(params, dict):
+        for key in keys:
+            if key in params:
+                return float(params[key])
+    return default
 
 
 def envelope(p: Mapping[str, Any] | DesignParameters, req: Requirements | None = None, n_points: int = N_POINTS) -> dict[str, Any]:
@@ -163,7 +163,7 @@ def envelope(p: Mapping[str, Any] | DesignParameters, req: Requirements | None =
     k_screw = stiffness.screw_axial_stiffness_N_m(
         p["screw_core_diameter_m"], p["screw_free_length_min_m"] + _m.fabs(x - x_near), p["screw_youngs_modulus_Pa"]
     )
-    k_spin = 1 / (1 / p["bearing_stiffness_N_m"] + 1 / p["nut_stiffness_N_m"] + 1 / k_screw + p["extra_compliance_m_N"])
+    k_spin = stiffness.drivetrain_stiffness_N_m(p["bearing_stiffness_N_m"], p["nut_stiffness_N_m"], k_screw, p["extra_compliance_m_N"])
     m2 = drive.reflected_mass_at_seat_kg(r, p["carrier_mass_kg"], j_tot, lead)
     k1 = p["spring_rate_N_m"] * p["spring_count"]
     f1, f2 = stiffness.two_mass_frequencies_Hz(k1, p["seat_mass_kg"], k_spin * r**2, m2)
@@ -301,8 +301,8 @@ def evaluate(design: Design, requirements: Requirements | None = None, catalogs:
         _check("seat force at max torque, lowest over stroke (Eq. 9)", np.min(env["force_max_N"]), req.seat_force_N, "N", ">="),
         _check("seat acceleration at max torque, lowest over stroke (Eq. 9)", np.min(a_max), req.seat_accel_m_s2, "m/s^2", ">=",
                note=f"required acceleration reached over {covered:.0%} of the stroke"),
-        _check("required motor torque (Eq. 8, no inertia)", torque_req, motor["max_torque_Nm"], "N m", "<="),
-        _check("required motor speed (Eq. 7)", omega_req, motor["rated_speed_rad_s"], "rad/s", "<="),
+        _check("required motor torque (Eq. 8, no inertia)", torque_req, p.max_torque_Nm, "N m", "<="),
+        _check("required motor speed (Eq. 7)", omega_req, p.rated_speed_rad_s, "rad/s", "<="),
         _check("spindle speed against its permissible speed", omega_req, req.spindle_speed_fraction * screw_max_speed, "rad/s", "<=",
                note=f"{req.spindle_speed_fraction:.0%} of the catalogue maximum"),
         _check("spindle critical speed margin", omega_req, req.critical_speed_fraction * crit, "rad/s", "<=",
@@ -312,7 +312,7 @@ def evaluate(design: Design, requirements: Requirements | None = None, catalogs:
                note="nut travel + nut length + thread run-out"),
         _check("nut acceleration at required seat motion", np.max(env["nut_accel_required_m_s2"]), req.nut_accel_max_m_s2, "m/s^2", "<=",
                severity="advisory", note="preferably below 1 g (§3.1.2, Zou et al.)"),
-        _check("coupling rated torque against motor max torque", coup["rated_torque_Nm"], motor["max_torque_Nm"], "N m", ">="),
+        _check("coupling rated torque against motor max torque", coup["rated_torque_Nm"], p.max_torque_Nm, "N m", ">="),
         _check("spring total stiffness", k_total,
                [req.spring_stiffness_N_m * (1 - req.spring_stiffness_tolerance), req.spring_stiffness_N_m * (1 + req.spring_stiffness_tolerance)],
                "N/m", "within"),
@@ -322,11 +322,12 @@ def evaluate(design: Design, requirements: Requirements | None = None, catalogs:
         _check("installation height", g.seat_height_high_m + req.joint_allowance_m, req.installation_height_m, "m", "<="),
         _check("installation length (both mechanisms)", footprint, req.installation_length_m, "m", "<="),
     ]
-    if not math.isnan(motor.get("flange_m", math.nan) or math.nan):
-        checks.append(_check("motor flange within installation height", motor["flange_m"], req.installation_height_m, "m", "<="))
+    flange = motor.get("flange_m")            # None where the catalogue does not give it
+    if flange is not None:
+        checks.append(_check("motor flange within installation height", flange, req.installation_height_m, "m", "<="))
     if req.seat_force_rms_N is not None:
         rms_torque = drive.motor_torque_Nm(req.seat_force_rms_N / float(np.min(env["transmission_ratio"])), p.lead_m, p.efficiency)
-        checks.append(_check("RMS motor torque (thermal)", rms_torque, motor["rated_torque_Nm"], "N m", "<=",
+        checks.append(_check("RMS motor torque (thermal)", rms_torque, p.rated_torque_Nm, "N m", "<=",
                              note="RMS seat force at the lowest transmission ratio"))
 
     if design.mechanism == "scott_russell":
@@ -334,7 +335,6 @@ def evaluate(design: Design, requirements: Requirements | None = None, catalogs:
         lever = {"lever_load_F1_N": lf[0], "lever_load_F2_N": lf[1], "short_lever_force_N": lf[2]}
     else:
         lever = {"lever_force_N": loads.kempe_lever_force_N(f_act_max, phi_min)}
-    screw_data = catalogs["ball_screws"][design.parts.ball_screw]
     figures = {
         "lever_angle_min_deg": math.degrees(phi_min),
         "lever_angle_max_deg": math.degrees(float(np.max(env["lever_angle_rad"]))),
@@ -364,7 +364,7 @@ def evaluate(design: Design, requirements: Requirements | None = None, catalogs:
         "frequency_high_min_Hz": float(np.min(env["frequency_high_Hz"])),
         "frequency_high_max_Hz": float(np.max(env["frequency_high_Hz"])),
         "friction_torque_estimate_Nm": drive.friction_torque_estimate_Nm(
-            p.max_torque_Nm, screw_data["efficiency"], design.efficiency.guide, design.efficiency.bearing, design.efficiency.bearings_in_path),
+            p.max_torque_Nm, screw["efficiency"], design.efficiency.guide, design.efficiency.bearing, design.efficiency.bearings_in_path),
         "backlash_m": backlash,
         "critical_speed_rad_s": crit,
         "footprint_m": footprint,

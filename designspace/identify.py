@@ -102,7 +102,7 @@ def nominal_context(log: RigLog, lever_length_m: float | None = None) -> Context
     a[0], a[-1] = a[1], a[-2]
     w_f = _sg(w, dt)
     L = d.lever_length_m if lever_length_m is None else lever_length_m
-    y, yd, ydd, dydth = seat_kinematics(d.mechanism, L, d.central_height_m, d.screw_lead_m, th, w, a)
+    y, _, ydd, dydth = seat_kinematics(d.mechanism, L, d.central_height_m, d.screw_lead_m, th, w, a)
     zero = np.zeros(1)
     y0 = seat_kinematics(d.mechanism, L, d.central_height_m, d.screw_lead_m, zero, zero, zero)[0][0]
     k = d.screw_lead_m / (2 * math.pi)
@@ -148,12 +148,16 @@ class Effect:
     signature: str                        # what the residual correlates with
     columns: Callable[[Context, float | None], np.ndarray]
     to_params: Callable[[np.ndarray, float | None, Context], dict]
-    nonlinear: Sequence[float] | None = None      # candidate values of the one nonlinear parameter
-    refine: tuple[float, float] | None = None     # bounds for a scalar refinement (log space when positive)
+    nonlinear: Sequence[float] | Callable[[Context], Sequence[float]] | None = None  # grid of the nonlinear parameter
+    refine: bool = False      # refine the best grid value between its neighbours (bounded scalar search)
     experiments: tuple[str, ...] | None = None    # where the effect is identifiable (None: everywhere)
     valid: Callable[[dict], bool] | None = None   # physical plausibility of the fitted parameters
     fixed: bool = False       # the column enters with coefficient 1: the nonlinear parameter carries the size
     edge_ok: bool = False     # the nonlinear parameter is a nuisance (order, smoothing): its grid edge is acceptable
+    prescreen: Callable | None = None   # (problem, residual rows, grid) -> the few grid values worth a full fit
+
+    def grid(self, c: Context) -> Sequence[float]:
+        return tuple(self.nonlinear(c)) if callable(self.nonlinear) else tuple(self.nonlinear or ())
 
 
 def _K(c: Context) -> float:
@@ -164,15 +168,37 @@ def _col(*cols):
     return np.column_stack(cols)
 
 
-
-
-
 def _k(c):
     return c.log.declared.screw_lead_m / (2 * math.pi)
 
 
-def _fc_total(c):
+def _declared_coulomb(c):
     return c.log.declared.coulomb_friction_Nm
+
+
+def _lever_grid(c: Context):
+    L = c.log.declared.lever_length_m
+    if c.log.declared.mechanism != "scott_russell":
+        return ()
+    return tuple(L * f for f in np.linspace(0.9, 1.1, 41) if L * f > c.log.declared.central_height_m + 0.05)
+
+
+def _cogging_prescreen(prob: _Problem, base_X, base_fixed, grid, rows, keep: int = 3):
+    """Periods per revolution whose raw sin/cos columns carry the most residual power (one pass each)."""
+    y = prob.y - base_fixed
+    coef = prob._solve(base_X, y, rows)
+    r = (y - (base_X @ coef if coef.size else 0.0))[rows]
+    th = np.concatenate([c.th for c in prob.ctxs])[rows]
+    base = np.exp(-1j * th)
+    z = np.ones_like(base)
+    power, n_prev = [], 0
+    for n in grid:                        # e^{-i n th} by repeated multiplication (grid ascending integers)
+        for _ in range(int(n) - n_prev):
+            z *= base
+        n_prev = int(n)
+        power.append(abs(np.mean(r * z)))
+    best = np.argsort(power)[::-1][:keep]
+    return tuple(grid[i] for i in sorted(best))
 
 
 EFFECTS: dict[str, Effect] = {}
@@ -184,19 +210,19 @@ def _register(e: Effect):
 
 _register(Effect("coulomb", "torque", "a step with the sign of the motor speed",
                  lambda c, nl: _col(c.sgn / _K(c)),
-                 lambda p, nl, c: {"coulomb_Nm": p[0], "total_coulomb_Nm": _fc_total(c) + p[0]}))
+                 lambda p, nl, c: {"coulomb_Nm": p[0], "total_coulomb_Nm": _declared_coulomb(c) + p[0]}))
 _register(Effect("viscous", "torque", "proportional to the motor speed",
                  lambda c, nl: _col(c.w / _K(c)),
                  lambda p, nl, c: {"viscous_Nm_s_rad": p[0], "viscous_Nm_per_100rpm": p[0] * 100 * 2 * math.pi / 60}))
 _register(Effect("stribeck", "torque", "a speed-sign step that decays as the speed rises",
                  lambda c, nl: _col(c.sgn * np.exp(-(c.w_f / nl) ** 2) / _K(c)),
                  lambda p, nl, c: {"static_extra_Nm": p[0], "stribeck_speed_rad_s": nl},
-                 nonlinear=tuple(np.geomspace(0.3, 30, 13)), refine=(0.1, 100.0),
+                 nonlinear=tuple(np.geomspace(0.3, 30, 13)), refine=True,
                  valid=lambda q: q["static_extra_Nm"] > 0))
 _register(Effect("presliding", "torque", "hysteresis against displacement just after each reversal",
-                 lambda c, nl: _col(max(_fc_total(c), 1e-6) * (_dahl_unit(c.th, c.w_f, nl / max(_fc_total(c), 1e-6)) - c.sgn) / _K(c)),
+                 lambda c, nl: _col(max(_declared_coulomb(c), 1e-6) * (_dahl_unit(c.th, c.w_f, nl / max(_declared_coulomb(c), 1e-6)) - c.sgn) / _K(c)),
                  lambda p, nl, c: {"sigma0_Nm_rad": nl, "sigma0_Nm_deg": nl * math.pi / 180},
-                 nonlinear=tuple(np.geomspace(1.0, 3000.0, 16)), refine=(0.3, 1e4), fixed=True,
+                 nonlinear=tuple(np.geomspace(1.0, 3000.0, 16)), refine=True, fixed=True,
                  experiments=("presliding",)))
 _register(Effect("position_friction", "torque", "a speed-sign step whose size follows the transmission ratio",
                  lambda c, nl: _col(c.sgn * np.abs(c.dydth) / _K(c)),
@@ -205,7 +231,8 @@ _register(Effect("cogging", "torque", "periodic in the motor angle",
                  lambda c, nl: _col(np.sin(nl * c.th) / _K(c), np.cos(nl * c.th) / _K(c)),
                  lambda p, nl, c: {"amplitude_Nm": float(math.hypot(p[0], p[1])), "periods_per_rev": int(round(nl)),
                                    "phase_rad": float(math.atan2(p[1], p[0]))},
-                 nonlinear=tuple(float(n) for n in range(1, 73)), edge_ok=True))
+                 nonlinear=tuple(float(n) for n in range(1, 73)), edge_ok=True,
+                 prescreen=_cogging_prescreen))
 _register(Effect("torque_constant", "torque", "proportional to the whole predicted torque",
                  lambda c, nl: _col(c.tau_pred_raw),
                  lambda p, nl, c: {"K_m": c.log.declared.torque_constant / (1 + p[0]) if p[0] > -1 else math.inf},
@@ -224,11 +251,11 @@ _register(Effect("spring", "torque", "a force that grows with the seat position,
 _register(Effect("delay", "torque", "the rate of change of the torque (a lag)",
                  lambda c, nl: _col(_shift(c.tau_pred_raw, nl / c.dt) - c.tau_pred_raw),
                  lambda p, nl, c: {"delay_s": nl},
-                 nonlinear=tuple(np.arange(0.25e-3, 6.01e-3, 0.25e-3)), refine=(1e-5, 2e-2), fixed=True))
+                 nonlinear=tuple(np.arange(0.25e-3, 6.01e-3, 0.25e-3)), refine=True, fixed=True))
 _register(Effect("lever_length", "position", "seat-position error that grows with the stroke",
                  lambda c, nl: _col(_z_with_lever(c, nl) - c.z_pred_raw),
                  lambda p, nl, c: {"lever_length_m": nl},
-                 nonlinear=None, refine=None, fixed=True))
+                 nonlinear=_lever_grid, refine=True, fixed=True))
 _register(Effect("compliance", "position", "seat-position lag proportional to the nut force",
                  lambda c, nl: _col(-c.dydth / _k(c) * c.nut_force),
                  lambda p, nl, c: {"stiffness_N_m": 1 / p[0] if p[0] > 0 else math.inf,
@@ -253,13 +280,6 @@ def _z_with_lever(c: Context, L: float):
     y, *_ = seat_kinematics(d.mechanism, L, d.central_height_m, d.screw_lead_m, c.th, c.w, c.a)
     y0 = seat_kinematics(d.mechanism, L, d.central_height_m, d.screw_lead_m, z0, z0, z0)[0][0]
     return y - y0
-
-
-def _lever_grid(c: Context):
-    L = c.log.declared.lever_length_m
-    if c.log.declared.mechanism != "scott_russell":
-        return ()
-    return tuple(L * f for f in np.linspace(0.9, 1.1, 41) if L * f > c.log.declared.central_height_m + 0.05)
 
 
 # ----------------------------------------------------------------------------- diagnosis
@@ -410,12 +430,12 @@ def _with(X, extra):
 
 def _best_nl(prob: _Problem, effect: Effect, base_X, base_fixed):
     """Choose the nonlinear parameter on the training blocks only (then refine), so the CV stays honest."""
-    grid = _lever_grid(prob.ctxs[0]) if effect.name == "lever_length" else effect.nonlinear
+    grid = effect.grid(prob.ctxs[0])
     if not grid:
         return None
     tr = prob.train & prob.mask
-    if effect.name == "cogging":
-        grid = _cogging_prescreen(prob, base_X, base_fixed, grid, tr)
+    if effect.prescreen is not None:
+        grid = effect.prescreen(prob, base_X, base_fixed, grid, tr)
 
     def train_sse(v):
         col = prob.columns(effect, v)
@@ -430,7 +450,7 @@ def _best_nl(prob: _Problem, effect: Effect, base_X, base_fixed):
     if not effect.edge_ok and len(grid) > 2 and i in (0, len(grid) - 1):
         return None                       # optimum on the edge of the search range: not identified, refuse
     best = grid[i]
-    if effect.refine or effect.name == "lever_length":
+    if effect.refine:
         lo, hi = grid[max(i - 1, 0)], grid[min(i + 1, len(grid) - 1)]
         if lo < hi:
             res = optimize.minimize_scalar(train_sse, bounds=(lo, hi), method="bounded",
@@ -438,24 +458,6 @@ def _best_nl(prob: _Problem, effect: Effect, base_X, base_fixed):
             if res.fun <= scores[i]:
                 best = float(res.x)
     return best
-
-
-def _cogging_prescreen(prob: _Problem, base_X, base_fixed, grid, rows, keep: int = 3):
-    """Periods per revolution whose raw sin/cos columns carry the most residual power (one pass each)."""
-    y = prob.y - base_fixed
-    coef = prob._solve(base_X, y, rows)
-    r = (y - (base_X @ coef if coef.size else 0.0))[rows]
-    th = np.concatenate([c.th for c in prob.ctxs])[rows]
-    base = np.exp(-1j * th)
-    z = np.ones_like(base)
-    power, n_prev = [], 0
-    for n in grid:                        # e^{-i n th} by repeated multiplication (grid ascending integers)
-        for _ in range(int(n) - n_prev):
-            z *= base
-        n_prev = int(n)
-        power.append(abs(np.mean(r * z)))
-    best = np.argsort(power)[::-1][:keep]
-    return tuple(grid[i] for i in sorted(best))
 
 
 def _leave_one_block_out(prob: _Problem):
@@ -550,7 +552,7 @@ def _diagnose_channel(ctxs, channel, names, diag):
             if eff.experiments and not any(c.log.experiment in eff.experiments for c in prob.ctxs):
                 continue
             nl = _best_nl(prob, eff, base_X, base_fixed)
-            if (eff.nonlinear is not None or eff.name == "lever_length") and nl is None:
+            if eff.nonlinear is not None and nl is None:
                 first_round.setdefault(eff.name, 0.0)
                 continue
             col = prob.columns(eff, nl)

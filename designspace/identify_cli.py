@@ -7,11 +7,8 @@ import sys
 from datetime import datetime, timezone
 from pathlib import Path
 
-
-def _fmt(v):
-    if isinstance(v, float):
-        return f"{v:.4g}"
-    return str(v)
+from .terminal import fmt as _fmt
+from .terminal import progress
 
 
 def residual_figure(diag):
@@ -53,7 +50,7 @@ def write_report(diag, out_dir: Path) -> None:
     atomic_write_text(out_dir / "identification.json", json.dumps(js, indent=1) + "\n")
     md = ["# Identification report", "", f"Logs: {js['log']}", "",
           f"Before: {js['before']}  ", f"After: {js['after']}", "", "| effect | parameter | value | uncertainty (jackknife) |", "|---|---|---:|---:|"]
-    md += [f"| {r['effect']} | {r['parameter']} | {_fmt(r['value'])} | {_fmt(r['uncertainty']) if r['uncertainty'] is not None else '-'} |" for r in rows]
+    md += [f"| {r['effect']} | {r['parameter']} | {_fmt(r['value'])} | {_fmt(r['uncertainty'])} |" for r in rows]
     md += ["", "| candidate | channel | held-out score | accepted |", "|---|---|---:|---|"]
     md += [f"| {c['effect']} | {c['channel']} | {c['score']:.3f} | {c['accepted']} |" for c in js["candidates"]]
     md += ["", f"Unexplained residual: {js['unexplained_residual']}. {js['residual_note']}", "", "Plots: residuals.html"]
@@ -167,14 +164,8 @@ def identification_markdown(progress=None) -> str:
 def cmd_identify_report(args) -> int:
     from .io import write_doc_or_print
 
-    from .ride_cli import _progress
-
-    prog, update = _progress("virtual-rig logs")
-    try:
+    with progress("virtual-rig logs") as update:
         text = identification_markdown(update)
-    finally:
-        if prog:
-            prog.stop()
     write_doc_or_print(text, args.write_doc)
     return 0
 

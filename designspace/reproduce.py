@@ -74,10 +74,11 @@ def reproduction_rows(catalogs: Catalogs | None = None) -> list[Row]:
     above = fine["accel_max_m_s2"] >= req.seat_accel_m_s2
     coverage = float(np.mean(above))
     j_tot = f1["drive_inertia_kg_m2"]
-    jnote = f"J_tot = {j_tot * 1e4:.2f} kg cm^2 from catalogue estimates (motor inertia not in the text)"
+    j_text = f"J_tot = {j_tot * 1e4:.2f} kg cm^2"
+    jnote = f"{j_text} from catalogue estimates (motor inertia not in the text)"
     r_low = math.tan(math.radians(f1["lever_angle_min_deg"]))
     j_implied = _implied_inertia(89.0, 7.9e6, p1.lead_m, p1.carrier_mass_kg, r_low, p1.seat_mass_kg, f1["spring_total_N_m"])
-    jreason = (f"the motor inertia is not in the text (Table 2 lost); with {jnote.split(' from')[0]} the drivetrain mode "
+    jreason = (f"the motor inertia is not in the text (Table 2 lost); with {j_text} the drivetrain mode "
                f"is lower; the paper's 89 Hz at 7.9 kN/mm implies J_tot = {j_implied * 1e4:.2f} kg cm^2")
     screw = catalogs["ball_screws"][d1.parts.ball_screw]
     sp = d1.spring

@@ -142,6 +142,11 @@ def _cost_matrices(model: RideModel, q: float):
     return Q, N, R
 
 
+def _feedback_cost(Q, N, R, K):
+    """Weight on the state of ``z''^2 + q z_ss^2`` once ``u = -K x`` is substituted."""
+    return Q - N @ K - K.T @ N.T + K.T @ R @ K
+
+
 def lqr_gain(model: RideModel, q: float) -> np.ndarray:
     """FAS: discrete-time LQR for ``sum(z_seat''^2 + q z_ss^2)`` with the cross term, via the DARE."""
     if not q > 0:
@@ -164,8 +169,7 @@ def design_cost(model: RideModel, K: np.ndarray, q: float, W: float = 1.0) -> fl
     if np.max(np.linalg.eigvals(Acl).real) >= 0:
         return math.inf
     P = sla.solve_continuous_lyapunov(Acl, -W * model.G @ model.G.T)
-    Q, N, R = _cost_matrices(model, q)
-    Qk = Q - N @ K - K.T @ N.T + K.T @ R @ K
+    Qk = _feedback_cost(*_cost_matrices(model, q), K)
     return float(np.trace(Qk @ P))
 
 
@@ -217,6 +221,21 @@ def fasr_gain_bounds(params: RideParameters) -> tuple[float, float]:
     return m_sd * (0.25 / ts) ** 2, 0.5 * m_sd / ts
 
 
+def fasr_gain_box(params: RideParameters) -> tuple[tuple[float, float], tuple[float, float]]:
+    """The search box ``((net stiffness lo, hi), (damping lo, hi))`` [N/m, N s/m]: the net seat stiffness
+    ``k_ss + k1`` stays at least 2 % of ``k_ss``; the damping at least 1 N s/m; both within the sampling bounds."""
+    k_max, c_max = fasr_gain_bounds(params)
+    k_ss = params.seat_stiffness_N_m
+    return (0.02 * max(k_ss, 1.0), k_ss + k_max), (1.0, c_max)
+
+
+def fasr_bound_active(params: RideParameters, F) -> bool:
+    """Whether FASr gains ``F = [k1, k2]`` sit on the search box (within a small tolerance)."""
+    (n_lo, n_hi), (c_lo, c_hi) = fasr_gain_box(params)
+    net = F[0] + params.seat_stiffness_N_m
+    return bool(net >= n_lo + 0.999 * (n_hi - n_lo) or net <= 1.005 * n_lo or F[1] >= 0.999 * c_hi or F[1] <= 1.0001 * c_lo)
+
+
 def reduced_gain(model: RideModel, q: float, F0=None) -> np.ndarray:
     """FASr: two static gains on ``[z_ss, v_seat]`` minimising :func:`design_cost`.
 
@@ -243,7 +262,7 @@ def reduced_gain(model: RideModel, q: float, F0=None) -> np.ndarray:
         growth = np.max(np.linalg.eigvals(Acl).real)
         if growth >= -1e-9:
             return 1e3 * (1 + growth), np.zeros(2)
-        Qk = Q - N @ K - K.T @ N.T + K.T @ R @ K
+        Qk = _feedback_cost(Q, N, R, K)
         P = sla.solve_continuous_lyapunov(Acl, -V)
         L = sla.solve_continuous_lyapunov(Acl.T, -Qk)
         E = Ca - Da * K
@@ -253,9 +272,8 @@ def reduced_gain(model: RideModel, q: float, F0=None) -> np.ndarray:
 
     # At high q the reduced-state optimum lies at infinite gains (the seat locks to the body); bound the
     # gains to values that stay stable when sampled. The net stiffness stays at least 2 % of k_ss.
-    k_max, c_max = fasr_gain_bounds(model.params)
-    lo = np.array([math.log(0.02 * max(k_ss, 1.0)), math.log(1.0)])
-    hi = np.array([math.log(k_ss + k_max), math.log(c_max)])
+    (n_lo, n_hi), (c_lo, c_hi) = fasr_gain_box(model.params)
+    lo, hi = np.log([n_lo, c_lo]), np.log([n_hi, c_hi])
     # optimum for an isolated seat mass on a fixed base: stiffness m sqrt(q), damping sqrt(2) m q^(1/4)
     guess = np.array([m_sd * math.sqrt(q) - k_ss, math.sqrt(2) * m_sd * q**0.25])
     starts = [guess] + ([np.asarray(F0, dtype=float)] if F0 is not None else [])
@@ -401,10 +419,7 @@ def comfort_tradeoff(params: RideParameters | None = None, road_class: str = "C"
         for q in np.sort(q_values):           # soft to stiff, warm-started
             K = reduced_gain(model, float(q), F0)
             F0 = K[0, [I_ZSS, I_VSEAT]]
-            k_max, c_max = fasr_gain_bounds(params)
-            k_ss = params.seat_stiffness_N_m
-            bound = bool(F0[0] >= 0.999 * k_max or F0[1] >= 0.999 * c_max or F0[0] + k_ss <= 0.0201 * k_ss or F0[1] <= 1.0001)
-            record("FASr", float(q), None, K, model, bound)
+            record("FASr", float(q), None, K, model, fasr_bound_active(params, F0))
     return pd.DataFrame(rows)
 
 

@@ -6,20 +6,7 @@ import sys
 
 import numpy as np
 
-
-def _progress(label: str):
-    if not sys.stderr.isatty():
-        return None, None
-    from rich.progress import Progress
-
-    prog = Progress(transient=True)
-    prog.start()
-    task = prog.add_task(label, total=1)
-
-    def update(i, n):
-        prog.update(task, completed=i, total=n)
-
-    return prog, update
+from .terminal import progress
 
 
 def _params(args):
@@ -50,12 +37,8 @@ def cmd_comfort(args) -> int:
         damping = np.asarray(args.passive_damping, dtype=float)
         if np.any(~(damping > 0)):
             raise ParameterError("--passive-damping values must be positive")
-    prog, update = _progress("covariance sweep")
-    try:
+    with progress("covariance sweep") as update:
         df = comfort_tradeoff(params, args.road_class, q, damping, args.correlation, progress=update)
-    finally:
-        if prog:
-            prog.stop()
     summary = tradeoff_summary(df, params, args.road_class)
     if args.plot:
         atomic_write_text(args.plot, tradeoff_figure(df, args.measure).to_html(include_plotlyjs="cdn"))

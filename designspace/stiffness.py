@@ -11,6 +11,11 @@ def series_stiffness_N_m(*stiffnesses_N_m):
     return 1 / sum(1 / k for k in stiffnesses_N_m)
 
 
+def drivetrain_stiffness_N_m(bearing_N_m, nut_N_m, screw_N_m, extra_compliance_m_N=0.0):
+    """Support bearing, nut and screw in series, plus further compliance ``sum(1/k)`` (joints, levers) [N/m]."""
+    return 1 / (1 / series_stiffness_N_m(bearing_N_m, nut_N_m, screw_N_m) + extra_compliance_m_N)
+
+
 def screw_axial_stiffness_N_m(core_diameter_m, effective_length_m, youngs_modulus_Pa=210e9):
     """Axially loaded screw between nut and bearing: ``E pi d_core^2 / (4 L_eff)`` [N/m]."""
     return youngs_modulus_Pa * math.pi * core_diameter_m**2 / (4 * effective_length_m)

@@ -1,6 +1,7 @@
 """Measured-data loop: every effect of the log contract, clean logs, two effects, a disturbance outside the
 library, several logs at once, bad input, and the design update."""
 import builtins
+import io
 import json
 import math
 import shutil
@@ -96,11 +97,13 @@ def test_logs_from_another_writer_and_only_the_two_files_are_read(tmp_path, monk
         opened.append(str(file))
         return real_open(file, *a, **k)
 
+    # builtins.open and io.open are one function; Path.read_text calls io.open, so patch both names
     monkeypatch.setattr(builtins, "open", spy)
+    monkeypatch.setattr(io, "open", spy)
     js = _identify(other / "run7.csv")
-    monkeypatch.setattr(builtins, "open", real_open)
+    monkeypatch.undo()
     data_files = {Path(f).name for f in opened if not f.endswith((".py", ".pyc", ".so")) and "site-packages" not in f}
-    assert data_files <= {"run7.csv", "run7.yaml"}
+    assert data_files == {"run7.csv", "run7.yaml"}     # both seen (the spy works), nothing else read
     assert [e["effect"] for e in js["effects_added"]] == ["coulomb"]
 
 

@@ -49,14 +49,26 @@ def test_motor_torque_and_force_are_inverse_and_conserve_power():
 
 
 def test_eq9_matches_newton_on_the_two_masses():
-    """Eq. 9's closed form equals solving the rigid-drive equations of motion directly."""
-    M_mot, P, eta, r, m_sd, m_mech, J = 7.1, 0.01, 0.8, 0.35, 150.0, 10.0, 1.2e-4
-    i = 2 * math.pi / P
-    F, a = drive.seat_force_at_torque(M_mot, r, P, eta, m_sd, m_mech, J)
-    # actuator-side: F_act = M i eta - (m_mech + J i^2) a_act, a_act = a / r (rigid), seat: F_seat = F_act r... power form
-    a_seat = (M_mot * i * eta * r) / (m_sd + (m_mech + J * i**2) * r**2)
-    assert a == pytest.approx(a_seat, rel=1e-12)
-    assert F == pytest.approx(m_sd * a_seat, rel=1e-12)
+    """Eq. 9's closed form equals the rigid-drive equations of motion solved as a linear system.
+
+    Unknowns: seat acceleration a, nut acceleration a_n, link force F_l along the nut and seat force F_s.
+    Drive side: M i eta - F_l = (m_mech + J i^2) a_n; kinematics a_n = r a; power: F_s = r F_l; seat: F_s = m_sd a.
+    """
+    rng = np.random.default_rng(5)
+    for _ in range(20):
+        M_mot, P, eta = rng.uniform(1, 10), rng.uniform(0.004, 0.025), rng.uniform(0.6, 0.95)
+        r, m_sd, m_mech, J = rng.uniform(0.2, 1.5), rng.uniform(20, 200), rng.uniform(1, 20), rng.uniform(1e-5, 5e-4)
+        i = 2 * math.pi / P
+        m_eq = m_mech + J * i**2
+        A = np.array([[0.0, m_eq, 1.0, 0.0],      # m_eq a_n + F_l = M i eta
+                      [-r, 1.0, 0.0, 0.0],        # a_n - r a = 0
+                      [0.0, 0.0, -r, 1.0],        # F_s - r F_l = 0
+                      [-m_sd, 0.0, 0.0, 1.0]])    # F_s - m_sd a = 0
+        b = np.array([M_mot * i * eta, 0.0, 0.0, 0.0])
+        a, _, _, F_s = np.linalg.solve(A, b)
+        F, acc = drive.seat_force_at_torque(M_mot, r, P, eta, m_sd, m_mech, J)
+        assert acc == pytest.approx(a, rel=1e-12)
+        assert F == pytest.approx(F_s, rel=1e-12)
 
 
 def test_eq20_motor_side_inertia_equals_kinetic_energy():
