@@ -11,8 +11,8 @@ import plotly.graph_objects as go
 import streamlit as st
 
 from designspace.catalogs import load_catalogs
-from designspace.design import load_design, load_requirements
-from designspace.evaluate import evaluate
+from designspace.design.evaluate import evaluate
+from designspace.design.schema import load_design, load_requirements
 
 ROOT = Path(__file__).resolve().parent.parent
 DESIGNS = sorted((ROOT / "designs").glob("*.yaml"))

@@ -17,9 +17,9 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 import numpy as np  # noqa: E402
 
 from designspace.catalogs import load_catalogs  # noqa: E402
-from designspace.design import load_design  # noqa: E402
-from designspace.evaluate import envelope, resolve  # noqa: E402
-from designspace.reproduce import DESIGN1, DESIGN2  # noqa: E402
+from designspace.design.evaluate import envelope, resolve  # noqa: E402
+from designspace.design.schema import load_design  # noqa: E402
+from designspace.reporting.reproduction import DESIGN1, DESIGN2  # noqa: E402
 
 VARY = ["lead_m", "efficiency", "max_torque_Nm", "rated_torque_Nm", "motor_inertia_kg_m2", "coupling_inertia_kg_m2",
         "screw_inertia_kg_m2", "seat_mass_kg", "carrier_mass_kg", "spring_rate_N_m", "bearing_stiffness_N_m",

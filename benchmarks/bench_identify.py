@@ -10,9 +10,10 @@ import time
 from pathlib import Path
 
 t_import = time.perf_counter()
-from designspace.identify import contract_json, identify_logs  # noqa: E402
-from designspace.riglog import read_log  # noqa: E402
-from designspace.virtual_rig import PAPER_DESIGN1_RIG, W_PER_100RPM, write_experiment  # noqa: E402
+from designspace.identify.logs import read_log  # noqa: E402
+from designspace.identify.results import contract_json  # noqa: E402
+from designspace.identify.selection import identify_logs  # noqa: E402
+from designspace.identify.virtual_rig import PAPER_DESIGN1_RIG, W_PER_100RPM, write_experiment  # noqa: E402
 
 IMPORT_S = time.perf_counter() - t_import
 

@@ -6,7 +6,8 @@ from __future__ import annotations
 
 import time
 
-from designspace.ride import comfort_tradeoff, default_q_grid, ride_parameters
+from designspace.ride.model import ride_parameters
+from designspace.ride.tradeoff import comfort_tradeoff, default_q_grid
 
 
 def main() -> None:

@@ -4,7 +4,7 @@ from pathlib import Path
 import pytest
 
 from designspace.catalogs import load_catalogs
-from designspace.design import load_design
+from designspace.design.schema import load_design
 
 ROOT = Path(__file__).resolve().parent.parent
 DESIGN1 = ROOT / "designs" / "design1_scott_russell.yaml"

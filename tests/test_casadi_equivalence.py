@@ -3,7 +3,7 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from designspace.evaluate import envelope, resolve
+from designspace.design.evaluate import envelope, resolve
 
 SYMBOLIC = ["lever_length_m", "seat_height_low_m", "seat_height_high_m", "lead_m", "efficiency", "max_torque_Nm",
             "rated_torque_Nm", "motor_inertia_kg_m2", "coupling_inertia_kg_m2", "screw_inertia_kg_m2", "seat_mass_kg",

@@ -1,7 +1,8 @@
 """Catalogue data: provenance on every row, validation with one-line errors naming file, row and column."""
 import pytest
 
-from designspace.catalogs import PROVENANCE_KINDS, load_catalogs
+from designspace.catalogs import load_catalogs
+from designspace.catalogs.loader import PROVENANCE_KINDS
 from designspace.errors import CatalogError
 
 

@@ -63,7 +63,7 @@ def _design_with(tmp_path, edit):
         (lambda d: d["geometry"].__setitem__("lever_length_m", 0.15), "lever_length_m (0.15) is too short for the stroke"),
         (lambda d: d["parts"].__setitem__("motor", "acme_9000"), "parts.motor: unknown servomotors id 'acme_9000'"),
         (lambda d: d["joints"][0].__setitem__("bearing", "x"), "parts.joints[0].bearing: unknown bearings id"),
-        (lambda d: d.__setitem__("mechanism", "scissor"), "mechanism: Input should be 'scott_russell' or 'kempe'"),
+        (lambda d: d.__setitem__("mechanism", "scissor"), "mechanism: unknown mechanism 'scissor' (valid: scott_russell, kempe)"),
         (lambda d: d["masses"].__setitem__("seat_mass_kg", "heavy"), "masses.seat_mass_kg"),
         (lambda d: d.__setitem__("colour", "red"), "colour: Extra inputs are not permitted"),
     ],
@@ -107,7 +107,7 @@ def test_catalog_command(capsys):
 
 
 def test_export_round_trip(tmp_path):
-    from designspace.design import load_design
+    from designspace.design.schema import load_design
 
     out = tmp_path / "chosen.yaml"
     assert main(["export", str(D1), "-o", str(out), "--seed", "7"]) == 0

@@ -14,9 +14,10 @@ import yaml
 
 from designspace.cli import main
 from designspace.errors import LogError
-from designspace.identify import contract_json, identify_logs
-from designspace.riglog import read_log
-from designspace.virtual_rig import PAPER_DESIGN1_RIG, STANDARD_CASES, W_PER_100RPM, write_experiment
+from designspace.identify.logs import read_log
+from designspace.identify.results import contract_json
+from designspace.identify.selection import identify_logs
+from designspace.identify.virtual_rig import PAPER_DESIGN1_RIG, STANDARD_CASES, W_PER_100RPM, write_experiment
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -168,7 +169,7 @@ def test_update_writes_calibration_that_evaluate_uses(tmp_path, capsys):
 
 
 def test_identification_doc_is_current():
-    from designspace.identify_cli import identification_markdown
+    from designspace.reporting.identification_report import identification_markdown
 
     assert (ROOT / "docs" / "identification.md").read_text() == identification_markdown(), \
         "regenerate with: designspace identify-report --write-doc docs/identification.md"

@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from designspace import mechanisms as M
+from designspace.models import mechanisms as M
 from designspace.errors import ParameterError
 
 rng = np.random.default_rng(7)
@@ -33,14 +33,14 @@ def test_ratio_matches_finite_difference(name):
 
 def test_scott_russell_ratio_is_tan_phi():
     y = np.linspace(0.08, 0.16, 41)
-    np.testing.assert_allclose(M.scott_russell_ratio(y, 0.26), np.tan(M.scott_russell_angle(y, 0.26)), rtol=1e-14)
+    np.testing.assert_allclose(M.SCOTT_RUSSELL.ratio(y, 0.26), np.tan(M.SCOTT_RUSSELL.angle(y, 0.26)), rtol=1e-14)
 
 
 def test_kempe_ratio_is_one_everywhere():
     y = np.linspace(0.01, 0.15, 200)
     for L in (0.152, 0.2, 1.0):
-        np.testing.assert_array_equal(M.kempe_ratio(y, L), np.ones_like(y))
-        _, xd, xdd = M.kempe_nut_motion(y, 0.37, -4.0, L)
+        np.testing.assert_array_equal(M.KEMPE.ratio(y, L), np.ones_like(y))
+        _, xd, xdd = M.KEMPE.nut_motion(y, 0.37, -4.0, L)
         np.testing.assert_array_equal(xd, 0.37)
         np.testing.assert_array_equal(xdd, -4.0)
 
@@ -52,7 +52,7 @@ def test_nut_acceleration_matches_finite_difference_of_a_trajectory():
     y = y0 + A * np.sin(w * t)
     yd = A * w * np.cos(w * t)
     ydd = -A * w**2 * np.sin(w * t)
-    x, xd, xdd = M.scott_russell_nut_motion(y, yd, ydd, L)
+    x, xd, xdd = M.SCOTT_RUSSELL.nut_motion(y, yd, ydd, L)
     dt = t[1] - t[0]
     np.testing.assert_allclose(np.gradient(x, dt)[5:-5], xd[5:-5], atol=1e-6)
     np.testing.assert_allclose(np.gradient(np.gradient(x, dt), dt)[10:-10], xdd[10:-10], atol=1e-4)
@@ -64,8 +64,8 @@ def test_eq21_23_round_trip():
     y = rng.uniform(0.08, 0.16, 200)
     yd = rng.uniform(-0.5, 0.5, 200)
     ydd = rng.uniform(-10, 10, 200)
-    x, xd, xdd = M.scott_russell_nut_motion(y, yd, ydd, L)
-    z, zd, zdd = M.scott_russell_seat_motion(L - x, -xd, -xdd, L)
+    x, xd, xdd = M.SCOTT_RUSSELL.nut_motion(y, yd, ydd, L)
+    z, zd, zdd = M.SCOTT_RUSSELL.seat_motion_from_carrier(L - x, -xd, -xdd, L)
     np.testing.assert_allclose(z, y, rtol=1e-12)
     np.testing.assert_allclose(zd, yd, atol=1e-12)
     np.testing.assert_allclose(zdd, ydd, atol=1e-9)

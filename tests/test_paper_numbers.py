@@ -9,9 +9,9 @@ import math
 import numpy as np
 import pytest
 
-from designspace import drive, loads, spring
-from designspace.evaluate import evaluate
-from designspace.reproduce import reproduction_rows
+from designspace.design.evaluate import evaluate
+from designspace.models import drive, loads, spring
+from designspace.reporting.reproduction import reproduction_rows
 
 
 @pytest.fixture(scope="module")
@@ -107,7 +107,7 @@ def test_reproduction_table_contract(catalogs):
 
 
 def test_reproduction_doc_is_current(catalogs):
-    from designspace.reproduce import ROOT, to_markdown
+    from designspace.reporting.reproduction import ROOT, to_markdown
 
     assert (ROOT / "docs" / "reproduction.md").read_text() == to_markdown(reproduction_rows(catalogs)), \
         "regenerate with: designspace reproduce --write-doc docs/reproduction.md"

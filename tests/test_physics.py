@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 import scipy.linalg
 
-from designspace import drive, spring, stiffness
+from designspace.models import drive, spring, stiffness
 
 
 def test_two_mass_matches_generalised_eigenproblem():

@@ -6,26 +6,28 @@ import numpy as np
 import pytest
 import yaml
 
-from designspace import ride as R
 from designspace.cli import main
-from designspace.comfort import weighted_series, weighting_gain
-from designspace.design import load_requirements
-from designspace.road import road_velocity_intensity
+from designspace.design.schema import load_requirements
+from designspace.models.comfort import weighted_series, weighting_gain
+from designspace.models.road import road_velocity_intensity
+from designspace.reporting import figures
+from designspace.ride import control, covariance, scenarios, tradeoff
+from designspace.ride import model as ride
 
 
 @pytest.fixture(scope="module")
 def params():
-    return R.ride_parameters()
+    return ride.ride_parameters()
 
 
 @pytest.fixture(scope="module")
 def model(params):
-    return R.ride_model(params)
+    return ride.ride_model(params)
 
 
 @pytest.fixture(scope="module")
 def sweep(params):
-    return R.comfort_tradeoff(params, "C")
+    return tradeoff.comfort_tradeoff(params, "C")
 
 
 W_C = road_velocity_intensity("C", 15.0)
@@ -37,7 +39,7 @@ def test_every_closed_loop_in_the_default_sweep_is_stable(sweep):
 
 
 def test_default_sweep_spans_stiff_to_three_times_passive(sweep):
-    pas_b1e3 = R.rms_frequency_domain(R.ride_model(R.ride_parameters(seat_damping_N_s_m=1e3)), np.zeros((1, 10)), W_C)
+    pas_b1e3 = covariance.rms_frequency_domain(ride.ride_model(ride.ride_parameters(seat_damping_N_s_m=1e3)), np.zeros((1, 10)), W_C)
     fas = sweep[sweep.controller == "FAS"]
     assert fas["rms_stroke_m"].min() < pas_b1e3["stroke"]            # stiffer than the passive seat
     assert fas["rms_stroke_m"].max() > 3 * pas_b1e3["stroke"]
@@ -45,28 +47,28 @@ def test_default_sweep_spans_stiff_to_three_times_passive(sweep):
 
 @pytest.mark.parametrize("q", [1e3, 10.0, 0.1])
 def test_frequency_domain_matches_lyapunov_without_delay(model, q):
-    K = R.lqr_gain(model, q)
+    K = control.lqr_gain(model, q)
     for corr in ("same", "none"):
-        fd = R.rms_frequency_domain(model, K, W_C, corr)
-        ly = R.rms_lyapunov(model, K, W_C, corr)
+        fd = covariance.rms_frequency_domain(model, K, W_C, corr)
+        ly = covariance.rms_lyapunov(model, K, W_C, corr)
         for k in ("seat_accel", "stroke", "actuator_force", "stroke_velocity"):
             assert fd[k] == pytest.approx(ly[k], rel=5e-3), (corr, k)
 
 
 def test_delay_changes_the_answer(model):
-    K = R.lqr_gain(model, 10.0)
-    d = R.rms_frequency_domain(model, K, W_C, "delay")["seat_accel"]
-    s = R.rms_frequency_domain(model, K, W_C, "same")["seat_accel"]
-    n = R.rms_frequency_domain(model, K, W_C, "none")["seat_accel"]
+    K = control.lqr_gain(model, 10.0)
+    d = covariance.rms_frequency_domain(model, K, W_C, "delay")["seat_accel"]
+    s = covariance.rms_frequency_domain(model, K, W_C, "same")["seat_accel"]
+    n = covariance.rms_frequency_domain(model, K, W_C, "none")["seat_accel"]
     assert len({round(d, 6), round(s, 6), round(n, 6)}) == 3
 
 
 def _monte_carlo(params, K, W, duration_s=1500.0, seed=42):
-    model = R.ride_model(params)
+    model = ride.ride_model(params)
     steps_per_delay = 37
     dt = params.delay_s / steps_per_delay
     Acl = model.A - model.B @ K
-    Phi, Gam = R.discretise(Acl, model.G, dt)
+    Phi, Gam = ride.discretise(Acl, model.G, dt)
     n = int(duration_s / dt)
     rng = np.random.default_rng(seed)
     wf = rng.normal(0.0, math.sqrt(W / dt), n + steps_per_delay)
@@ -79,14 +81,14 @@ def _monte_carlo(params, K, W, duration_s=1500.0, seed=42):
         x = Phi @ x + Gam[:, 0] * wf[k] + Gam[:, 1] * wr[k]
     X = X[int(20 / dt):]                 # drop the start-up transient
     acc = X @ (model.C_acc - model.D_acc * K[0])
-    return {"seat_accel": acc.std(), "stroke": X[:, R.I_ZSS].std(), "actuator_force": (X @ K[0]).std()}
+    return {"seat_accel": acc.std(), "stroke": X[:, ride.I_ZSS].std(), "actuator_force": (X @ K[0]).std()}
 
 
 @pytest.mark.parametrize("controller,q", [("FAS", 50.0), ("FASr", 500.0), ("PAS", None)])
 def test_covariance_matches_seeded_monte_carlo(params, controller, q):
     p = params.with_(seat_damping_N_s_m=1e3) if controller == "PAS" else params
-    K = R.controller_gain(p, controller, q)
-    cov = R.rms_frequency_domain(R.ride_model(p), K, W_C, "delay")
+    K = control.controller_gain(p, controller, q)
+    cov = covariance.rms_frequency_domain(ride.ride_model(p), K, W_C, "delay")
     mc = _monte_carlo(p, K, W_C)
     for k in ("seat_accel", "stroke"):
         assert mc[k] == pytest.approx(cov[k], rel=0.05), k
@@ -95,44 +97,44 @@ def test_covariance_matches_seeded_monte_carlo(params, controller, q):
 def test_fas_cost_never_above_fasr(model):
     F0 = None
     for q in np.geomspace(1e-2, 1e5, 15):
-        Kr = R.reduced_gain(model, q, F0)
-        F0 = Kr[0, [R.I_ZSS, R.I_VSEAT]]
-        assert R.design_cost(model, R.lqr_gain(model, q), q) <= R.design_cost(model, Kr, q) * (1 + 1e-6)
+        Kr = control.reduced_gain(model, q, F0)
+        F0 = Kr[0, [ride.I_ZSS, ride.I_VSEAT]]
+        assert control.design_cost(model, control.lqr_gain(model, q), q) <= control.design_cost(model, Kr, q) * (1 + 1e-6)
 
 
 def test_fasr_gradient_optimum_beats_neighbours(model):
-    from designspace.ride import _output_matrix_reduced
+    from designspace.ride.control import _output_matrix_reduced
 
     Cy = _output_matrix_reduced()
     k_ss = model.params.seat_stiffness_N_m
-    k_max, c_max = R.fasr_gain_bounds(model.params)
+    k_max, c_max = control.fasr_gain_bounds(model.params)
     checked = 0
     for q in (0.3, 30.0, 3e3):
-        K = R.reduced_gain(model, q)
-        F = K[0, [R.I_ZSS, R.I_VSEAT]]
-        J0 = R.design_cost(model, K, q)
+        K = control.reduced_gain(model, q)
+        F = K[0, [ride.I_ZSS, ride.I_VSEAT]]
+        J0 = control.design_cost(model, K, q)
         for a, b in ((1.02, 1), (0.98, 1), (1, 1.02), (1, 0.98)):
             net, damp = (F[0] + k_ss) * a, F[1] * b
             if not (0.02 * k_ss <= net <= k_ss + k_max and 1.0 <= damp <= c_max):
                 continue                      # the neighbour lies outside the feasible box
             checked += 1
-            assert J0 <= R.design_cost(model, np.array([[net - k_ss, damp]]) @ Cy, q) * (1 + 1e-9)
+            assert J0 <= control.design_cost(model, np.array([[net - k_ss, damp]]) @ Cy, q) * (1 + 1e-9)
     assert checked >= 8
 
 
 def test_passive_transmissibility_tends_to_one(params):
-    model = R.ride_model(params.with_(seat_damping_N_s_m=1e3))
-    Acl, C = R._closed_loop(model, np.zeros((1, 10)))
+    model = ride.ride_model(params.with_(seat_damping_N_s_m=1e3))
+    Acl, C = covariance._closed_loop(model, np.zeros((1, 10)))
     omega = np.array([1e-3, 1e-2])
-    H = R._responses(Acl, C, model.G, omega)
-    acc = H[R.OUTPUTS.index("seat_accel")]
+    H = covariance._responses(Acl, C, model.G, omega)
+    acc = H[covariance.OUTPUTS.index("seat_accel")]
     # road displacement z_r = w / (j w): seat displacement / road displacement = H_acc / (j w)
     T = (acc[0] + acc[1] * np.exp(-1j * omega * params.delay_s)) / (1j * omega)
     np.testing.assert_allclose(np.abs(T), 1.0, rtol=1e-4)
 
 
 def test_ample_stroke_gives_large_comfort_gain(sweep, params):
-    s = R.tradeoff_summary(sweep, params, "C")
+    s = tradeoff.tradeoff_summary(sweep, params, "C")
     red = [r["reduction"] for r in s["fas_reduction_vs_best_passive"]]
     assert red == sorted(red) and red[-1] > 0.7
     assert s["fasr_over_fas_at_equal_stroke"]["median"] < 1.5
@@ -154,9 +156,9 @@ def test_time_domain_weighting_matches_frequency_response():
 
 
 def test_bump_simulation_panels(params):
-    K = R.controller_gain(params, "FAS", 100.0)
-    t, fr, rr = R.bump_scenario(params)
-    df = R.simulate(params, K, t, fr, rr)
+    K = control.controller_gain(params, "FAS", 100.0)
+    t, fr, rr = scenarios.bump_scenario(params)
+    df = scenarios.simulate(params, K, t, fr, rr)
     for col in ("heave_accel_m_s2", "pitch_accel_rad_s2", "seat_accel_m_s2", "stroke_m", "actuator_force_N",
                 "stroke_velocity_m_s", "ground_velocity_front_m_s", "road_front_m"):
         assert col in df and np.isfinite(df[col]).all()
@@ -164,7 +166,7 @@ def test_bump_simulation_panels(params):
     lag = t[np.argmax(rr > 1e-4)] - t[np.argmax(fr > 1e-4)]
     assert lag == pytest.approx(params.delay_s, abs=2e-3)
     assert abs(df["stroke_m"].iloc[-1]) < 0.2 * df["stroke_m"].abs().max()    # it settles
-    assert len(R.scenario_figure({"FAS": df}).data) == 8
+    assert len(figures.scenario_figure({"FAS": df}).data) == 8
 
 
 def test_comfort_cli_json(capsys):
@@ -204,7 +206,7 @@ def test_bad_ride_input_one_line(capsys, args, expect):
 def test_ride_report_is_current():
     from pathlib import Path
 
-    from designspace.ride_cli import ride_report_markdown
+    from designspace.reporting.ride_report import ride_report_markdown
 
     doc = Path(__file__).resolve().parent.parent / "docs" / "ride.md"
     assert doc.read_text() == ride_report_markdown(), "regenerate with: designspace ride-report --write-doc docs/ride.md"

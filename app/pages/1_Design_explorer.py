@@ -10,10 +10,10 @@ import streamlit as st
 import yaml
 
 from designspace.catalogs import load_catalogs
-from designspace.design import design_from_dict, load_design
+from designspace.design.evaluate import evaluate
+from designspace.design.export import export_dict
+from designspace.design.schema import design_from_dict, load_design
 from designspace.errors import DesignspaceError
-from designspace.evaluate import evaluate
-from designspace.export import export_dict
 
 ROOT = Path(__file__).resolve().parents[2]
 st.set_page_config(page_title="Design explorer", layout="wide")

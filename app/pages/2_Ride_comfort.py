@@ -3,8 +3,11 @@ from __future__ import annotations
 
 import streamlit as st
 
-from designspace.ride import (bump_scenario, comfort_tradeoff, controller_gain, default_q_grid, q_from_paper,
-                              ride_parameters, scenario_figure, simulate, tradeoff_figure, tradeoff_summary)
+from designspace.reporting.figures import scenario_figure, tradeoff_figure
+from designspace.ride.control import PAPER_Q, controller_gain, q_from_paper
+from designspace.ride.model import ride_parameters
+from designspace.ride.scenarios import bump_scenario, simulate
+from designspace.ride.tradeoff import PAPER_SEAT_DAMPING_N_S_M, comfort_tradeoff, default_q_grid, tradeoff_summary
 
 st.set_page_config(page_title="Ride comfort", layout="wide")
 st.title("Ride comfort: half-car + seat with LQR")
@@ -36,8 +39,8 @@ scaling = c3.selectbox("Read the paper's q as", ["per_g2", "si"])
 p = ride_parameters(speed_m_s=speed)
 sims = {}
 with st.spinner("Simulating"):
-    for ctrl, q in (("PAS", None), ("FAS", 1e4), ("FASr", 5e4)):
-        pp = p.with_(seat_damping_N_s_m=1e3) if ctrl == "PAS" else p
+    for ctrl, q in (("PAS", None), ("FAS", PAPER_Q["FAS"]), ("FASr", PAPER_Q["FASr"])):
+        pp = p.with_(seat_damping_N_s_m=PAPER_SEAT_DAMPING_N_S_M[0]) if ctrl == "PAS" else p
         K = controller_gain(pp, ctrl, None if q is None else q_from_paper(q, scaling))
         t, fr, rr = bump_scenario(pp, height, frequency_Hz=freq)
         sims[ctrl] = simulate(pp, K, t, fr, rr)

@@ -8,10 +8,11 @@ import pandas as pd
 import streamlit as st
 
 from designspace.errors import DesignspaceError
-from designspace.identify import contract_json, identify_logs
-from designspace.identify_cli import residual_figure
-from designspace.riglog import read_log
-from designspace.virtual_rig import PAPER_DESIGN1_RIG, STANDARD_CASES, write_experiment
+from designspace.reporting.figures import residual_figure
+from designspace.identify.logs import read_log
+from designspace.identify.results import contract_json
+from designspace.identify.selection import identify_logs
+from designspace.identify.virtual_rig import PAPER_DESIGN1_RIG, STANDARD_CASES, write_experiment
 
 st.set_page_config(page_title="Identification", layout="wide")
 st.title("Identification from rig logs")

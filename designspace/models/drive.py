@@ -13,6 +13,11 @@ def spindle_ratio_rad_m(lead_m):
     return 2 * math.pi / lead_m
 
 
+def nut_travel_per_motor_angle_m(lead_m):
+    """``k = P_h / 2 pi``: nut travel per radian of motor angle, the inverse of the spindle ratio [m/rad]."""
+    return lead_m / (2 * math.pi)
+
+
 def motor_speed_rad_s(actuator_speed_m_s, lead_m):
     """Eq. 7: ``omega = i v_act`` [rad/s]."""
     return actuator_speed_m_s * spindle_ratio_rad_m(lead_m)
@@ -45,7 +50,7 @@ def reflected_mass_at_seat_kg(ratio, carrier_mass_kg, drive_inertia_kg_m2, lead_
 
 def motor_side_inertia_kg_m2(ratio, drive_inertia_kg_m2, lead_m, carrier_mass_kg, seat_mass_kg):
     """Eq. 20: ``J_m' = J_tot + (P_h/2pi)^2 (m_H + m_sd / r^2)`` [kg m^2]."""
-    return drive_inertia_kg_m2 + (lead_m / (2 * math.pi)) ** 2 * (carrier_mass_kg + seat_mass_kg / ratio**2)
+    return drive_inertia_kg_m2 + nut_travel_per_motor_angle_m(lead_m) ** 2 * (carrier_mass_kg + seat_mass_kg / ratio**2)
 
 
 def seat_force_at_torque(motor_torque_Nm, ratio, lead_m, efficiency, seat_mass_kg, carrier_mass_kg, drive_inertia_kg_m2):
@@ -79,7 +84,7 @@ def locked_stiffness(motor_angle_pp_rad, torque_ref_amplitude_Nm, torque_constan
     Returns ``(dx_m, dx_net_m, force_N, stiffness_N_m)``.
     """
     r = math.tan(lever_angle_rad) if ratio is None else ratio
-    dx = motor_angle_pp_rad * lead_m / (2 * math.pi)
+    dx = motor_angle_pp_rad * nut_travel_per_motor_angle_m(lead_m)
     dx_net = dx - lock_deflection_m / r
     force = 2 * torque_constant * torque_ref_amplitude_Nm * spindle_ratio_rad_m(lead_m)
     return dx, dx_net, force, force / dx_net

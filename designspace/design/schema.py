@@ -9,12 +9,12 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any, Literal, Optional
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
-from .errors import DesignError
-from .io import read_yaml
-
-G = 9.81
+from ..constants import GRAVITY_M_S2 as G
+from ..errors import DesignError, ParameterError
+from ..files import read_yaml
+from ..models.mechanisms import get_mechanism
 
 
 class _Frozen(BaseModel):
@@ -107,7 +107,7 @@ class Design(_Frozen):
     schema_version: Literal[1] = 1
     name: str = Field(min_length=1)
     description: str = ""
-    mechanism: Literal["scott_russell", "kempe"]
+    mechanism: str = Field(description="a registered mechanism (designspace.models.mechanisms)")
     parts: Parts
     geometry: Geometry
     spring: SpringSet
@@ -117,6 +117,15 @@ class Design(_Frozen):
     joints: tuple[Joint, ...] = ()
     calibration: dict[str, Any] = Field(default_factory=dict, description="identified effects (designspace identify --update)")
     provenance: dict[str, Any] = Field(default_factory=dict)
+
+    @field_validator("mechanism")
+    @classmethod
+    def _known_mechanism(cls, v: str) -> str:
+        try:
+            get_mechanism(v)
+        except ParameterError as exc:
+            raise ValueError(str(exc)) from None
+        return v
 
     def __hash__(self) -> int:  # calibration/provenance dicts are not hashable; hash the canonical JSON
         return hash(self.model_dump_json())

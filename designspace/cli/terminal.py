@@ -1,19 +1,8 @@
-"""Terminal helpers shared by the command-line modules: number formatting and a progress bar."""
+"""Terminal helpers shared by the command-line modules: a progress bar on stderr."""
 from __future__ import annotations
 
 import sys
 from contextlib import contextmanager
-
-
-def fmt(v) -> str:
-    """Short human form of a value: 4 significant digits, lists in brackets, None as '-'."""
-    if v is None:
-        return "-"
-    if isinstance(v, (list, tuple)):
-        return "[" + ", ".join(fmt(x) for x in v) + "]"
-    if isinstance(v, float):
-        return f"{v:.4g}"
-    return str(v)
 
 
 @contextmanager

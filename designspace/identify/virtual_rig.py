@@ -22,24 +22,30 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from .riglog import write_log
+from ..constants import GRAVITY_M_S2
+from ..models.drive import nut_travel_per_motor_angle_m
+from ..models.mechanisms import SCOTT_RUSSELL, get_mechanism
+from .logs import DEFAULT_ENCODER_COUNTS as ENCODER_COUNTS
+from .logs import DEFAULT_POSITION_RESOLUTION_M as LINEAR_RESOLUTION_M
+from .logs import write_log
 
-ENCODER_COUNTS = 131072
-LINEAR_RESOLUTION_M = 2e-6
 SAMPLE_S = 0.5e-3
 LOCK_STIFFNESS_N_M = 7696.0 / 0.23e-3     # §6.5.2: 0.23 mm of lock deflection for 7696 N peak to peak
 
 PAPER_DESIGN1_RIG = {
     # Design 1 on the rig without seat and springs (§6): seat frame ~10 kg, carrier 10 kg
-    "mechanism": "scott_russell", "lever_length_m": 0.260, "central_height_m": 0.120, "screw_lead_m": 0.010,
+    "mechanism": SCOTT_RUSSELL.name, "lever_length_m": 0.260, "central_height_m": 0.120, "screw_lead_m": 0.010,
     "carrier_mass_kg": 10.0, "seat_mass_kg": 10.0, "drive_inertia_kg_m2": 1.24e-4, "torque_constant": 1.0,
-    "spring_stiffness_N_m": 0.0, "spring_preload_N": 0.0, "coulomb_friction_Nm": 0.075, "gravity_m_s2": 9.81,
+    "spring_stiffness_N_m": 0.0, "spring_preload_N": 0.0, "coulomb_friction_Nm": 0.075, "gravity_m_s2": GRAVITY_M_S2,
 }
 
 
 def _truth(declared: Mapping[str, Any], effects: Mapping[str, Mapping[str, float]]):
     e = {k: dict(v) for k, v in (effects or {}).items()}
-    g = lambda name, key, default: float(e.get(name, {}).get(key, default))
+
+    def g(name, key, default):
+        return float(e.get(name, {}).get(key, default))
+
     return {
         "J": declared["drive_inertia_kg_m2"] + g("inertia", "inertia_extra_kg_m2", 0.0),
         "Km": g("torque_constant", "K_m", declared["torque_constant"]),
@@ -62,23 +68,21 @@ def _truth(declared: Mapping[str, Any], effects: Mapping[str, Mapping[str, float
 
 
 class _Kinematics:
-    """The rig's own seat-height function of the seat-side carrier coordinate (true lever length)."""
+    """The rig's seat height as a function of the motor angle (true lever length), differentiated numerically.
+
+    The initialisation puts the seat at its central height (paper §5.3), whatever the true lever length.
+    """
 
     def __init__(self, declared, L_true):
-        self.k = declared["screw_lead_m"] / (2 * math.pi)
-        self.sr = declared["mechanism"] == "scott_russell"
-        yc = declared["central_height_m"]
-        # the initialisation puts the seat at its central height (paper §5.3), whatever the true lever length
-        self.xc = math.sqrt(L_true**2 - yc**2) if self.sr else 0.0
+        self.k = nut_travel_per_motor_angle_m(declared["screw_lead_m"])
+        self.mechanism = get_mechanism(declared["mechanism"])
         self.L = L_true
-        self.yc = yc
+        self.yc = declared["central_height_m"]
+        self.lead = declared["screw_lead_m"]
         self.y0 = self.y(0.0)
 
     def y(self, th):
-        if self.sr:
-            x = self.xc - self.k * th
-            return math.sqrt(self.L**2 - x * x)
-        return self.yc + self.k * th
+        return self.mechanism.seat_height_at_motor_angle(th, self.L, self.yc, self.lead)
 
     def derivs(self, th, h=1e-5):
         a, b, c = self.y(th - h), self.y(th), self.y(th + h)

@@ -5,7 +5,7 @@ import math
 
 import numpy as np
 
-from .errors import ParameterError
+from ..errors import ParameterError
 
 N0_CYCLES_M = 0.1  # ISO 8608 reference spatial frequency [cycles/m]
 # ISO 8608 geometric-mean displacement PSD G_d(n0) for waviness w = 2 [m^3]

@@ -10,11 +10,11 @@ from datetime import datetime, timezone
 from pathlib import Path
 from typing import Any
 
-from . import __version__
-from .catalogs import Catalogs, load_catalogs
-from .design import Design, Requirements
+from .. import __version__
+from ..catalogs import Catalogs, load_catalogs
+from ..files import atomic_write_text, dump_yaml
 from .evaluate import evaluate
-from .io import atomic_write_text, dump_yaml
+from .schema import Design, Requirements
 
 
 def export_dict(design: Design, requirements: Requirements | None = None, catalogs: Catalogs | None = None,

@@ -13,8 +13,10 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from .errors import LogError
-from .io import atomic_write_text, dump_yaml, parse_finite, read_yaml
+from ..constants import GRAVITY_M_S2
+from ..errors import LogError, ParameterError
+from ..files import atomic_write_text, dump_yaml, parse_finite, read_yaml
+from ..models.mechanisms import get_mechanism, mechanism_names
 
 REQUIRED_COLUMNS = ("time_s", "motor_angle_rad", "motor_speed_rad_s", "torque_ref_Nm", "seat_position_m")
 OPTIONAL_COLUMNS = ("seat_accel_m_s2", "angle_ref_rad")
@@ -32,6 +34,14 @@ DECLARED_FIELDS = {
     "spring_preload_N": (-1e6, 1e6),
     "coulomb_friction_Nm": (0.0, 1e3),
     "gravity_m_s2": (0.0, 30.0),
+}
+# sensor resolutions when the sidecar's optional ``sensors`` mapping does not give them (paper §5.2)
+DEFAULT_ENCODER_COUNTS = 131072         # rotary encoder counts per revolution in identification mode
+DEFAULT_POSITION_RESOLUTION_M = 2e-6    # linear (seat-position) encoder resolution [m]
+SENSOR_FIELDS = {
+    # name: (min, max)
+    "encoder_counts_per_rev": (1.0, 1e9),
+    "seat_position_resolution_m": (1e-12, 1e-2),
 }
 # plausibility limits that catch unit mistakes (degrees for radians, mm for m)
 MAX_SPEED_RAD_S = 2000.0
@@ -66,6 +76,7 @@ class RigLog:
     declared: Declared
     data: Mapping[str, np.ndarray]
     extra_columns: tuple[str, ...] = field(default=())
+    sensors: Mapping[str, float] = field(default_factory=dict)  # optional sidecar resolutions
 
     @property
     def n(self) -> int:
@@ -81,10 +92,10 @@ def sidecar_path(csv_path: str | Path) -> Path:
 
 
 def _declared_from_design(path: Path, where: str) -> dict[str, Any]:
-    from .catalogs import load_catalogs
-    from .design import load_design
-    from .errors import DesignError
-    from .evaluate import resolve
+    from ..catalogs import load_catalogs
+    from ..design.evaluate import resolve
+    from ..design.schema import load_design
+    from ..errors import DesignError
 
     try:
         d = load_design(path)
@@ -97,7 +108,7 @@ def _declared_from_design(path: Path, where: str) -> dict[str, Any]:
         "screw_lead_m": p.lead_m, "carrier_mass_kg": d.masses.carrier_mass_kg, "seat_mass_kg": d.masses.seat_mass_kg,
         "drive_inertia_kg_m2": p.motor_inertia_kg_m2 + p.coupling_inertia_kg_m2 + p.screw_inertia_kg_m2,
         "torque_constant": p.torque_constant, "spring_stiffness_N_m": p.spring_rate_N_m * p.spring_count,
-        "spring_preload_N": 0.0, "coulomb_friction_Nm": p.friction_torque_Nm, "gravity_m_s2": 9.81,
+        "spring_preload_N": 0.0, "coulomb_friction_Nm": p.coulomb_friction_Nm, "gravity_m_s2": GRAVITY_M_S2,
     }
 
 
@@ -124,8 +135,10 @@ def _read_sidecar(path: Path) -> tuple[dict, Declared]:
     mech = dec.get("mechanism")
     if mech is None:
         raise LogError(f"{label}: field declared.mechanism is missing")
-    if mech not in ("scott_russell", "kempe"):
-        raise LogError(f"{label}: field declared.mechanism: {mech!r} not one of scott_russell, kempe")
+    try:
+        get_mechanism(mech)
+    except ParameterError:
+        raise LogError(f"{label}: field declared.mechanism: {mech!r} not one of {', '.join(mechanism_names())}") from None
     values = {}
     for name, (lo, hi) in DECLARED_FIELDS.items():
         if name not in dec:
@@ -140,6 +153,26 @@ def _read_sidecar(path: Path) -> tuple[dict, Declared]:
         raise LogError(f"{label}: field declared.lever_length_m: {values['lever_length_m']:g} is shorter than "
                        f"declared.central_height_m ({values['central_height_m']:g}); the lever cannot reach the central position")
     return meta, Declared(mechanism=mech, **values)
+
+
+def _read_sensors(meta: Mapping[str, Any], label: str) -> dict[str, float]:
+    """The optional ``sensors`` mapping: resolutions that replace the defaults of paper §5.2."""
+    sensors = meta.get("sensors")
+    if sensors is None:
+        return {}
+    if not isinstance(sensors, dict):
+        raise LogError(f"{label}: field sensors is not a mapping")
+    out = {}
+    for name, v in sensors.items():
+        if name not in SENSOR_FIELDS:
+            raise LogError(f"{label}: field sensors.{name}: unknown (valid: {', '.join(SENSOR_FIELDS)})")
+        lo, hi = SENSOR_FIELDS[name]
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+            raise LogError(f"{label}: field sensors.{name}: {v!r} is not a finite number")
+        if not lo <= v <= hi:
+            raise LogError(f"{label}: field sensors.{name}: {v:g} outside its range [{lo:g}, {hi:g}]")
+        out[name] = float(v)
+    return out
 
 
 def read_log(csv_path: str | Path) -> RigLog:
@@ -159,8 +192,9 @@ def read_log(csv_path: str | Path) -> RigLog:
         r = int(bad[0]) + 3
         raise LogError(f"{label} row {r} column time_s: {t[bad[0] + 1]!r} does not increase (previous {t[bad[0]]!r})")
     _check_ranges(label, data, declared)
+    sensors = _read_sensors(meta, str(sidecar_path(csv_path)))
     return RigLog(csv_path, meta["experiment"], str(meta.get("description", "")), dict(meta.get("excitation") or {}),
-                  declared, data, tuple(c for c in header if c not in wanted))
+                  declared, data, tuple(c for c in header if c not in wanted), sensors)
 
 
 def _fast_read(csv_path: Path):
@@ -218,13 +252,8 @@ def _validating_read(csv_path: Path, label: str):
 
 
 def _check_ranges(label: str, data: Mapping[str, np.ndarray], d: Declared) -> None:
-    k = d.screw_lead_m / (2 * math.pi)
-    if d.mechanism == "scott_russell":
-        x_c = math.sqrt(d.lever_length_m**2 - d.central_height_m**2)
-        # x = x_c - k theta must stay in (0, L): the lever cannot pass vertical or horizontal
-        th_max, th_min = x_c / k, -(d.lever_length_m - x_c) / k
-    else:
-        th_max, th_min = (d.lever_length_m - d.central_height_m) / k, -d.central_height_m / k
+    th_min, th_max = get_mechanism(d.mechanism).motor_angle_travel_rad(d.lever_length_m, d.central_height_m,
+                                                                      d.screw_lead_m)
     th = data["motor_angle_rad"]
     for i in (int(np.argmax(th)), int(np.argmin(th))):
         if not th_min < th[i] < th_max:

@@ -13,12 +13,12 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from . import _math as _m
-from . import drive, loads, spindle, spring, stiffness
-from .catalogs import Catalogs, load_catalogs
-from .design import Design, Requirements
-from .errors import CatalogError, DesignError
-from .mechanisms import get_mechanism
+from ..catalogs import Catalogs, load_catalogs
+from ..errors import CatalogError, DesignError
+from ..models import _math as _m
+from ..models import drive, loads, spindle, spring, stiffness
+from ..models.mechanisms import get_mechanism
+from .schema import Design, Requirements
 
 N_POINTS = 41
 
@@ -51,7 +51,7 @@ class DesignParameters:
     extra_compliance_m_N: float         # sum of 1/k of the extra series elements, divided by the paths
     near_bearing_at_low: bool
     torque_constant: float = 1.0        # K_m (calibration); delivered torque = K_m * reference
-    friction_torque_Nm: float = 0.0     # identified friction at the motor shaft (calibration)
+    coulomb_friction_Nm: float = 0.0    # identified Coulomb friction at the motor shaft (calibration)
 
     def as_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -112,7 +112,7 @@ def resolve(design: Design, catalogs: Catalogs | None = None) -> DesignParameter
         extra_compliance_m_N=extra,
         near_bearing_at_low=(st.nut_near_bearing_at == "low"),
         torque_constant=_calibrated(cal, "torque_constant", ("K_m",), 1.0),
-        friction_torque_Nm=_calibrated(cal, "coulomb", ("total_coulomb_Nm", "coulomb_Nm"), 0.0),
+        coulomb_friction_Nm=_calibrated(cal, "coulomb", ("total_coulomb_Nm", "coulomb_Nm"), 0.0),
     )
 
 
@@ -150,7 +150,7 @@ def envelope(p: Mapping[str, Any] | DesignParameters, req: Requirements | None =
     r = mech.ratio(y, L)
     lead, eta = p["lead_m"], p["efficiency"]
     j_tot = drive.drive_inertia_kg_m2(p["motor_inertia_kg_m2"], p["coupling_inertia_kg_m2"], p["screw_inertia_kg_m2"])
-    km, mfric = p.get("torque_constant", 1.0), p.get("friction_torque_Nm", 0.0)
+    km, mfric = p.get("torque_constant", 1.0), p.get("coulomb_friction_Nm", 0.0)
     args = (r, lead, eta, p["seat_mass_kg"], p["carrier_mass_kg"], j_tot)
     f_max, a_max = drive.seat_force_at_torque(km * p["max_torque_Nm"] - mfric, *args)
     f_rated, a_rated = drive.seat_force_at_torque(km * p["rated_torque_Nm"] - mfric, *args)
@@ -281,7 +281,7 @@ def evaluate(design: Design, requirements: Requirements | None = None, catalogs:
     torque_req = float(np.max(env["motor_torque_required_Nm"]))
     omega_req = float(np.max(env["motor_speed_required_rad_s"]))
     f_seat_max = float(env["force_max_N"][0])
-    f_act_max = drive.actuator_force_N(p.torque_constant * p.max_torque_Nm - p.friction_torque_Nm, p.lead_m, p.efficiency)
+    f_act_max = drive.actuator_force_N(p.torque_constant * p.max_torque_Nm - p.coulomb_friction_Nm, p.lead_m, p.efficiency)
     k_total = p.spring_rate_N_m * p.spring_count
     static_per_spring = req.spring_static_load_N / sp.count
     f_spring_max = spring.spring_max_force_N(static_per_spring, stroke, p.spring_rate_N_m)
@@ -330,11 +330,7 @@ def evaluate(design: Design, requirements: Requirements | None = None, catalogs:
         checks.append(_check("RMS motor torque (thermal)", rms_torque, p.rated_torque_Nm, "N m", "<=",
                              note="RMS seat force at the lowest transmission ratio"))
 
-    if design.mechanism == "scott_russell":
-        lf = loads.scott_russell_lever_loads_N(f_seat_max, f_act_max, phi_min)
-        lever = {"lever_load_F1_N": lf[0], "lever_load_F2_N": lf[1], "short_lever_force_N": lf[2]}
-    else:
-        lever = {"lever_force_N": loads.kempe_lever_force_N(f_act_max, phi_min)}
+    lever = mech.lever_loads_N(f_seat_max, f_act_max, phi_min)
     figures = {
         "lever_angle_min_deg": math.degrees(phi_min),
         "lever_angle_max_deg": math.degrees(float(np.max(env["lever_angle_rad"]))),

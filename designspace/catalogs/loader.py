@@ -16,13 +16,13 @@ from typing import Any, Iterator, Mapping
 
 import yaml
 
-from .errors import CatalogError
-from .io import parse_finite
+from ..errors import CatalogError
+from ..files import parse_finite
 
 PROVENANCE_COLUMNS = ("source", "location", "kind", "estimated_fields", "note")
 PROVENANCE_KINDS = ("datasheet", "paper", "measured", "estimated", "derived")
 TEXT_COLUMNS = ("id", "maker", "model")
-DEFAULT_DIR = Path(__file__).resolve().parent.parent / "catalogs"
+DEFAULT_DIR = Path(__file__).resolve().parents[2] / "catalogs"
 
 
 @dataclass(frozen=True)

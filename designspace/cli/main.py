@@ -1,7 +1,4 @@
-"""Command line: one sub-command per capability, each a thin call into the library.
-
-Errors print one line to stderr and exit with status 2; ``--json`` prints machine-readable output.
-"""
+"""The ``designspace`` entry point: the parser, the design sub-commands, and one-line errors."""
 from __future__ import annotations
 
 import argparse
@@ -9,8 +6,10 @@ import json
 import sys
 from typing import Sequence
 
-from .errors import DesignspaceError
-from .terminal import fmt as _fmt
+from ..errors import DesignspaceError
+from ..reporting.format import fmt as _fmt
+from . import identify as _identify_cli
+from . import ride as _ride_cli
 
 
 def _print_table(headers: list[str], rows: list[list], title: str | None = None) -> None:
@@ -31,9 +30,9 @@ def _print_table(headers: list[str], rows: list[list], title: str | None = None)
 
 
 def cmd_evaluate(args) -> int:
-    from .catalogs import load_catalogs
-    from .design import load_design, load_requirements
-    from .evaluate import evaluate
+    from ..catalogs import load_catalogs
+    from ..design.evaluate import evaluate
+    from ..design.schema import load_design, load_requirements
 
     catalogs = load_catalogs(args.catalogs)
     design = load_design(args.design)
@@ -53,9 +52,9 @@ def cmd_evaluate(args) -> int:
 
 
 def cmd_reproduce(args) -> int:
-    from .catalogs import load_catalogs
-    from .io import atomic_write_text
-    from .reproduce import reproduction_rows, to_markdown
+    from ..catalogs import load_catalogs
+    from ..files import atomic_write_text
+    from ..reporting.reproduction import reproduction_rows, to_markdown
 
     rows = reproduction_rows(load_catalogs(args.catalogs))
     if args.write_doc:
@@ -70,8 +69,8 @@ def cmd_reproduce(args) -> int:
 
 
 def cmd_export(args) -> int:
-    from .design import load_design, load_requirements
-    from .export import export_yaml
+    from ..design.export import export_yaml
+    from ..design.schema import load_design, load_requirements
 
     path = export_yaml(load_design(args.design), args.output, load_requirements(args.requirements), seed=args.seed)
     print(path)
@@ -79,7 +78,7 @@ def cmd_export(args) -> int:
 
 
 def cmd_catalog(args) -> int:
-    from .catalogs import load_catalogs
+    from ..catalogs import load_catalogs
 
     cats = load_catalogs(args.catalogs)
     if args.family:
@@ -128,20 +127,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_catalog)
 
-    _register_optional(sub)
+    _ride_cli.register(sub)
+    _identify_cli.register(sub)
     return ap
-
-
-def _register_optional(sub) -> None:
-    """Sub-commands of later capabilities register here when their modules exist."""
-    for modname in ("designspace.ride_cli", "designspace.identify_cli"):
-        try:
-            mod = __import__(modname, fromlist=["register"])
-        except ModuleNotFoundError as exc:
-            if exc.name != modname:
-                raise
-            continue
-        mod.register(sub)
 
 
 def main(argv: Sequence[str] | None = None) -> int:

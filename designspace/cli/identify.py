@@ -1,0 +1,85 @@
+"""CLI: ``identify``, ``identify-report`` and ``rig`` (the measured-data loop)."""
+from __future__ import annotations
+
+import json
+import math
+import sys
+from pathlib import Path
+
+from ..reporting.format import fmt as _fmt
+from .terminal import progress
+
+
+def cmd_identify(args) -> int:
+    from ..identify.logs import read_log
+    from ..identify.results import contract_json, update_design
+    from ..identify.selection import identify_logs
+    from ..reporting.identification_report import write_report
+
+    logs = [read_log(p) for p in args.logs]
+    diag = identify_logs(logs)
+    js = contract_json(diag)
+    if args.report:
+        write_report(diag, Path(args.report))
+    if args.update:
+        update_design(Path(args.update), diag, [str(p) for p in args.logs])
+    if args.json:
+        json.dump(js, sys.stdout, indent=1, default=lambda o: None if isinstance(o, float) and not math.isfinite(o) else o)
+        sys.stdout.write("\n")
+    else:
+        print(f"logs: {js['log']}  experiment: {js['experiment']}  channels: {', '.join(js['channels'])}")
+        print(f"RMS error before: {js['before']}")
+        print(f"RMS error after:  {js['after']}")
+        if not js["effects_added"]:
+            print("no effect added: the declared model explains the log")
+        for e in js["effects_added"]:
+            ps = ", ".join(f"{k} = {_fmt(v)}" + (f" ± {_fmt(e['uncertainty'][k])}" if k in e["uncertainty"] else "") for k, v in e["params"].items())
+            print(f"+ {e['effect']}: {ps} (error drop {e['error_drop']:.0%})\n    {e['evidence']}")
+        print("candidates: " + ", ".join(f"{c['effect']} {c['score']:.2f}{'*' if c['accepted'] else ''}" for c in js["candidates"]))
+        if js["unexplained_residual"]:
+            print(f"unexplained residual: {js['residual_note']}")
+    return 0
+
+
+
+def cmd_identify_report(args) -> int:
+    from ..files import write_doc_or_print
+    from ..reporting.identification_report import identification_markdown
+
+    with progress("virtual-rig logs") as update:
+        text = identification_markdown(update)
+    write_doc_or_print(text, args.write_doc)
+    return 0
+
+
+
+def cmd_rig(args) -> int:
+    from ..files import read_yaml
+    from ..identify.virtual_rig import PAPER_DESIGN1_RIG, write_experiment
+
+    effects = read_yaml(args.effects) if args.effects else {}
+    kw = {k: v for k, v in (("frequency_Hz", args.frequency_Hz), ("duration_s", args.duration_s)) if v is not None}
+    path = write_experiment(args.output, PAPER_DESIGN1_RIG, effects or {}, experiment=args.experiment, seed=args.seed, **kw)
+    print(path)
+    return 0
+
+
+
+def register(sub) -> None:
+    p = sub.add_parser("identify", help="identify missing effects from rig logs (CSV + YAML sidecar)")
+    p.add_argument("logs", nargs="+", metavar="LOG.csv")
+    p.add_argument("--json", action="store_true")
+    p.add_argument("--report", default=None, metavar="DIR", help="write plots, tables and parameters to DIR")
+    p.add_argument("--update", default=None, metavar="DESIGN.yaml", help="write the identified effects into the design's calibration")
+    p.set_defaults(func=cmd_identify)
+    p = sub.add_parser("identify-report", help="virtual-rig table for every effect (docs/identification.md)")
+    p.add_argument("--write-doc", default=None, metavar="PATH")
+    p.set_defaults(func=cmd_identify_report)
+    p = sub.add_parser("rig", help="write a virtual-rig log of one experiment")
+    p.add_argument("output", metavar="LOG.csv")
+    p.add_argument("--experiment", default="slow_sine", choices=["slow_sine", "presliding", "spring", "locked", "speed_step", "free"])
+    p.add_argument("--effects", default=None, metavar="EFFECTS.yaml", help="mapping effect -> parameters")
+    p.add_argument("--frequency-Hz", type=float, default=None)
+    p.add_argument("--duration-s", type=float, default=None)
+    p.add_argument("--seed", type=int, default=0)
+    p.set_defaults(func=cmd_rig)

@@ -1,0 +1,313 @@
+"""The effect library: every effect of the rig-log contract as a model term with a signature.
+
+An effect contributes columns that are linear in its parameters (``columns(context, nl)``), with at
+most one nonlinear parameter ``nl`` found by search on a grid (Stribeck speed, Dahl sigma0, cogging
+order, delay, backlash force scale, lever length). ``params(coef, nl, context)`` turns the fitted
+coefficients into the parameters under the contract's names. Effects are registered in
+:data:`EFFECTS`; the selection (:mod:`.selection`) knows nothing of any single effect.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Callable, Sequence
+
+import numpy as np
+
+from ..models.drive import nut_travel_per_motor_angle_m
+from ..models.mechanisms import get_mechanism
+from .nominal import Context, seat_kinematics
+
+if TYPE_CHECKING:  # pragma: no cover
+    from .selection import Problem
+
+
+@dataclass(frozen=True)
+class Effect:
+    """One model term: its columns, its parameters and how it may be searched and accepted."""
+
+    name: str
+    channel: str  # torque | position
+    signature: str  # what the residual correlates with
+    columns: Callable[[Context, float | None], np.ndarray]
+    to_params: Callable[[np.ndarray, float | None, Context], dict]
+    # grid of the nonlinear parameter
+    nonlinear: Sequence[float] | Callable[[Context], Sequence[float]] | None = None
+    refine: bool = False  # refine the best grid value between its neighbours (bounded scalar search)
+    experiments: tuple[str, ...] | None = None  # where the effect is identifiable (None: everywhere)
+    valid: Callable[[dict], bool] | None = None  # physical plausibility of the fitted parameters
+    fixed: bool = False  # the column enters with coefficient 1: the nonlinear parameter carries the size
+    edge_ok: bool = False  # the nonlinear parameter is a nuisance (order, smoothing): grid edge accepted
+    prescreen: Callable | None = None  # (problem, base X, base fixed, grid, rows) -> grid values to fit
+
+    def grid(self, c: Context) -> Sequence[float]:
+        return tuple(self.nonlinear(c)) if callable(self.nonlinear) else tuple(self.nonlinear or ())
+
+
+EFFECTS: dict[str, Effect] = {}
+
+
+def register_effect(effect: Effect) -> Effect:
+    EFFECTS[effect.name] = effect
+    return effect
+
+
+# ----------------------------------------------------------------------------- helpers
+def _K(c: Context) -> float:
+    return c.log.declared.torque_constant
+
+
+def _col(*cols):
+    return np.column_stack(cols)
+
+
+def _k(c: Context) -> float:
+    return nut_travel_per_motor_angle_m(c.log.declared.screw_lead_m)
+
+
+def _declared_coulomb(c: Context) -> float:
+    return c.log.declared.coulomb_friction_Nm
+
+
+def _shift(x, n):
+    """``x(t + n dt)`` by linear interpolation (edge values held)."""
+    idx = np.arange(len(x), dtype=float) + n
+    return np.interp(idx, np.arange(len(x)), x)
+
+
+def _z_with_lever(c: Context, L: float):
+    d = c.log.declared
+    z0 = np.zeros(1)
+    y, *_ = seat_kinematics(d.mechanism, L, d.central_height_m, d.screw_lead_m, c.th, c.w, c.a)
+    y0 = seat_kinematics(d.mechanism, L, d.central_height_m, d.screw_lead_m, z0, z0, z0)[0][0]
+    return y - y0
+
+
+def dahl_unit(th, w, sigma_over_fc):
+    """Dahl friction of unit Coulomb level against the motor angle.
+
+    ``dF/dth = s (1 - F sgn(dth))``, in closed form per stroke between reversals [1].
+    """
+    direction = np.sign(w)
+    direction[direction == 0] = 1
+    out = np.empty_like(th)
+    F = float(direction[0])
+    start = 0
+    change = np.flatnonzero(np.diff(direction) != 0) + 1
+    for stop in list(change) + [len(th)]:
+        s = direction[start]
+        seg = slice(start, stop)
+        dist = np.abs(th[seg] - th[start])
+        out[seg] = s - (s - F) * np.exp(-sigma_over_fc * dist)
+        F = out[stop - 1]
+        start = stop
+    return out
+
+
+def _lever_grid(c: Context):
+    L = c.log.declared.lever_length_m
+    if not get_mechanism(c.log.declared.mechanism).lever_length_sets_kinematics:
+        return ()
+    yc = c.log.declared.central_height_m
+    return tuple(L * f for f in np.linspace(0.9, 1.1, 41) if L * f > yc + 0.05)
+
+
+def _cogging_prescreen(prob: Problem, base_X, base_fixed, grid, rows, keep: int = 3):
+    """Periods per revolution whose raw sin/cos columns carry the most residual power (one pass each)."""
+    y = prob.y - base_fixed
+    coef = prob.solve(base_X, y, rows)
+    r = (y - (base_X @ coef if coef.size else 0.0))[rows]
+    th = np.concatenate([c.th for c in prob.ctxs])[rows]
+    base = np.exp(-1j * th)
+    z = np.ones_like(base)
+    power, n_prev = [], 0
+    for n in grid:  # e^{-i n th} by repeated multiplication (grid ascending integers)
+        for _ in range(int(n) - n_prev):
+            z *= base
+        n_prev = int(n)
+        power.append(abs(np.mean(r * z)))
+    best = np.argsort(power)[::-1][:keep]
+    return tuple(grid[i] for i in sorted(best))
+
+
+# ----------------------------------------------------------------------------- torque channel
+def _coulomb_columns(c, nl):
+    return _col(c.sgn / _K(c))
+
+
+def _coulomb_params(p, nl, c):
+    return {"coulomb_Nm": p[0], "total_coulomb_Nm": _declared_coulomb(c) + p[0]}
+
+
+def _viscous_columns(c, nl):
+    return _col(c.w / _K(c))
+
+
+def _viscous_params(p, nl, c):
+    return {"viscous_Nm_s_rad": p[0], "viscous_Nm_per_100rpm": p[0] * 100 * 2 * math.pi / 60}
+
+
+def _stribeck_columns(c, nl):
+    return _col(c.sgn * np.exp(-((c.w_f / nl) ** 2)) / _K(c))
+
+
+def _stribeck_params(p, nl, c):
+    return {"static_extra_Nm": p[0], "stribeck_speed_rad_s": nl}
+
+
+def _stribeck_valid(q):
+    return q["static_extra_Nm"] > 0
+
+
+def _presliding_columns(c, nl):
+    fc = max(_declared_coulomb(c), 1e-6)
+    return _col(fc * (dahl_unit(c.th, c.w_f, nl / fc) - c.sgn) / _K(c))
+
+
+def _presliding_params(p, nl, c):
+    return {"sigma0_Nm_rad": nl, "sigma0_Nm_deg": nl * math.pi / 180}
+
+
+def _position_friction_columns(c, nl):
+    return _col(c.sgn * np.abs(c.dydth) / _K(c))
+
+
+def _position_friction_params(p, nl, c):
+    return {"seat_friction_N": p[0]}
+
+
+def _position_friction_valid(q):
+    return q["seat_friction_N"] > 0
+
+
+def _cogging_columns(c, nl):
+    return _col(np.sin(nl * c.th) / _K(c), np.cos(nl * c.th) / _K(c))
+
+
+def _cogging_params(p, nl, c):
+    return {"amplitude_Nm": float(math.hypot(p[0], p[1])), "periods_per_rev": int(round(nl)),
+            "phase_rad": float(math.atan2(p[1], p[0]))}
+
+
+def _torque_constant_columns(c, nl):
+    return _col(c.tau_pred_raw)
+
+
+def _torque_constant_params(p, nl, c):
+    return {"K_m": c.log.declared.torque_constant / (1 + p[0]) if p[0] > -1 else math.inf}
+
+
+def _torque_constant_valid(q):
+    return 0 < q["K_m"] < math.inf
+
+
+def _inertia_columns(c, nl):
+    return _col(c.a / _K(c))
+
+
+def _inertia_params(p, nl, c):
+    return {"inertia_extra_kg_m2": p[0], "drive_inertia_kg_m2": c.log.declared.drive_inertia_kg_m2 + p[0]}
+
+
+def _inertia_valid(q):
+    return q["drive_inertia_kg_m2"] > 0
+
+
+def _payload_columns(c, nl):
+    return _col((c.ydd + c.log.declared.gravity_m_s2) * c.dydth / _K(c))
+
+
+def _payload_params(p, nl, c):
+    return {"seat_payload_kg": p[0], "seat_mass_kg": c.log.declared.seat_mass_kg + p[0]}
+
+
+def _payload_valid(q):
+    return q["seat_mass_kg"] > 0
+
+
+def _spring_columns(c, nl):
+    return _col(c.z_meas * c.dydth / _K(c), -c.dydth / _K(c))
+
+
+def _spring_params(p, nl, c):
+    return {"stiffness_N_m": p[0], "preload_N": p[1]}
+
+
+def _delay_columns(c, nl):
+    return _col(_shift(c.tau_pred_raw, nl / c.dt) - c.tau_pred_raw)
+
+
+def _delay_params(p, nl, c):
+    return {"delay_s": nl}
+
+
+# ----------------------------------------------------------------------------- position channel
+def _lever_length_columns(c, nl):
+    return _col(_z_with_lever(c, nl) - c.z_pred_raw)
+
+
+def _lever_length_params(p, nl, c):
+    return {"lever_length_m": nl}
+
+
+def _compliance_columns(c, nl):
+    return _col(-c.dydth / _k(c) * c.nut_force)
+
+
+def _compliance_params(p, nl, c):
+    k = 1 / p[0] if p[0] > 0 else math.inf
+    return {"stiffness_N_m": k, "stiffness_kN_mm": k / 1e6 if p[0] > 0 else math.inf}
+
+
+def _compliance_valid(q):
+    return math.isfinite(q["stiffness_N_m"]) and q["stiffness_N_m"] > 0
+
+
+def _backlash_columns(c, nl):
+    return _col(-c.dydth / _k(c) * 0.5 * np.tanh(c.nut_force / nl))
+
+
+def _backlash_params(p, nl, c):
+    return {"backlash_m": p[0], "force_scale_N": nl}
+
+
+def _backlash_valid(q):
+    return q["backlash_m"] > 0
+
+
+register_effect(Effect("coulomb", "torque", "a step with the sign of the motor speed",
+                       _coulomb_columns, _coulomb_params))
+register_effect(Effect("viscous", "torque", "proportional to the motor speed",
+                       _viscous_columns, _viscous_params))
+register_effect(Effect("stribeck", "torque", "a speed-sign step that decays as the speed rises",
+                       _stribeck_columns, _stribeck_params, nonlinear=tuple(np.geomspace(0.3, 30, 13)),
+                       refine=True, valid=_stribeck_valid))
+register_effect(Effect("presliding", "torque", "hysteresis against displacement just after each reversal",
+                       _presliding_columns, _presliding_params, nonlinear=tuple(np.geomspace(1.0, 3000.0, 16)),
+                       refine=True, fixed=True, experiments=("presliding",)))
+register_effect(Effect("position_friction", "torque",
+                       "a speed-sign step whose size follows the transmission ratio",
+                       _position_friction_columns, _position_friction_params, valid=_position_friction_valid))
+register_effect(Effect("cogging", "torque", "periodic in the motor angle", _cogging_columns, _cogging_params,
+                       nonlinear=tuple(float(n) for n in range(1, 73)), edge_ok=True,
+                       prescreen=_cogging_prescreen))
+register_effect(Effect("torque_constant", "torque", "proportional to the whole predicted torque",
+                       _torque_constant_columns, _torque_constant_params, valid=_torque_constant_valid))
+register_effect(Effect("inertia", "torque", "proportional to the motor acceleration",
+                       _inertia_columns, _inertia_params, valid=_inertia_valid))
+register_effect(Effect("payload", "torque", "seat acceleration plus gravity, referred through the ratio",
+                       _payload_columns, _payload_params, valid=_payload_valid))
+register_effect(Effect("spring", "torque",
+                       "a force that grows with the seat position, referred through the ratio",
+                       _spring_columns, _spring_params))
+register_effect(Effect("delay", "torque", "the rate of change of the torque (a lag)",
+                       _delay_columns, _delay_params, nonlinear=tuple(np.arange(0.25e-3, 6.01e-3, 0.25e-3)),
+                       refine=True, fixed=True))
+register_effect(Effect("lever_length", "position", "seat-position error that grows with the stroke",
+                       _lever_length_columns, _lever_length_params, nonlinear=_lever_grid, refine=True,
+                       fixed=True))
+register_effect(Effect("compliance", "position", "seat-position lag proportional to the nut force",
+                       _compliance_columns, _compliance_params, valid=_compliance_valid))
+register_effect(Effect("backlash", "position", "a seat-position jump where the nut force changes sign",
+                       _backlash_columns, _backlash_params, nonlinear=(0.5, 2.0, 5.0, 20.0, 50.0, 150.0, 500.0),
+                       valid=_backlash_valid, edge_ok=True))

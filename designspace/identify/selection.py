@@ -1,0 +1,398 @@
+"""Diagnosis: which effects the log needs, chosen by cross-validation on time blocks.
+
+Effects (:mod:`.effects`) are added greedily by how much of the residual they explain on time blocks
+they were not fitted on; an effect that does not lower the held-out error, whose fitted parameters
+are unphysical, or whose nonlinear optimum sits on the edge of its search range is refused. Accepted
+effects are then pruned by backward elimination and fitted jointly, with jackknife uncertainties.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+from scipy import optimize, signal
+
+from .effects import EFFECTS, Effect
+from .logs import RigLog
+from .nominal import Context, noise_floor, nominal_context, valid_mask
+
+N_BLOCKS = 10           # time blocks; even blocks train, odd blocks test, and the reverse
+MIN_GAIN = 0.05         # an effect must remove at least 5 % of the held-out squared error
+PICKUP_RATIO = 40.0     # a spectral line this far above its neighbourhood counts as structure
+
+
+@dataclass
+class Fitted:
+    effect: str
+    nl: float | None
+    coef: np.ndarray
+    params: dict
+    uncertainty: dict
+    evidence: str
+    error_drop: float
+    score: float
+
+
+@dataclass
+class Diagnosis:
+    contexts: list[Context]
+    effects_added: list[Fitted] = field(default_factory=list)
+    candidates: list[dict] = field(default_factory=list)
+    before: dict = field(default_factory=dict)
+    after: dict = field(default_factory=dict)
+    unexplained: bool = False
+    residual_note: str = ""
+    residuals_after: dict = field(default_factory=dict)
+
+
+def _blocks(n: int):
+    edges = np.linspace(0, n, N_BLOCKS + 1).astype(int)
+    fold = np.zeros(n, dtype=bool)
+    for b in range(N_BLOCKS):
+        if b % 2 == 0:
+            fold[edges[b]:edges[b + 1]] = True
+    return fold
+
+
+class Problem:
+    """One channel over all logs: the residual target, masks, and smoothed effect columns."""
+
+    def __init__(self, ctxs: list[Context], channel: str):
+        self.ctxs = [c for c in ctxs if channel in c.channels]
+        self.channel = channel
+        masks = [valid_mask(c, channel) for c in self.ctxs]
+        self.mask = np.concatenate(masks) if masks else np.zeros(0, bool)
+        self.train = np.concatenate([_blocks(len(c.t)) for c in self.ctxs]) if self.ctxs else np.zeros(0, bool)
+        target = [(c.r_tau if channel == "torque" else c.r_z) for c in self.ctxs]
+        self.y = np.concatenate(target) if target else np.zeros(0)
+        self.floor = max((noise_floor(c, channel) for c in self.ctxs), default=0.0)
+        self.n_eval = max(1, int(self.mask.sum()))
+        self._cache: dict = {}
+
+    def columns(self, effect: Effect, nl):
+        """Effect columns, each passed through the same smoothing as the measured signals (cached)."""
+        key = (effect.name, None if nl is None else float(nl))
+        if key not in self._cache:
+            parts = []
+            for c in self.ctxs:
+                X = np.asarray(effect.columns(c, nl), dtype=float)
+                parts.append(np.column_stack([c.smooth(X[:, j]) for j in range(X.shape[1])]))
+            if len(self._cache) > 400:
+                self._cache.clear()
+            self._cache[key] = np.concatenate(parts, axis=0)
+        return self._cache[key]
+
+    def bandwidth_share(self, effect: Effect, nl, smoothed) -> float:
+        """RMS of the smoothed columns over the RMS of the raw ones (1: inside the filter's passband)."""
+        raw = np.concatenate([np.asarray(effect.columns(c, nl), dtype=float) for c in self.ctxs], axis=0)
+        m = self.mask
+        num = float(np.sqrt(np.mean(smoothed[m] ** 2)))
+        den = float(np.sqrt(np.mean(raw[m] ** 2)))
+        return num / den if den > 0 else 1.0
+
+    def solve(self, X, y, rows):
+        """Least squares through the normal equations (few columns, many rows), lstsq if ill-conditioned."""
+        if X is None or X.shape[1] == 0:
+            return np.zeros(0)
+        Xr = X[rows]
+        A = Xr.T @ Xr
+        b = Xr.T @ y[rows]
+        try:
+            if np.linalg.cond(A) < 1e10:
+                return np.linalg.solve(A, b)
+        except np.linalg.LinAlgError:
+            pass
+        coef, *_ = np.linalg.lstsq(Xr, y[rows], rcond=None)
+        return coef
+
+    def cv_sse(self, X, fixed):
+        """Held-out squared error: fit on even blocks and test on odd, then the reverse."""
+        y = self.y - fixed
+        sse = 0.0
+        for train in (self.train, ~self.train):
+            tr, te = train & self.mask, ~train & self.mask
+            coef = self.solve(X, y, tr)
+            pred = X[te] @ coef if coef.size else 0.0
+            sse += float(np.sum((y[te] - pred) ** 2))
+        return sse
+
+    def fit(self, X, fixed):
+        return self.solve(X, self.y - fixed, self.mask)
+
+
+def _with(X, extra):
+    return extra if X is None else np.column_stack([X, extra])
+
+
+def _best_nl(prob: Problem, effect: Effect, base_X, base_fixed):
+    """Choose the nonlinear parameter on the training blocks only (then refine), so the CV stays honest."""
+    grid = effect.grid(prob.ctxs[0])
+    if not grid:
+        return None
+    tr = prob.train & prob.mask
+    if effect.prescreen is not None:
+        grid = effect.prescreen(prob, base_X, base_fixed, grid, tr)
+
+    def train_sse(v):
+        col = prob.columns(effect, v)
+        X, fixed = (base_X, base_fixed + col[:, 0]) if effect.fixed else (_with(base_X, col), base_fixed)
+        y = prob.y - fixed
+        coef = prob.solve(X, y, tr)
+        r = y[tr] - (X[tr] @ coef if coef.size else 0.0)
+        return float(np.sum(r**2))
+
+    scores = [train_sse(v) for v in grid]
+    i = int(np.argmin(scores))
+    if not effect.edge_ok and len(grid) > 2 and i in (0, len(grid) - 1):
+        return None                       # optimum on the edge of the search range: not identified, refuse
+    best = grid[i]
+    if effect.refine:
+        lo, hi = grid[max(i - 1, 0)], grid[min(i + 1, len(grid) - 1)]
+        if lo < hi:
+            res = optimize.minimize_scalar(train_sse, bounds=(lo, hi), method="bounded",
+                                           options={"xatol": 1e-7 * abs(best) + 1e-12})
+            if res.fun <= scores[i]:
+                best = float(res.x)
+    return best
+
+
+def _leave_one_block_out(prob: Problem):
+    """The evaluation mask with one of the ten time blocks (of every log) left out, block by block."""
+    starts = np.cumsum([0] + [len(c.t) for c in prob.ctxs])
+    for b in range(N_BLOCKS):
+        keep = prob.mask.copy()
+        for j in range(len(prob.ctxs)):
+            edges = np.linspace(starts[j], starts[j + 1], N_BLOCKS + 1).astype(int)
+            keep[edges[b]:edges[b + 1]] = False
+        yield keep
+
+
+def _jack_spread(vals) -> float:
+    vals = np.asarray(vals, float)
+    return float(math.sqrt((len(vals) - 1) / len(vals) * np.sum((vals - vals.mean()) ** 2)))
+
+
+def _jackknife(prob: Problem, fit_fn):
+    """Parameter spread over the ten time blocks (leave one block out): honest for correlated residuals."""
+    est = [fit_fn(keep) for keep in _leave_one_block_out(prob)]
+    out = {}
+    for k in est[0]:
+        vals = [e[k] for e in est if isinstance(e.get(k), (int, float)) and math.isfinite(e[k])]
+        if len(vals) > 1:
+            out[k] = _jack_spread(vals)
+    return out
+
+
+def _nl_jackknife(prob: Problem, effect: Effect, nl: float, others) -> float | None:
+    """Jackknife spread of a fixed effect's nonlinear parameter: re-optimised with each time block left out,
+    the other accepted effects refitted alongside."""
+    X_o, fixed_o = _assemble(prob, others)
+    lo, hi = 0.8 * nl, 1.25 * nl
+
+    def sse(v, rows):
+        y = prob.y - fixed_o - prob.columns(effect, v)[:, 0]
+        coef = prob.solve(X_o, y, rows)
+        r = y[rows] - (X_o[rows] @ coef if coef.size else 0.0)
+        return float(np.sum(r**2))
+
+    est = [optimize.minimize_scalar(lambda v, keep=keep: sse(v, keep), bounds=(lo, hi), method="bounded",
+                                    options={"xatol": 1e-6 * abs(nl)}).x for keep in _leave_one_block_out(prob)]
+    return _jack_spread(est)
+
+
+def _rms(x):
+    return float(np.sqrt(np.mean(x**2))) if len(x) else None
+
+
+def _assemble(prob: Problem, accepted):
+    X, fixed = None, np.zeros_like(prob.y)
+    for eff, nl in accepted:
+        col = prob.columns(eff, nl)
+        if eff.fixed:
+            fixed = fixed + col[:, 0]
+        else:
+            X = _with(X, col)
+    return X, fixed
+
+
+def _backward_eliminate(prob: Problem, accepted):
+    """Drop, one at a time, any accepted effect whose removal costs less than ``MIN_GAIN`` of held-out error."""
+    accepted = list(accepted)
+    while len(accepted) > 1:
+        full = prob.cv_sse(*_assemble(prob, accepted))
+        costs = []
+        for i in range(len(accepted)):
+            rest = accepted[:i] + accepted[i + 1:]
+            costs.append(prob.cv_sse(*_assemble(prob, rest)) / full - 1 if full > 0 else 0.0)
+        i = int(np.argmin(costs))
+        if costs[i] >= MIN_GAIN:
+            break
+        accepted.pop(i)
+    return accepted
+
+
+def _diagnose_channel(ctxs, channel, names, diag):
+    prob = Problem(ctxs, channel)
+    if not prob.ctxs:
+        return None
+    key = "torque_rms_Nm" if channel == "torque" else "position_rms_m"
+    diag.before[key] = _rms(prob.y[prob.mask])
+    accepted: list[tuple[Effect, float | None]] = []
+    base_X, base_fixed = None, np.zeros_like(prob.y)
+    base_sse = prob.cv_sse(base_X, base_fixed)
+    first_round: dict[str, float] = {}
+    pool = [EFFECTS[n] for n in names if EFFECTS[n].channel == channel]
+    while pool:
+        trials = []
+        for eff in pool:
+            if eff.experiments and not any(c.log.experiment in eff.experiments for c in prob.ctxs):
+                continue
+            nl = _best_nl(prob, eff, base_X, base_fixed)
+            if eff.nonlinear is not None and nl is None:
+                first_round.setdefault(eff.name, 0.0)
+                continue
+            col = prob.columns(eff, nl)
+            if not eff.fixed and prob.bandwidth_share(eff, nl, col) < 0.5:
+                first_round.setdefault(eff.name, 0.0)
+                continue                  # the signature lies mostly beyond the measurement bandwidth: refuse
+            X, fixed = (base_X, base_fixed + col[:, 0]) if eff.fixed else (_with(base_X, col), base_fixed)
+            if eff.valid is not None and not eff.fixed:
+                coef = prob.fit(X, fixed)
+                if not eff.valid(eff.to_params(coef[-col.shape[1]:], nl, prob.ctxs[0])):
+                    first_round.setdefault(eff.name, 0.0)
+                    continue              # the best fit is physically implausible: refuse
+            sse = prob.cv_sse(X, fixed)
+            gain = 1 - sse / base_sse if base_sse > 0 else 0.0
+            trials.append((gain, eff, nl, X, fixed))
+            first_round.setdefault(eff.name, gain)
+        if not trials:
+            break
+        gain, eff, nl, X, fixed = max(trials, key=lambda t: t[0])
+        heldout_rms = math.sqrt(base_sse / prob.n_eval)
+        rms_drop = heldout_rms * (1 - math.sqrt(max(0.0, 1 - gain)))
+        if gain < MIN_GAIN or heldout_rms < 2 * prob.floor or rms_drop < 0.5 * prob.floor:
+            break                         # nothing that generalises, or nothing above the sensors' resolution
+        accepted.append((eff, nl))
+        pool = [e for e in pool if e.name != eff.name]
+        base_X, base_fixed, base_sse = X, fixed, prob.cv_sse(X, fixed)
+    accepted = _backward_eliminate(prob, accepted)
+    base_X, base_fixed = _assemble(prob, accepted)
+    # final joint fit of the accepted effects, their parameters, uncertainty and error drop
+    resid = prob.y - base_fixed
+    coef = prob.fit(base_X, base_fixed)
+    if coef.size:
+        resid = resid - base_X @ coef
+    spans, col = [], 0
+    for eff, nl in accepted:
+        w = 0 if eff.fixed else prob.columns(eff, nl).shape[1]
+        spans.append((col, w))
+        col += w
+    # torque-channel coefficients are in reference units: a delivered torque is coefficient x K_m(true)/K_m(declared)
+    km_col = next((lo for (eff, _), (lo, _) in zip(accepted, spans) if eff.name == "torque_constant"), None)
+
+    def km_ratio_of(cf):
+        return 1.0 / (1.0 + cf[km_col]) if km_col is not None and cf.size else 1.0
+
+    def params_of(eff, nl, cf, lo, w):
+        scale = 1.0 if eff.name == "torque_constant" or channel != "torque" else km_ratio_of(cf)
+        return eff.to_params(cf[lo:lo + w] * scale if cf.size else cf, nl, prob.ctxs[0])
+
+    sse_chain = prob.cv_sse(None, np.zeros_like(prob.y))
+    X_so_far, fixed_so_far = None, np.zeros_like(prob.y)
+    for (eff, nl), (lo, w) in zip(accepted, spans):
+        params = params_of(eff, nl, coef, lo, w)
+
+        def refit(keep, lo=lo, w=w, eff=eff, nl=nl):
+            return params_of(eff, nl, prob.solve(base_X, prob.y - base_fixed, keep), lo, w)
+
+        unc = _jackknife(prob, refit) if w else {}
+        if eff.fixed and nl is not None:
+            others = [a for a in accepted if a[0].name != eff.name]
+            spread = _nl_jackknife(prob, eff, float(nl), others)
+            nl_name = next(k for k, v in params.items() if isinstance(v, float) and math.isclose(v, float(nl)))
+            unc = {nl_name: spread}
+            if eff.name == "presliding":
+                unc["sigma0_Nm_deg"] = spread * math.pi / 180
+        colv = prob.columns(eff, nl)
+        if eff.fixed:
+            fixed_so_far = fixed_so_far + colv[:, 0]
+        else:
+            X_so_far = _with(X_so_far, colv)
+        sse_new = prob.cv_sse(X_so_far, fixed_so_far)
+        drop = 1 - math.sqrt(sse_new / sse_chain) if sse_chain > 0 else 0.0
+        sse_chain = sse_new
+        diag.effects_added.append(Fitted(eff.name, nl, coef[lo:lo + w], _clean(params), _clean(unc),
+                                         f"the {channel} residual correlates with {eff.signature}; on held-out blocks "
+                                         f"it removes {first_round.get(eff.name, 0):.0%} of the squared error",
+                                         drop, first_round.get(eff.name, 0.0)))
+    for name, g in first_round.items():
+        diag.candidates.append({"effect": name, "channel": channel, "score": float(g),
+                                "accepted": any(e.name == name for e, _ in accepted)})
+    diag.after[key] = _rms(resid[prob.mask])
+    diag.residuals_after[channel] = (prob, resid)
+    note = _structure(prob, resid, channel)
+    if note:
+        diag.unexplained = True
+        diag.residual_note = (diag.residual_note + "; " if diag.residual_note else "") + note
+    return accepted
+
+
+def diagnose(logs: Sequence[RigLog], candidates: Sequence[str] | None = None) -> Diagnosis:
+    """Position channel first (kinematics); an accepted lever length rebuilds the model for the torque channel."""
+    ctxs = [nominal_context(lg) for lg in logs]
+    diag = Diagnosis(ctxs)
+    names = list(candidates or EFFECTS)
+    accepted = _diagnose_channel(ctxs, "position", names, diag) or []
+    lever = next((nl for e, nl in accepted if e.name == "lever_length"), None)
+    if lever is not None:
+        ctxs = [nominal_context(lg, lever) for lg in logs]
+        diag.contexts = ctxs
+    _diagnose_channel(ctxs, "torque", names, diag)
+    if not any("torque" in c.channels for c in ctxs):
+        diag.before.setdefault("torque_rms_Nm", None)
+        diag.after.setdefault("torque_rms_Nm", None)
+    diag.before = {k: diag.before.get(k) for k in ("torque_rms_Nm", "position_rms_m")}
+    diag.after = {k: diag.after.get(k) for k in ("torque_rms_Nm", "position_rms_m")}
+    diag.candidates.sort(key=lambda d: -d["score"])
+    return diag
+
+
+def _clean(d: Mapping[str, Any]) -> dict:
+    out = {}
+    for k, v in d.items():
+        if isinstance(v, (np.floating, np.integer)):
+            v = v.item()
+        out[k] = v
+    return out
+
+
+def _structure(prob: Problem, resid: np.ndarray, channel: str) -> str:
+    """A narrow spectral peak far above the residual's median level is structure no effect explained."""
+    notes = []
+    start = 0
+    for c in prob.ctxs:
+        seg = resid[start:start + len(c.t)][valid_mask(c)]   # spectra need contiguous samples: keep standstill
+        start += len(c.t)
+        if len(seg) < 4096:
+            continue
+        if channel == "position" and np.sqrt(np.mean(seg**2)) < 2 * c.position_resolution_m:
+            continue                      # at the linear encoder's resolution: sensor noise, not structure
+        f, P = signal.welch(seg - seg.mean(), fs=1 / c.dt, nperseg=4096)
+        band = np.flatnonzero(f > 2.0)
+        if band.size < 50:
+            continue
+        # a narrow line: far above the median of its own neighbourhood (the filter shapes broadband noise smoothly)
+        local = np.array([np.median(P[max(j - 25, 0):j + 26]) for j in band])
+        ratio = P[band] / np.maximum(local, 1e-300)
+        i = int(np.argmax(ratio))
+        share = P[band][i] * (f[1] - f[0]) / max(np.var(seg), 1e-30)
+        if ratio[i] > PICKUP_RATIO and share > 0.02:
+            notes.append(f"a periodic component at {f[band[i]]:.1f} Hz in the {channel} residual of {c.log.csv_path.name} "
+                         f"that no effect in the library explains")
+    return "; ".join(dict.fromkeys(notes))
+
+
+def identify_logs(logs: Sequence[RigLog]) -> Diagnosis:
+    return diagnose(list(logs))

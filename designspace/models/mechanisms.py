@@ -1,0 +1,242 @@
+"""Carrier mechanisms: Scott-Russell (Design 1) and Kempe (Design 2), the one extension point.
+
+Everything that differs between mechanisms lives on a :class:`Mechanism` object: kinematics over
+the seat height, seat motion from the motor angle, the motor-angle travel a log may span, the
+lever loads and the installation footprint. The design schema, the evaluation, the rig-log reader,
+the identification and the virtual rig ask the object; none of them compares mechanism names.
+A new mechanism is a subclass registered with :func:`register_mechanism`.
+
+Notation (paper §3.1.1, §4.1, §6.3): seat joint height ``y`` [m] above the lower joint, lever
+angle ``phi`` [rad] from the horizontal, spindle-nut position ``x`` [m] measured from the
+lever's seat-side guide. The *transmission ratio* is ``r = |v_act / v_seat| = F_seat / F_act``
+(power balance): ``tan(phi)`` for Scott-Russell, exactly 1 for Kempe with diamond levers.
+
+Kinematic methods broadcast over numpy arrays and accept CasADi symbols.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..errors import ParameterError
+from . import _math as m
+from . import loads
+from .drive import nut_travel_per_motor_angle_m
+
+
+class Mechanism:
+    """One carrier mechanism. Subclasses set the class attributes and implement the kinematics.
+
+    Attributes
+    ----------
+    name : str
+        Identifier used in design files and rig-log sidecars.
+    label : str
+        Human-readable name.
+    lever_length_sets_kinematics : bool
+        Whether the seat motion for a given motor angle depends on the lever length (then the
+        identification can fit a lever-length error from the seat-position channel).
+    """
+
+    name: str = ""
+    label: str = ""
+    lever_length_sets_kinematics: bool = True
+
+    # -- kinematics over the seat height (evaluation, optimiser)
+    def angle(self, seat_height_m, lever_length_m):
+        """Lever angle at a seat height [rad]."""
+        raise NotImplementedError
+
+    def nut_position(self, seat_height_m, lever_length_m):
+        """Nut position at a seat height [m]."""
+        raise NotImplementedError
+
+    def ratio(self, seat_height_m, lever_length_m):
+        """Transmission ratio ``F_seat / F_act = v_act / v_seat`` [1]."""
+        raise NotImplementedError
+
+    def nut_motion(self, seat_height_m, seat_speed_m_s, seat_accel_m_s2, lever_length_m):
+        """Nut position, speed and acceleration for a seat motion [m, m/s, m/s^2]."""
+        raise NotImplementedError
+
+    def footprint(self, seat_height_low_m, lever_length_m):
+        """Length that the pair of mechanisms occupies along the seat [m]."""
+        raise NotImplementedError
+
+    def lever_loads_N(self, seat_force_max_N, actuator_force_max_N, lever_angle_min_rad) -> dict:
+        """Design loads of the levers, by name [N]."""
+        raise NotImplementedError
+
+    # -- motion from the motor angle (rig logs, identification, virtual rig)
+    def seat_from_motor(self, motor_angle_rad, motor_speed_rad_s, motor_accel_rad_s2, lever_length_m,
+                        central_height_m, lead_m):
+        """Seat height, speed, acceleration and ``dy/dtheta`` from the motor motion.
+
+        A positive motor angle raises the seat; angle 0 is the central position.
+        Returns ``(y [m], y' [m/s], y'' [m/s^2], dy/dtheta [m/rad])``.
+        """
+        raise NotImplementedError
+
+    def seat_height_at_motor_angle(self, motor_angle_rad: float, lever_length_m: float,
+                                   central_height_m: float, lead_m: float) -> float:
+        """Seat height at one motor angle (scalar, for time-stepping simulations) [m]."""
+        raise NotImplementedError
+
+    def motor_angle_travel_rad(self, lever_length_m: float, central_height_m: float,
+                               lead_m: float) -> tuple[float, float]:
+        """Open interval of motor angles the mechanism can reach from its central position [rad]."""
+        raise NotImplementedError
+
+    def __repr__(self) -> str:
+        return f"<mechanism {self.name}>"
+
+
+class ScottRussell(Mechanism):
+    """Dual Scott-Russell linkage (Design 1): ``y = L sin(phi)``, ``x = L cos(phi)``, ratio ``tan(phi)``."""
+
+    name = "scott_russell"
+    label = "Scott-Russell (Design 1)"
+    lever_length_sets_kinematics = True
+
+    def angle(self, seat_height_m, lever_length_m):
+        """Lever angle ``phi = asin(y / L_sr)`` (Eq. 3) [rad]."""
+        return m.asin(seat_height_m / lever_length_m)
+
+    def nut_position(self, seat_height_m, lever_length_m):
+        """Nut distance from the seat-side guide ``x = sqrt(L_sr^2 - y^2)`` (Eq. 3-4) [m]."""
+        return m.sqrt(lever_length_m**2 - seat_height_m**2)
+
+    def ratio(self, seat_height_m, lever_length_m):
+        """Transmission ratio ``|dx/dy| = y / x = tan(phi)`` (Eq. 5-6) [1]."""
+        return seat_height_m / self.nut_position(seat_height_m, lever_length_m)
+
+    def nut_motion(self, seat_height_m, seat_speed_m_s, seat_accel_m_s2, lever_length_m):
+        """Exact nut position, speed and acceleration for a given seat motion [m, m/s, m/s^2].
+
+        ``x = sqrt(L^2 - y^2)``, ``x' = -y y'/x``, ``x'' = -(y'^2 + y y'')/x - y^2 y'^2 / x^3``.
+        The nut moves towards the guide (x falls) as the seat rises.
+        """
+        y, yd, ydd = seat_height_m, seat_speed_m_s, seat_accel_m_s2
+        x = self.nut_position(y, lever_length_m)
+        xd = -y * yd / x
+        xdd = -(yd**2 + y * ydd) / x - y**2 * yd**2 / x**3
+        return x, xd, xdd
+
+    @staticmethod
+    def seat_motion_from_carrier(carrier_travel_m, carrier_speed_m_s, carrier_accel_m_s2, lever_length_m):
+        """Seat height, speed and acceleration from the carrier travel (Eq. 21-23) [m, m/s, m/s^2].
+
+        ``x_H`` is the carrier (H-frame) travel measured from the position where the lever is
+        horizontal, so ``x = L - x_H`` and ``z = sqrt(2 L x_H - x_H^2)``.
+        """
+        L, xh, xhd, xhdd = lever_length_m, carrier_travel_m, carrier_speed_m_s, carrier_accel_m_s2
+        z = m.sqrt(2 * L * xh - xh**2)
+        zd = (L - xh) * xhd / z
+        zdd = ((L - xh) * xhdd - xhd**2) / z - ((L - xh) * xhd) ** 2 / z**3
+        return z, zd, zdd
+
+    def footprint(self, seat_height_low_m, lever_length_m):
+        """Two levers at their flattest, ``2 x_low`` [m]."""
+        return 2 * self.nut_position(seat_height_low_m, lever_length_m)
+
+    def lever_loads_N(self, seat_force_max_N, actuator_force_max_N, lever_angle_min_rad) -> dict:
+        """Eq. 14-16: long-lever loads F1, F2 and the short-lever force [N]."""
+        f1, f2, f_short = loads.scott_russell_lever_loads_N(seat_force_max_N, actuator_force_max_N,
+                                                            lever_angle_min_rad)
+        return {"lever_load_F1_N": f1, "lever_load_F2_N": f2, "short_lever_force_N": f_short}
+
+    def seat_from_motor(self, motor_angle_rad, motor_speed_rad_s, motor_accel_rad_s2, lever_length_m,
+                        central_height_m, lead_m):
+        """Eq. 21-23 with ``x_H = L - x_c + k theta``, ``k = P_h / 2 pi``."""
+        L, k = lever_length_m, nut_travel_per_motor_angle_m(lead_m)
+        x_c = math.sqrt(L**2 - central_height_m**2)
+        xh = L - x_c + k * motor_angle_rad  # carrier travel from the horizontal-lever position
+        y, yd, ydd = self.seat_motion_from_carrier(xh, k * motor_speed_rad_s, k * motor_accel_rad_s2, L)
+        dydth = k * (L - xh) / y
+        return y, yd, ydd, dydth
+
+    def seat_height_at_motor_angle(self, motor_angle_rad, lever_length_m, central_height_m, lead_m):
+        """``y = sqrt(L^2 - (x_c - k theta)^2)`` [m]."""
+        x_c = math.sqrt(lever_length_m**2 - central_height_m**2)
+        x = x_c - nut_travel_per_motor_angle_m(lead_m) * motor_angle_rad
+        return math.sqrt(lever_length_m**2 - x * x)
+
+    def motor_angle_travel_rad(self, lever_length_m, central_height_m, lead_m):
+        """``x = x_c - k theta`` must stay in (0, L): the lever cannot pass vertical or horizontal."""
+        k = nut_travel_per_motor_angle_m(lead_m)
+        x_c = math.sqrt(lever_length_m**2 - central_height_m**2)
+        return -(lever_length_m - x_c) / k, x_c / k
+
+
+class Kempe(Mechanism):
+    """Dual Kempe linkage with diamond actuator levers (Design 2): constant ratio 1."""
+
+    name = "kempe"
+    label = "Kempe with diamond levers (Design 2)"
+    lever_length_sets_kinematics = False
+
+    def angle(self, seat_height_m, lever_length_m):
+        """Lever angle of the outer ``L_k/2`` levers: ``y = 2 (L_k/2) sin(phi)`` (§4.1) [rad]."""
+        return m.asin(seat_height_m / lever_length_m)
+
+    def nut_position(self, seat_height_m, lever_length_m):
+        """The diamond levers make the motor-nut joint distance equal ``y`` (§4.1) [m]."""
+        return seat_height_m + 0 * lever_length_m
+
+    def ratio(self, seat_height_m, lever_length_m):
+        """``F_act = F tan(phi) = F_seat tan(phi)^-1 tan(phi) = F_seat`` -> 1 [1]."""
+        return 1 + 0 * (seat_height_m + lever_length_m)
+
+    def nut_motion(self, seat_height_m, seat_speed_m_s, seat_accel_m_s2, lever_length_m):
+        """Nut motion equals seat motion (constant ratio 1) [m, m/s, m/s^2]."""
+        zero = 0 * seat_height_m
+        return self.nut_position(seat_height_m, lever_length_m), seat_speed_m_s + zero, seat_accel_m_s2 + zero
+
+    def footprint(self, seat_height_low_m, lever_length_m):
+        """Two outer ``L_k`` spans at the flattest angle, ``2 L_k cos(phi_low)`` [m]."""
+        return 2 * lever_length_m * m.cos(self.angle(seat_height_low_m, lever_length_m))
+
+    def lever_loads_N(self, seat_force_max_N, actuator_force_max_N, lever_angle_min_rad) -> dict:
+        """Eq. 17: the actuator-lever force [N]."""
+        return {"lever_force_N": loads.kempe_lever_force_N(actuator_force_max_N, lever_angle_min_rad)}
+
+    def seat_from_motor(self, motor_angle_rad, motor_speed_rad_s, motor_accel_rad_s2, lever_length_m,
+                        central_height_m, lead_m):
+        """Ratio 1: ``y = y_c + k theta`` and its derivatives."""
+        k = nut_travel_per_motor_angle_m(lead_m)
+        y = central_height_m + k * motor_angle_rad
+        return y, k * motor_speed_rad_s, k * motor_accel_rad_s2, np.full_like(np.asarray(motor_angle_rad, float), k)
+
+    def seat_height_at_motor_angle(self, motor_angle_rad, lever_length_m, central_height_m, lead_m):
+        return central_height_m + nut_travel_per_motor_angle_m(lead_m) * motor_angle_rad
+
+    def motor_angle_travel_rad(self, lever_length_m, central_height_m, lead_m):
+        """The seat joint stays between the lower joint and the full lever span."""
+        k = nut_travel_per_motor_angle_m(lead_m)
+        return -central_height_m / k, (lever_length_m - central_height_m) / k
+
+
+SCOTT_RUSSELL = ScottRussell()
+KEMPE = Kempe()
+MECHANISMS: dict[str, Mechanism] = {SCOTT_RUSSELL.name: SCOTT_RUSSELL, KEMPE.name: KEMPE}
+
+
+def register_mechanism(mechanism: Mechanism) -> Mechanism:
+    """Add a mechanism to the registry (design files and rig logs may then name it)."""
+    if not isinstance(mechanism, Mechanism) or not mechanism.name:
+        raise ParameterError("a mechanism must be a named Mechanism instance")
+    MECHANISMS[mechanism.name] = mechanism
+    return mechanism
+
+
+def mechanism_names() -> tuple[str, ...]:
+    return tuple(MECHANISMS)
+
+
+def get_mechanism(name: str) -> Mechanism:
+    """The registered mechanism called ``name``; the error lists the valid names."""
+    try:
+        return MECHANISMS[name]
+    except (KeyError, TypeError):
+        raise ParameterError(f"unknown mechanism {name!r} (valid: {', '.join(MECHANISMS)})") from None

@@ -1,0 +1,88 @@
+"""Stationary responses of the closed loop to a white road velocity: frequency domain with the exact
+wheelbase delay, and the Lyapunov equation (no delay) as a cross-check."""
+from __future__ import annotations
+
+import math
+from typing import Literal
+
+import numpy as np
+import scipy.linalg as sla
+
+from ..errors import ParameterError
+from .model import I_ZSS, RideModel, discrete_plant
+
+OUTPUTS = ("seat_accel", "stroke", "stroke_velocity", "actuator_force", "heave_accel", "pitch_accel")
+
+
+def _closed_loop(model: RideModel, K: np.ndarray):
+    Acl = model.A - model.B @ K
+    Cacc = model.C_acc[None, :] - model.D_acc * K
+    rows = {
+        "seat_accel": Cacc[0],
+        "stroke": np.eye(10)[I_ZSS],
+        "stroke_velocity": Acl[I_ZSS],
+        "actuator_force": -K[0],
+        "heave_accel": Acl[6],
+        "pitch_accel": Acl[7],
+    }
+    C = np.vstack([rows[o] for o in OUTPUTS])
+    return Acl, C
+
+
+def frequency_grid(omega_max: float = 2e4) -> np.ndarray:
+    lin = np.linspace(0.0, 400.0, 8001)[1:]       # 0.05 rad/s: resolves e^{-j w tau} (period 2 pi / tau ~ 34 rad/s)
+    log = np.geomspace(400.0, omega_max, 800)[1:]
+    return np.concatenate([[1e-6], lin, log])
+
+
+def _responses(Acl, C, Gm, omega):
+    """Transfer matrices ``H(j omega)`` (outputs x 2 road inputs x N) by modal decomposition."""
+    lam, Vec = np.linalg.eig(Acl)
+    CV = C @ Vec
+    ViG = np.linalg.solve(Vec, Gm)
+    inv = 1.0 / (1j * omega[None, :] - lam[:, None])   # modes x N
+    residues = CV[:, :, None] * ViG[None, :, :]        # outputs x modes x inputs
+    return np.tensordot(residues, inv, axes=([1], [0]))  # outputs x inputs x N
+
+
+def rms_frequency_domain(model: RideModel, K: np.ndarray, W: float, correlation: Literal["delay", "none", "same"] = "delay",
+                         omega=None, weighting: dict | None = None) -> dict:
+    """RMS of every output: ``(1/pi) int_0^inf |H_f + H_r e^{-j w tau}|^2 W dw`` (``correlation='delay'``),
+    ``|H_f|^2 + |H_r|^2`` for uncorrelated axles, or ``|H_f + H_r|^2`` for the delay ignored.
+    ``weighting`` maps an output name to a gain array over ``omega`` (ISO 2631 weighting)."""
+    omega = frequency_grid() if omega is None else omega
+    Acl, C = _closed_loop(model, K)
+    if np.max(np.linalg.eigvals(Acl).real) >= 0:
+        raise ParameterError("closed loop is unstable")
+    H = _responses(Acl, C, model.G, omega)
+    if correlation == "delay":
+        S = np.abs(H[:, 0] + H[:, 1] * np.exp(-1j * omega * model.params.delay_s)[None, :]) ** 2
+    elif correlation == "same":
+        S = np.abs(H[:, 0] + H[:, 1]) ** 2
+    elif correlation == "none":
+        S = np.abs(H[:, 0]) ** 2 + np.abs(H[:, 1]) ** 2
+    else:
+        raise ParameterError(f"unknown correlation {correlation!r} (valid: delay, none, same)")
+    out = {}
+    for i, name in enumerate(OUTPUTS):
+        out[name] = math.sqrt(np.trapezoid(S[i], omega) * W / math.pi)
+    for name, gain in (weighting or {}).items():
+        out[name] = math.sqrt(np.trapezoid(S[OUTPUTS.index("seat_accel")] * gain**2, omega) * W / math.pi)
+    return out
+
+
+def rms_lyapunov(model: RideModel, K: np.ndarray, W: float, correlation: Literal["none", "same"] = "none") -> dict:
+    """Stationary RMS from the continuous Lyapunov equation (no delay)."""
+    Acl, C = _closed_loop(model, K)
+    Gm = model.G if correlation == "none" else model.G.sum(axis=1, keepdims=True)
+    P = sla.solve_continuous_lyapunov(Acl, -W * Gm @ Gm.T)
+    var = np.einsum("oi,ij,oj->o", C, P, C)
+    return {name: math.sqrt(v) for name, v in zip(OUTPUTS, var)}
+
+
+def closed_loop_stable(model: RideModel, K: np.ndarray) -> bool:
+    """Stable both as the sampled (ZOH) loop and as the continuous loop with the static gain."""
+    Ad, Bd = discrete_plant(model)
+    disc = np.max(np.abs(np.linalg.eigvals(Ad - Bd @ K))) < 1
+    cont = np.max(np.linalg.eigvals(model.A - model.B @ K).real) < 0
+    return bool(disc and cont)
