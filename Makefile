@@ -4,7 +4,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: run test bench reproduce-docs clean
+.PHONY: run test test-fast lint docs bench clean
 
 $(STAMP): requirements.lock pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -19,13 +19,24 @@ run: $(STAMP)
 test: $(STAMP)
 	$(PY) -m pytest tests
 
+# everything but the slow tests (document regeneration, served pages, database and browser)
+test-fast: $(STAMP)
+	$(PY) -m pytest tests -m "not slow"
+
+lint: $(STAMP)
+	$(VENV)/bin/ruff check .
+	$(VENV)/bin/ruff format --check .
+
+# regenerate every generated document in docs/
+docs: $(STAMP)
+	$(PY) -m designspace.cli reproduce --write-doc docs/reproduction.md
+	$(PY) -m designspace.cli ride-report --write-doc docs/ride.md
+	$(PY) -m designspace.cli identify-report --write-doc docs/identification.md
+
 bench: $(STAMP)
 	$(PY) benchmarks/bench_evaluate.py
 	$(PY) benchmarks/bench_ride.py
 	$(PY) benchmarks/bench_identify.py
-
-reproduce-docs: $(STAMP)
-	$(PY) -m designspace.cli reproduce --write-doc docs/reproduction.md
 
 clean:
 	rm -rf $(VENV)

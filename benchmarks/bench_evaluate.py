@@ -5,6 +5,7 @@ Random designs vary lever length, stroke heights, lead, efficiency, torques, ine
 spring rate and stiffness around the paper's designs; each is evaluated with the same
 ``designspace.evaluate.envelope`` the CLI uses.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -21,9 +22,22 @@ from designspace.design.evaluate import envelope, resolve  # noqa: E402
 from designspace.design.schema import load_design  # noqa: E402
 from designspace.reporting.reproduction import DESIGN1, DESIGN2  # noqa: E402
 
-VARY = ["lead_m", "efficiency", "max_torque_Nm", "rated_torque_Nm", "motor_inertia_kg_m2", "coupling_inertia_kg_m2",
-        "screw_inertia_kg_m2", "seat_mass_kg", "carrier_mass_kg", "spring_rate_N_m", "bearing_stiffness_N_m",
-        "nut_stiffness_N_m", "screw_core_diameter_m", "screw_free_length_min_m"]
+VARY = [
+    "lead_m",
+    "efficiency",
+    "max_torque_Nm",
+    "rated_torque_Nm",
+    "motor_inertia_kg_m2",
+    "coupling_inertia_kg_m2",
+    "screw_inertia_kg_m2",
+    "seat_mass_kg",
+    "carrier_mass_kg",
+    "spring_rate_N_m",
+    "bearing_stiffness_N_m",
+    "nut_stiffness_N_m",
+    "screw_core_diameter_m",
+    "screw_free_length_min_m",
+]
 
 
 def batch(base: dict, n: int, rng) -> dict:
@@ -54,10 +68,16 @@ def main() -> None:
             dt = time.perf_counter() - t0
             assert env["force_max_N"].shape == (args.n, 41)
             best = min(best, dt)
-        print(f"{base['mechanism']:14s}: {args.n} designs x 41 points in {best:.3f} s -> {args.n / best:,.0f} designs/s")
+        print(
+            f"{base['mechanism']:14s}: {args.n} designs x 41 points in {best:.3f} s -> "
+            f"{args.n / best:,.0f} designs/s"
+        )
         total_designs += args.n
         total_time += best
-    print(f"both mechanisms: {total_designs / total_time:,.0f} designs/s (one core, best of {args.repeats})")
+    print(
+        f"both mechanisms: {total_designs / total_time:,.0f} designs/s (one core, best of "
+        f"{args.repeats})"
+    )
 
 
 if __name__ == "__main__":

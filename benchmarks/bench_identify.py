@@ -1,8 +1,11 @@
-"""End-to-end identification of a 40 s log at 2 kHz (80 000 rows): read CSV + sidecar, predict, diagnose.
+"""End-to-end identification of a 40 s log at 2 kHz (80 000 rows): read CSV + sidecar, predict,
+diagnose.
 
-Run with ``python benchmarks/bench_identify.py``; prints the cold (first, including imports of pandas'
+Run with ``python benchmarks/bench_identify.py``; prints the cold (first, including imports of
+pandas'
 parser) and warm times. The log has Coulomb and viscous friction added on a 0.1 Hz slow sine.
 """
+
 from __future__ import annotations
 
 import tempfile
@@ -20,17 +23,27 @@ IMPORT_S = time.perf_counter() - t_import
 
 def main() -> None:
     with tempfile.TemporaryDirectory() as d:
-        eff = {"coulomb": {"coulomb_Nm": 0.115}, "viscous": {"viscous_Nm_s_rad": 0.03 / W_PER_100RPM}}
-        path = write_experiment(Path(d) / "bench.csv", PAPER_DESIGN1_RIG, eff, frequency_Hz=0.1, duration_s=40.0)
+        eff = {
+            "coulomb": {"coulomb_Nm": 0.115},
+            "viscous": {"viscous_Nm_s_rad": 0.03 / W_PER_100RPM},
+        }
+        path = write_experiment(
+            Path(d) / "bench.csv", PAPER_DESIGN1_RIG, eff, frequency_Hz=0.1, duration_s=40.0
+        )
         times = []
         for _ in range(4):
             t0 = time.perf_counter()
             log = read_log(path)
             js = contract_json(identify_logs([log]))
             times.append(time.perf_counter() - t0)
-        assert log.n == 80000 and {e["effect"] for e in js["effects_added"]} == {"coulomb", "viscous"}
-        print(f"{log.n} rows: first run {times[0]:.2f} s, warm best {min(times[1:]):.2f} s "
-              f"(package import {IMPORT_S:.2f} s not included)")
+        assert log.n == 80000 and {e["effect"] for e in js["effects_added"]} == {
+            "coulomb",
+            "viscous",
+        }
+        print(
+            f"{log.n} rows: first run {times[0]:.2f} s, warm best {min(times[1:]):.2f} s "
+            f"(package import {IMPORT_S:.2f} s not included)"
+        )
 
 
 if __name__ == "__main__":

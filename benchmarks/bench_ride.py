@@ -1,7 +1,9 @@
-"""Ride covariance sweep: 60 q values for FAS and FASr with the exact wheelbase delay (frequency domain).
+"""Ride covariance sweep: 60 q values for FAS and FASr with the exact wheelbase delay (frequency
+domain).
 
 Run with ``python benchmarks/bench_ride.py``; prints the wall time (best of 3, after one warm-up).
 """
+
 from __future__ import annotations
 
 import time
@@ -20,7 +22,10 @@ def main() -> None:
         df = comfort_tradeoff(p, "C", q, controllers=("FAS", "FASr"), correlation="delay")
         times.append(time.perf_counter() - t0)
     assert len(df) == 120 and df["stable"].all()
-    print(f"60-point q sweep, FAS + FASr, exact delay: best {min(times):.2f} s, mean {sum(times) / len(times):.2f} s")
+    print(
+        f"60-point q sweep, FAS + FASr, exact delay: best {min(times):.2f} s, mean "
+        f"{sum(times) / len(times):.2f} s"
+    )
 
 
 if __name__ == "__main__":

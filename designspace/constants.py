@@ -1,4 +1,5 @@
 """Physical constants and unit factors used across the package (one place each)."""
+
 from __future__ import annotations
 
 import math

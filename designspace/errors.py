@@ -1,4 +1,5 @@
-"""Error types. Every user-facing error is one line that names the place (file, row, column or field)."""
+"""Error types. Every user-facing error is one line that names the place (file, row, column or
+field)."""
 
 
 class DesignspaceError(Exception):
@@ -10,7 +11,8 @@ class CatalogError(DesignspaceError):
 
 
 class DesignError(DesignspaceError):
-    """A design or requirements file is missing a field, has a bad value or names an unknown part."""
+    """A design or requirements file is missing a field, has a bad value or names an unknown
+    part."""
 
 
 class LogError(DesignspaceError):

@@ -1,4 +1,5 @@
 """File helpers: YAML read with one-line errors, and atomic writes (temp file, then rename)."""
+
 from __future__ import annotations
 
 import math
@@ -22,7 +23,9 @@ def read_yaml(path: str | Path, error_cls=DesignError) -> Any:
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" line {mark.line + 1}" if mark is not None else ""
-        raise error_cls(f"{path}{where}: invalid YAML ({getattr(exc, 'problem', None) or 'parse error'})") from None
+        raise error_cls(
+            f"{path}{where}: invalid YAML ({getattr(exc, 'problem', None) or 'parse error'})"
+        ) from None
     except UnicodeDecodeError:
         raise error_cls(f"{path}: not a UTF-8 text file") from None
 
@@ -55,7 +58,8 @@ def dump_yaml(data: Any) -> str:
 
 
 def parse_finite(text: str, where: str, error_cls=DesignError) -> float:
-    """``float(text)``, or a one-line ``error_cls`` naming ``where`` when it is not a finite number."""
+    """``float(text)``, or a one-line ``error_cls`` naming ``where`` when it is not a finite
+    number."""
     try:
         value = float(text)
     except ValueError:

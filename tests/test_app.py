@@ -1,4 +1,5 @@
 """Dashboard: the first page renders the bundled designs, and `make run`'s command serves it."""
+
 import os
 import socket
 import subprocess
@@ -31,16 +32,31 @@ def test_streamlit_serves_the_page():
     port = _free_port()
     exe = Path(sys.executable).parent / "streamlit"
     proc = subprocess.Popen(
-        [str(exe), "run", str(ROOT / "app" / "Home.py"), "--server.headless", "true", "--server.port", str(port),
-         "--server.address", "127.0.0.1", "--browser.gatherUsageStats", "false"],
-        stdout=subprocess.PIPE, stderr=subprocess.STDOUT, env={**os.environ, "PYTHONUNBUFFERED": "1"},
+        [
+            str(exe),
+            "run",
+            str(ROOT / "app" / "Home.py"),
+            "--server.headless",
+            "true",
+            "--server.port",
+            str(port),
+            "--server.address",
+            "127.0.0.1",
+            "--browser.gatherUsageStats",
+            "false",
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        env={**os.environ, "PYTHONUNBUFFERED": "1"},
     )
     try:
         deadline = time.time() + 60
         body = None
         while time.time() < deadline:
             try:
-                with urllib.request.urlopen(f"http://127.0.0.1:{port}/_stcore/health", timeout=2) as r:
+                with urllib.request.urlopen(
+                    f"http://127.0.0.1:{port}/_stcore/health", timeout=2
+                ) as r:
                     if r.status == 200:
                         with urllib.request.urlopen(f"http://127.0.0.1:{port}/", timeout=5) as page:
                             body = page.read().decode()
@@ -55,11 +71,13 @@ def test_streamlit_serves_the_page():
 
 
 def test_design_explorer_page():
-    at = AppTest.from_file(str(ROOT / "app" / "pages" / "1_Design_explorer.py"), default_timeout=60).run()
+    at = AppTest.from_file(
+        str(ROOT / "app" / "pages" / "1_Design_explorer.py"), default_timeout=60
+    ).run()
     assert not at.exception, at.exception
     names = set(at.dataframe[0].value["name"])
     assert "spring stress at largest deflection (Eq. 11 with q)" in names
-    at.sidebar.slider[0].set_value(300.0).run()       # a longer lever changes the evaluation
+    at.sidebar.slider[0].set_value(300.0).run()  # a longer lever changes the evaluation
     assert not at.exception
 
 
@@ -70,7 +88,9 @@ def test_ride_page():
 
 
 def test_identification_page_with_a_virtual_rig_log():
-    at = AppTest.from_file(str(ROOT / "app" / "pages" / "3_Identification.py"), default_timeout=120).run()
+    at = AppTest.from_file(
+        str(ROOT / "app" / "pages" / "3_Identification.py"), default_timeout=120
+    ).run()
     assert not at.exception, at.exception
     at.selectbox[0].set_value("coulomb").run()
     assert not at.exception, at.exception

@@ -1,17 +1,44 @@
 """The optimiser's path (CasADi symbols) and the evaluator's path (numpy) run the same equations."""
+
 import casadi as ca
 import numpy as np
 import pytest
 
 from designspace.design.evaluate import envelope, resolve
 
-SYMBOLIC = ["lever_length_m", "seat_height_low_m", "seat_height_high_m", "lead_m", "efficiency", "max_torque_Nm",
-            "rated_torque_Nm", "motor_inertia_kg_m2", "coupling_inertia_kg_m2", "screw_inertia_kg_m2", "seat_mass_kg",
-            "carrier_mass_kg", "spring_rate_N_m", "bearing_stiffness_N_m", "nut_stiffness_N_m", "screw_core_diameter_m",
-            "screw_free_length_min_m", "extra_compliance_m_N"]
-OUTPUTS = ["lever_angle_rad", "nut_position_m", "force_max_N", "force_rated_N", "accel_max_m_s2",
-           "motor_torque_required_Nm", "motor_speed_required_rad_s", "nut_accel_required_m_s2", "drivetrain_stiffness_N_m",
-           "frequency_low_Hz", "frequency_high_Hz"]
+SYMBOLIC = [
+    "lever_length_m",
+    "seat_height_low_m",
+    "seat_height_high_m",
+    "lead_m",
+    "efficiency",
+    "max_torque_Nm",
+    "rated_torque_Nm",
+    "motor_inertia_kg_m2",
+    "coupling_inertia_kg_m2",
+    "screw_inertia_kg_m2",
+    "seat_mass_kg",
+    "carrier_mass_kg",
+    "spring_rate_N_m",
+    "bearing_stiffness_N_m",
+    "nut_stiffness_N_m",
+    "screw_core_diameter_m",
+    "screw_free_length_min_m",
+    "extra_compliance_m_N",
+]
+OUTPUTS = [
+    "lever_angle_rad",
+    "nut_position_m",
+    "force_max_N",
+    "force_rated_N",
+    "accel_max_m_s2",
+    "motor_torque_required_Nm",
+    "motor_speed_required_rad_s",
+    "nut_accel_required_m_s2",
+    "drivetrain_stiffness_N_m",
+    "frequency_low_Hz",
+    "frequency_high_Hz",
+]
 
 
 @pytest.mark.parametrize("which", ["design1", "design2"])
@@ -30,8 +57,13 @@ def test_numpy_and_casadi_envelopes_agree(which, request, catalogs):
         ref = envelope(p)
         out = fn(*[p[k] for k in SYMBOLIC])
         for i, (name, val) in enumerate(zip(OUTPUTS, out)):
-            np.testing.assert_allclose(np.asarray(val).ravel(), np.asarray(ref[name]).ravel(), rtol=1e-12, atol=0,
-                                       err_msg=f"{name} {i}")
+            np.testing.assert_allclose(
+                np.asarray(val).ravel(),
+                np.asarray(ref[name]).ravel(),
+                rtol=1e-12,
+                atol=0,
+                err_msg=f"{name} {i}",
+            )
 
 
 def test_casadi_gradient_matches_finite_difference(design1, catalogs):

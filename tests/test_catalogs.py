@@ -1,4 +1,6 @@
-"""Catalogue data: provenance on every row, validation with one-line errors naming file, row and column."""
+"""Catalogue data: provenance on every row, validation with one-line errors naming file, row and
+column."""
+
 import pytest
 
 from designspace.catalogs import load_catalogs
@@ -31,7 +33,10 @@ def test_power_range_of_motors(catalogs):
 
 
 def test_screw_sizes_span(catalogs):
-    pairs = {(round(s["nominal_diameter_m"] * 1e3), round(s["lead_m"] * 1e3)) for s in catalogs["ball_screws"]}
+    pairs = {
+        (round(s["nominal_diameter_m"] * 1e3), round(s["lead_m"] * 1e3))
+        for s in catalogs["ball_screws"]
+    }
     assert len(pairs) >= 10
     assert min(d for d, _ in pairs) <= 16 and max(d for d, _ in pairs) >= 25
     assert min(p for _, p in pairs) <= 5 and max(p for _, p in pairs) >= 20
@@ -59,10 +64,16 @@ def _edit(path, old, new):
 @pytest.mark.parametrize(
     "old,new,expect",
     [
-        ("siemens_1ft7044_ak7,Siemens,1FT7044-AK7,1256.6371,2,23", "siemens_1ft7044_ak7,Siemens,1FT7044-AK7,1256.6371,-2,23",
-         "servomotors.csv row 3 column rated_torque_Nm"),
-        ("siemens_1ft7044_ak7,Siemens,1FT7044-AK7,1256.6371,2,23", "siemens_1ft7044_ak7,Siemens,1FT7044-AK7,1256.6371,two,23",
-         "servomotors.csv row 3 column rated_torque_Nm: 'two' is not a number"),
+        (
+            "siemens_1ft7044_ak7,Siemens,1FT7044-AK7,1256.6371,2,23",
+            "siemens_1ft7044_ak7,Siemens,1FT7044-AK7,1256.6371,-2,23",
+            "servomotors.csv row 3 column rated_torque_Nm",
+        ),
+        (
+            "siemens_1ft7044_ak7,Siemens,1FT7044-AK7,1256.6371,2,23",
+            "siemens_1ft7044_ak7,Siemens,1FT7044-AK7,1256.6371,two,23",
+            "servomotors.csv row 3 column rated_torque_Nm: 'two' is not a number",
+        ),
         ("siemens_1ft7044_ak7,", "siemens_1ft2104_5af10,", "row 3 column id: duplicate id"),
         ("p. 90, Table 4-8", "", "row 3 column location: provenance is missing"),
         (",datasheet,,rated power derived", ",guess,,rated power derived", "row 3 column kind"),
@@ -90,6 +101,8 @@ def test_missing_column_and_short_row(catalog_copy):
     path.write_text("\n".join([lines[0], lines[1].rsplit(",", 3)[0]] + lines[2:]) + "\n")
     with pytest.raises(CatalogError, match=r"couplings.csv row 2: \d+ cells"):
         load_catalogs(catalog_copy)
-    path.write_text(lines[0].replace("inertia_kg_m2", "inertia") + "\n" + "\n".join(lines[1:]) + "\n")
+    path.write_text(
+        lines[0].replace("inertia_kg_m2", "inertia") + "\n" + "\n".join(lines[1:]) + "\n"
+    )
     with pytest.raises(CatalogError, match="header lacks column"):
         load_catalogs(catalog_copy)

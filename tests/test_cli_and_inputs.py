@@ -1,4 +1,5 @@
 """CLI behaviour and bad input: one-line errors naming the place, non-zero exit, nothing written."""
+
 import json
 import subprocess
 import sys
@@ -14,7 +15,12 @@ D1 = ROOT / "designs" / "design1_scott_russell.yaml"
 
 
 def run(*args, cwd=None):
-    return subprocess.run([sys.executable, "-m", "designspace.cli", *map(str, args)], capture_output=True, text=True, cwd=cwd)
+    return subprocess.run(
+        [sys.executable, "-m", "designspace.cli", *map(str, args)],
+        capture_output=True,
+        text=True,
+        cwd=cwd,
+    )
 
 
 def test_evaluate_prints_table():
@@ -30,13 +36,22 @@ def test_evaluate_json_contract(capsys):
     for c in out["checks"]:
         assert {"name", "value", "limit", "unit", "passed"} <= set(c)
     env = out["envelope"]
-    for k in ("seat_position_m", "lever_angle_rad", "nut_position_m", "force_max_N", "force_rated_N", "accel_max_m_s2"):
+    for k in (
+        "seat_position_m",
+        "lever_angle_rad",
+        "nut_position_m",
+        "force_max_N",
+        "force_rated_N",
+        "accel_max_m_s2",
+    ):
         assert len(env[k]) == 41
     assert len(out["natural_frequencies_Hz"]) == 41 and len(out["natural_frequencies_Hz"][0]) == 2
 
 
 def test_strict_exit_code_on_failed_check():
-    assert main(["evaluate", str(D1), "--strict"]) == 1   # Design 1 misses 1 g at the lowest position
+    assert (
+        main(["evaluate", str(D1), "--strict"]) == 1
+    )  # Design 1 misses 1 g at the lowest position
 
 
 def test_requirements_file_changes_the_verdict(tmp_path, capsys):
@@ -59,11 +74,26 @@ def _design_with(tmp_path, edit):
     "edit,expect",
     [
         (lambda d: d["geometry"].pop("lever_length_m"), "geometry.lever_length_m: Field required"),
-        (lambda d: d["geometry"].__setitem__("lever_length_m", -0.26), "geometry.lever_length_m: Input should be greater than 0"),
-        (lambda d: d["geometry"].__setitem__("lever_length_m", 0.15), "lever_length_m (0.15) is too short for the stroke"),
-        (lambda d: d["parts"].__setitem__("motor", "acme_9000"), "parts.motor: unknown servomotors id 'acme_9000'"),
-        (lambda d: d["joints"][0].__setitem__("bearing", "x"), "parts.joints[0].bearing: unknown bearings id"),
-        (lambda d: d.__setitem__("mechanism", "scissor"), "mechanism: unknown mechanism 'scissor' (valid: scott_russell, kempe)"),
+        (
+            lambda d: d["geometry"].__setitem__("lever_length_m", -0.26),
+            "geometry.lever_length_m: Input should be greater than 0",
+        ),
+        (
+            lambda d: d["geometry"].__setitem__("lever_length_m", 0.15),
+            "lever_length_m (0.15) is too short for the stroke",
+        ),
+        (
+            lambda d: d["parts"].__setitem__("motor", "acme_9000"),
+            "parts.motor: unknown servomotors id 'acme_9000'",
+        ),
+        (
+            lambda d: d["joints"][0].__setitem__("bearing", "x"),
+            "parts.joints[0].bearing: unknown bearings id",
+        ),
+        (
+            lambda d: d.__setitem__("mechanism", "scissor"),
+            "mechanism: unknown mechanism 'scissor' (valid: scott_russell, kempe)",
+        ),
         (lambda d: d["masses"].__setitem__("seat_mass_kg", "heavy"), "masses.seat_mass_kg"),
         (lambda d: d.__setitem__("colour", "red"), "colour: Extra inputs are not permitted"),
     ],

@@ -1,5 +1,7 @@
-"""Measured-data loop: every effect of the log contract, clean logs, two effects, a disturbance outside the
+"""Measured-data loop: every effect of the log contract, clean logs, two effects, a disturbance
+outside the
 library, several logs at once, bad input, and the design update."""
+
 import builtins
 import io
 import json
@@ -17,7 +19,12 @@ from designspace.errors import LogError
 from designspace.identify.logs import read_log
 from designspace.identify.results import contract_json
 from designspace.identify.selection import identify_logs
-from designspace.identify.virtual_rig import PAPER_DESIGN1_RIG, STANDARD_CASES, W_PER_100RPM, write_experiment
+from designspace.identify.virtual_rig import (
+    PAPER_DESIGN1_RIG,
+    STANDARD_CASES,
+    W_PER_100RPM,
+    write_experiment,
+)
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -29,7 +36,9 @@ def _identify(path):
 @pytest.mark.parametrize("name", list(STANDARD_CASES))
 def test_each_effect_is_found_with_its_parameters(tmp_path, name):
     effects, exp, kw, checks = STANDARD_CASES[name]
-    path = write_experiment(tmp_path / f"{name}.csv", PAPER_DESIGN1_RIG, effects, experiment=exp, seed=3, **kw)
+    path = write_experiment(
+        tmp_path / f"{name}.csv", PAPER_DESIGN1_RIG, effects, experiment=exp, seed=3, **kw
+    )
     js = _identify(path)
     added = {e["effect"]: e for e in js["effects_added"]}
     assert set(added) == {checks[0][0]}, js["effects_added"]
@@ -42,11 +51,20 @@ def test_each_effect_is_found_with_its_parameters(tmp_path, name):
     assert all(0 < e["error_drop"] <= 1 for e in js["effects_added"])
 
 
-@pytest.mark.parametrize("exp,kw", [("slow_sine", {"duration_s": 20.0}), ("speed_step", {"duration_s": 8.0}),
-                                    ("locked", {"duration_s": 20.0}), ("spring", {"duration_s": 10.0, "frequency_Hz": 0.5}),
-                                    ("presliding", {"duration_s": 40.0, "amplitude_rad": math.radians(2)})])
+@pytest.mark.parametrize(
+    "exp,kw",
+    [
+        ("slow_sine", {"duration_s": 20.0}),
+        ("speed_step", {"duration_s": 8.0}),
+        ("locked", {"duration_s": 20.0}),
+        ("spring", {"duration_s": 10.0, "frequency_Hz": 0.5}),
+        ("presliding", {"duration_s": 40.0, "amplitude_rad": math.radians(2)}),
+    ],
+)
 def test_clean_logs_get_no_effect(tmp_path, exp, kw):
-    path = write_experiment(tmp_path / "clean.csv", PAPER_DESIGN1_RIG, None, experiment=exp, seed=5, **kw)
+    path = write_experiment(
+        tmp_path / "clean.csv", PAPER_DESIGN1_RIG, None, experiment=exp, seed=5, **kw
+    )
     js = _identify(path)
     assert js["effects_added"] == []
     assert js["unexplained_residual"] is False
@@ -54,7 +72,11 @@ def test_clean_logs_get_no_effect(tmp_path, exp, kw):
 
 def test_two_effects_are_both_found(tmp_path):
     eff = {"coulomb": {"coulomb_Nm": 0.115}, "viscous": {"viscous_Nm_s_rad": 0.03 / W_PER_100RPM}}
-    js = _identify(write_experiment(tmp_path / "two.csv", PAPER_DESIGN1_RIG, eff, frequency_Hz=0.5, duration_s=10.0, seed=2))
+    js = _identify(
+        write_experiment(
+            tmp_path / "two.csv", PAPER_DESIGN1_RIG, eff, frequency_Hz=0.5, duration_s=10.0, seed=2
+        )
+    )
     added = {e["effect"]: e["params"] for e in js["effects_added"]}
     assert set(added) == {"coulomb", "viscous"}
     assert added["coulomb"]["total_coulomb_Nm"] == pytest.approx(0.19, rel=0.1)
@@ -63,17 +85,23 @@ def test_two_effects_are_both_found(tmp_path):
 
 def test_disturbance_outside_the_library_is_flagged_not_explained(tmp_path):
     eff = {"pickup": {"frequency_Hz": 50.0, "amplitude_Nm": 0.02}}
-    js = _identify(write_experiment(tmp_path / "hum.csv", PAPER_DESIGN1_RIG, eff, duration_s=20.0, seed=4))
+    js = _identify(
+        write_experiment(tmp_path / "hum.csv", PAPER_DESIGN1_RIG, eff, duration_s=20.0, seed=4)
+    )
     assert js["effects_added"] == []
     assert js["unexplained_residual"] is True
     hz = float(js["residual_note"].split(" Hz")[0].split()[-1])
-    assert hz == pytest.approx(50.0, abs=0.5)          # Welch bins are 0.49 Hz wide
+    assert hz == pytest.approx(50.0, abs=0.5)  # Welch bins are 0.49 Hz wide
 
 
 def test_several_logs_share_parameters(tmp_path):
     eff = {"coulomb": {"coulomb_Nm": 0.115}, "viscous": {"viscous_Nm_s_rad": 0.03 / W_PER_100RPM}}
-    paths = [write_experiment(tmp_path / f"s{f}.csv", PAPER_DESIGN1_RIG, eff, frequency_Hz=f, duration_s=d, seed=i)
-             for i, (f, d) in enumerate(((0.05, 20.0), (0.1, 10.0), (0.5, 6.0)))]
+    paths = [
+        write_experiment(
+            tmp_path / f"s{f}.csv", PAPER_DESIGN1_RIG, eff, frequency_Hz=f, duration_s=d, seed=i
+        )
+        for i, (f, d) in enumerate(((0.05, 20.0), (0.1, 10.0), (0.5, 6.0)))
+    ]
     js = contract_json(identify_logs([read_log(p) for p in paths]))
     assert js["log"] == [p.name for p in paths]
     added = {e["effect"]: e["params"] for e in js["effects_added"]}
@@ -82,15 +110,32 @@ def test_several_logs_share_parameters(tmp_path):
 
 
 def test_logs_from_another_writer_and_only_the_two_files_are_read(tmp_path, monkeypatch):
-    src = write_experiment(tmp_path / "rig" / "a.csv", PAPER_DESIGN1_RIG, {"coulomb": {"coulomb_Nm": 0.115}}, duration_s=20.0, seed=6)
+    src = write_experiment(
+        tmp_path / "rig" / "a.csv",
+        PAPER_DESIGN1_RIG,
+        {"coulomb": {"coulomb_Nm": 0.115}},
+        duration_s=20.0,
+        seed=6,
+    )
     other = tmp_path / "bench"
     other.mkdir()
     df = pd.read_csv(src)
-    df["temperature_C"] = 21.5                           # unknown extra column, different order
-    df = df[["temperature_C", "seat_position_m", "time_s", "torque_ref_Nm", "motor_speed_rad_s", "motor_angle_rad"]]
+    df["temperature_C"] = 21.5  # unknown extra column, different order
+    df = df[
+        [
+            "temperature_C",
+            "seat_position_m",
+            "time_s",
+            "torque_ref_Nm",
+            "motor_speed_rad_s",
+            "motor_angle_rad",
+        ]
+    ]
     df.to_csv(other / "run7.csv", index=False, float_format="%.9g")
     meta = yaml.safe_load(src.with_suffix(".yaml").read_text())
-    (other / "run7.yaml").write_text(yaml.safe_dump({"declared": meta["declared"], "experiment": "slow_sine"}))
+    (other / "run7.yaml").write_text(
+        yaml.safe_dump({"declared": meta["declared"], "experiment": "slow_sine"})
+    )
     opened = []
     real_open = builtins.open
 
@@ -103,8 +148,12 @@ def test_logs_from_another_writer_and_only_the_two_files_are_read(tmp_path, monk
     monkeypatch.setattr(io, "open", spy)
     js = _identify(other / "run7.csv")
     monkeypatch.undo()
-    data_files = {Path(f).name for f in opened if not f.endswith((".py", ".pyc", ".so")) and "site-packages" not in f}
-    assert data_files == {"run7.csv", "run7.yaml"}     # both seen (the spy works), nothing else read
+    data_files = {
+        Path(f).name
+        for f in opened
+        if not f.endswith((".py", ".pyc", ".so")) and "site-packages" not in f
+    }
+    assert data_files == {"run7.csv", "run7.yaml"}  # both seen (the spy works), nothing else read
     assert [e["effect"] for e in js["effects_added"]] == ["coulomb"]
 
 
@@ -112,11 +161,18 @@ def test_sidecar_may_name_a_design(tmp_path):
     path = write_experiment(tmp_path / "d.csv", PAPER_DESIGN1_RIG, None, duration_s=12.0, seed=7)
     meta = yaml.safe_load(path.with_suffix(".yaml").read_text())
     shutil.copy(ROOT / "designs" / "design1_scott_russell.yaml", tmp_path / "d1.yaml")
-    meta["declared"] = {"design": "d1.yaml", "seat_mass_kg": 10.0, "coulomb_friction_Nm": 0.075, "spring_stiffness_N_m": 0.0,
-                        "drive_inertia_kg_m2": PAPER_DESIGN1_RIG["drive_inertia_kg_m2"]}
+    meta["declared"] = {
+        "design": "d1.yaml",
+        "seat_mass_kg": 10.0,
+        "coulomb_friction_Nm": 0.075,
+        "spring_stiffness_N_m": 0.0,
+        "drive_inertia_kg_m2": PAPER_DESIGN1_RIG["drive_inertia_kg_m2"],
+    }
     path.with_suffix(".yaml").write_text(yaml.safe_dump(meta))
     log = read_log(path)
-    assert log.declared.lever_length_m == 0.26 and log.declared.central_height_m == pytest.approx(0.12)
+    assert log.declared.lever_length_m == 0.26 and log.declared.central_height_m == pytest.approx(
+        0.12
+    )
     assert _identify(path)["effects_added"] == []
 
 
@@ -129,16 +185,66 @@ def _lines(path):
     return path.read_text().splitlines()
 
 
-@pytest.mark.parametrize("mutate,expect", [
-    (lambda p: p.write_text("\n".join(_lines(p)[:-1] + [_lines(p)[-1].rsplit(",", 2)[0]]) + "\n"), "cells, header has"),
-    (lambda p: p.write_text(_lines(p)[0] + "\n" + "\n".join(_lines(p)[1:50] + [_lines(p)[50].replace(_lines(p)[50].split(",")[3], "nan", 1)] + _lines(p)[51:]) + "\n"),
-     "row 51 column torque_ref_Nm"),
-    (lambda p: p.write_text("\n".join(_lines(p)[:20] + [_lines(p)[21], _lines(p)[20]] + _lines(p)[22:]) + "\n"), "column time_s"),
-    (lambda p: p.with_suffix(".yaml").write_text(p.with_suffix(".yaml").read_text().replace("screw_lead_m", "screw_pitch")), "declared.screw_lead_m is missing"),
-    (lambda p: pd.read_csv(p).assign(motor_angle_rad=lambda d: np.degrees(d.motor_angle_rad)).to_csv(p, index=False), "degrees instead of radians"),
-    (lambda p: p.with_suffix(".yaml").write_text(p.with_suffix(".yaml").read_text().replace("carrier_mass_kg: 10.0", "carrier_mass_kg: -10.0")), "declared.carrier_mass_kg"),
-    (lambda p: p.with_suffix(".yaml").write_text(p.with_suffix(".yaml").read_text().replace("lever_length_m: 0.26", "lever_length_m: 0.1")), "lever_length_m"),
-])
+@pytest.mark.parametrize(
+    "mutate,expect",
+    [
+        (
+            lambda p: p.write_text(
+                "\n".join(_lines(p)[:-1] + [_lines(p)[-1].rsplit(",", 2)[0]]) + "\n"
+            ),
+            "cells, header has",
+        ),
+        (
+            lambda p: p.write_text(
+                _lines(p)[0]
+                + "\n"
+                + "\n".join(
+                    _lines(p)[1:50]
+                    + [_lines(p)[50].replace(_lines(p)[50].split(",")[3], "nan", 1)]
+                    + _lines(p)[51:]
+                )
+                + "\n"
+            ),
+            "row 51 column torque_ref_Nm",
+        ),
+        (
+            lambda p: p.write_text(
+                "\n".join(_lines(p)[:20] + [_lines(p)[21], _lines(p)[20]] + _lines(p)[22:]) + "\n"
+            ),
+            "column time_s",
+        ),
+        (
+            lambda p: p.with_suffix(".yaml").write_text(
+                p.with_suffix(".yaml").read_text().replace("screw_lead_m", "screw_pitch")
+            ),
+            "declared.screw_lead_m is missing",
+        ),
+        (
+            lambda p: (
+                pd.read_csv(p)
+                .assign(motor_angle_rad=lambda d: np.degrees(d.motor_angle_rad))
+                .to_csv(p, index=False)
+            ),
+            "degrees instead of radians",
+        ),
+        (
+            lambda p: p.with_suffix(".yaml").write_text(
+                p.with_suffix(".yaml")
+                .read_text()
+                .replace("carrier_mass_kg: 10.0", "carrier_mass_kg: -10.0")
+            ),
+            "declared.carrier_mass_kg",
+        ),
+        (
+            lambda p: p.with_suffix(".yaml").write_text(
+                p.with_suffix(".yaml")
+                .read_text()
+                .replace("lever_length_m: 0.26", "lever_length_m: 0.1")
+            ),
+            "lever_length_m",
+        ),
+    ],
+)
 def test_bad_logs_give_one_line_errors(good_log, capsys, mutate, expect):
     mutate(good_log)
     with pytest.raises(LogError, match=None) as exc:
@@ -150,13 +256,32 @@ def test_bad_logs_give_one_line_errors(good_log, capsys, mutate, expect):
 
 
 def test_update_writes_calibration_that_evaluate_uses(tmp_path, capsys):
-    path = write_experiment(tmp_path / "k.csv", PAPER_DESIGN1_RIG, {"torque_constant": {"K_m": 1.27}}, experiment="speed_step",
-                            duration_s=8.0, seed=9)
+    path = write_experiment(
+        tmp_path / "k.csv",
+        PAPER_DESIGN1_RIG,
+        {"torque_constant": {"K_m": 1.27}},
+        experiment="speed_step",
+        duration_s=8.0,
+        seed=9,
+    )
     design = tmp_path / "d1.yaml"
     shutil.copy(ROOT / "designs" / "design1_scott_russell.yaml", design)
     assert main(["evaluate", str(design), "--json"]) == 0
     before = json.loads(capsys.readouterr().out)
-    assert main(["identify", str(path), "--update", str(design), "--report", str(tmp_path / "rep"), "--json"]) == 0
+    assert (
+        main(
+            [
+                "identify",
+                str(path),
+                "--update",
+                str(design),
+                "--report",
+                str(tmp_path / "rep"),
+                "--json",
+            ]
+        )
+        == 0
+    )
     capsys.readouterr()
     cal = yaml.safe_load(design.read_text())["calibration"]
     assert cal["torque_constant"]["K_m"] == pytest.approx(1.27, rel=0.05)
@@ -164,27 +289,48 @@ def test_update_writes_calibration_that_evaluate_uses(tmp_path, capsys):
     after = json.loads(capsys.readouterr().out)
     ratio = np.array(after["envelope"]["force_max_N"]) / np.array(before["envelope"]["force_max_N"])
     np.testing.assert_allclose(ratio, cal["torque_constant"]["K_m"], rtol=1e-9)
-    for f in ("residuals.html", "candidates.csv", "parameters.csv", "report.md", "identification.json"):
+    for f in (
+        "residuals.html",
+        "candidates.csv",
+        "parameters.csv",
+        "report.md",
+        "identification.json",
+    ):
         assert (tmp_path / "rep" / f).stat().st_size > 0
 
 
 def test_identification_doc_is_current():
     from designspace.reporting.identification_report import identification_markdown
 
-    assert (ROOT / "docs" / "identification.md").read_text() == identification_markdown(), \
+    assert (ROOT / "docs" / "identification.md").read_text() == identification_markdown(), (
         "regenerate with: designspace identify-report --write-doc docs/identification.md"
+    )
 
 
 def test_torque_constant_with_coulomb_on_a_slow_sine(tmp_path):
     eff = {"torque_constant": {"K_m": 1.27}, "coulomb": {"coulomb_Nm": 0.115}}
-    js = _identify(write_experiment(tmp_path / "kc.csv", PAPER_DESIGN1_RIG, eff, frequency_Hz=0.1, duration_s=20.0, seed=10))
+    js = _identify(
+        write_experiment(
+            tmp_path / "kc.csv", PAPER_DESIGN1_RIG, eff, frequency_Hz=0.1, duration_s=20.0, seed=10
+        )
+    )
     added = {e["effect"]: e["params"] for e in js["effects_added"]}
     assert set(added) == {"torque_constant", "coulomb"}
     assert added["torque_constant"]["K_m"] == pytest.approx(1.27, rel=0.02)
-    assert added["coulomb"]["total_coulomb_Nm"] == pytest.approx(0.19, rel=0.05)   # delivered torque, scaled by K_m
+    assert added["coulomb"]["total_coulomb_Nm"] == pytest.approx(
+        0.19, rel=0.05
+    )  # delivered torque, scaled by K_m
 
 
 def test_coulomb_on_a_speed_step_adds_nothing_else(tmp_path):
-    js = _identify(write_experiment(tmp_path / "cs.csv", PAPER_DESIGN1_RIG, {"coulomb": {"coulomb_Nm": 0.115}},
-                                    experiment="speed_step", duration_s=8.0, seed=11))
+    js = _identify(
+        write_experiment(
+            tmp_path / "cs.csv",
+            PAPER_DESIGN1_RIG,
+            {"coulomb": {"coulomb_Nm": 0.115}},
+            experiment="speed_step",
+            duration_s=8.0,
+            seed=11,
+        )
+    )
     assert [e["effect"] for e in js["effects_added"]] == ["coulomb"]

@@ -1,9 +1,10 @@
 """Kinematics against closed-form physics: power balance, finite differences, round trips."""
+
 import numpy as np
 import pytest
 
-from designspace.models import mechanisms as M
 from designspace.errors import ParameterError
+from designspace.models import mechanisms as M
 
 rng = np.random.default_rng(7)
 
@@ -33,7 +34,9 @@ def test_ratio_matches_finite_difference(name):
 
 def test_scott_russell_ratio_is_tan_phi():
     y = np.linspace(0.08, 0.16, 41)
-    np.testing.assert_allclose(M.SCOTT_RUSSELL.ratio(y, 0.26), np.tan(M.SCOTT_RUSSELL.angle(y, 0.26)), rtol=1e-14)
+    np.testing.assert_allclose(
+        M.SCOTT_RUSSELL.ratio(y, 0.26), np.tan(M.SCOTT_RUSSELL.angle(y, 0.26)), rtol=1e-14
+    )
 
 
 def test_kempe_ratio_is_one_everywhere():

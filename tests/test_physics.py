@@ -1,4 +1,5 @@
 """Drive, spring and stiffness models against closed forms and independent methods."""
+
 import math
 
 import numpy as np
@@ -51,19 +52,30 @@ def test_motor_torque_and_force_are_inverse_and_conserve_power():
 def test_eq9_matches_newton_on_the_two_masses():
     """Eq. 9's closed form equals the rigid-drive equations of motion solved as a linear system.
 
-    Unknowns: seat acceleration a, nut acceleration a_n, link force F_l along the nut and seat force F_s.
-    Drive side: M i eta - F_l = (m_mech + J i^2) a_n; kinematics a_n = r a; power: F_s = r F_l; seat: F_s = m_sd a.
+    Unknowns: seat acceleration a, nut acceleration a_n, link force F_l along the nut and seat
+    force F_s.
+    Drive side: M i eta - F_l = (m_mech + J i^2) a_n; kinematics a_n = r a; power: F_s = r F_l;
+    seat: F_s = m_sd a.
     """
     rng = np.random.default_rng(5)
     for _ in range(20):
         M_mot, P, eta = rng.uniform(1, 10), rng.uniform(0.004, 0.025), rng.uniform(0.6, 0.95)
-        r, m_sd, m_mech, J = rng.uniform(0.2, 1.5), rng.uniform(20, 200), rng.uniform(1, 20), rng.uniform(1e-5, 5e-4)
+        r, m_sd, m_mech, J = (
+            rng.uniform(0.2, 1.5),
+            rng.uniform(20, 200),
+            rng.uniform(1, 20),
+            rng.uniform(1e-5, 5e-4),
+        )
         i = 2 * math.pi / P
         m_eq = m_mech + J * i**2
-        A = np.array([[0.0, m_eq, 1.0, 0.0],      # m_eq a_n + F_l = M i eta
-                      [-r, 1.0, 0.0, 0.0],        # a_n - r a = 0
-                      [0.0, 0.0, -r, 1.0],        # F_s - r F_l = 0
-                      [-m_sd, 0.0, 0.0, 1.0]])    # F_s - m_sd a = 0
+        A = np.array(
+            [
+                [0.0, m_eq, 1.0, 0.0],  # m_eq a_n + F_l = M i eta
+                [-r, 1.0, 0.0, 0.0],  # a_n - r a = 0
+                [0.0, 0.0, -r, 1.0],  # F_s - r F_l = 0
+                [-m_sd, 0.0, 0.0, 1.0],
+            ]
+        )  # F_s - m_sd a = 0
         b = np.array([M_mot * i * eta, 0.0, 0.0, 0.0])
         a, _, _, F_s = np.linalg.solve(A, b)
         F, acc = drive.seat_force_at_torque(M_mot, r, P, eta, m_sd, m_mech, J)
@@ -78,7 +90,9 @@ def test_eq20_motor_side_inertia_equals_kinetic_energy():
     v_act = omega * P / (2 * math.pi)
     v_seat = v_act / r
     Jp = drive.motor_side_inertia_kg_m2(r, J, P, m_h, m_sd)
-    assert Jp * omega**2 == pytest.approx(J * omega**2 + m_h * v_act**2 + m_sd * v_seat**2, rel=1e-12)
+    assert Jp * omega**2 == pytest.approx(
+        J * omega**2 + m_h * v_act**2 + m_sd * v_seat**2, rel=1e-12
+    )
 
 
 def test_spring_rate_scales_as_closed_form():
@@ -86,8 +100,8 @@ def test_spring_rate_scales_as_closed_form():
     assert spring.torsion_spring_rate_N_m(0.02, 0.112, 18, 0.06, 210e9) == pytest.approx(16 * k)
     assert spring.torsion_spring_rate_N_m(0.01, 0.224, 18, 0.06, 210e9) == pytest.approx(k / 4)
     # torsion of the coil: rate equals (coil bending stiffness E I / (pi D N)) / L^2
-    I = math.pi * 0.01**4 / 64
-    assert k == pytest.approx(210e9 * I / (math.pi * 0.06 * 18) / 0.112**2, rel=1e-12)
+    inertia_m4 = math.pi * 0.01**4 / 64
+    assert k == pytest.approx(210e9 * inertia_m4 / (math.pi * 0.06 * 18) / 0.112**2, rel=1e-12)
 
 
 def test_stress_correction_factor_tends_to_one_for_large_index():

@@ -1,4 +1,5 @@
 """Ride model against physics and independent methods (paper §2, Appendix A)."""
+
 import json
 import math
 
@@ -34,14 +35,18 @@ W_C = road_velocity_intensity("C", 15.0)
 
 
 def test_every_closed_loop_in_the_default_sweep_is_stable(sweep):
-    assert len(sweep[sweep.controller == "FAS"]) == 60 and len(sweep[sweep.controller == "FASr"]) == 60
+    assert (
+        len(sweep[sweep.controller == "FAS"]) == 60 and len(sweep[sweep.controller == "FASr"]) == 60
+    )
     assert sweep["stable"].all()
 
 
 def test_default_sweep_spans_stiff_to_three_times_passive(sweep):
-    pas_b1e3 = covariance.rms_frequency_domain(ride.ride_model(ride.ride_parameters(seat_damping_N_s_m=1e3)), np.zeros((1, 10)), W_C)
+    pas_b1e3 = covariance.rms_frequency_domain(
+        ride.ride_model(ride.ride_parameters(seat_damping_N_s_m=1e3)), np.zeros((1, 10)), W_C
+    )
     fas = sweep[sweep.controller == "FAS"]
-    assert fas["rms_stroke_m"].min() < pas_b1e3["stroke"]            # stiffer than the passive seat
+    assert fas["rms_stroke_m"].min() < pas_b1e3["stroke"]  # stiffer than the passive seat
     assert fas["rms_stroke_m"].max() > 3 * pas_b1e3["stroke"]
 
 
@@ -72,16 +77,20 @@ def _monte_carlo(params, K, W, duration_s=1500.0, seed=42):
     n = int(duration_s / dt)
     rng = np.random.default_rng(seed)
     wf = rng.normal(0.0, math.sqrt(W / dt), n + steps_per_delay)
-    wr = wf[:-steps_per_delay]           # rear = front delayed by exactly tau
+    wr = wf[:-steps_per_delay]  # rear = front delayed by exactly tau
     wf = wf[steps_per_delay:]
     X = np.empty((n, 10))
     x = np.zeros(10)
     for k in range(n):
         X[k] = x
         x = Phi @ x + Gam[:, 0] * wf[k] + Gam[:, 1] * wr[k]
-    X = X[int(20 / dt):]                 # drop the start-up transient
+    X = X[int(20 / dt) :]  # drop the start-up transient
     acc = X @ (model.C_acc - model.D_acc * K[0])
-    return {"seat_accel": acc.std(), "stroke": X[:, ride.I_ZSS].std(), "actuator_force": (X @ K[0]).std()}
+    return {
+        "seat_accel": acc.std(),
+        "stroke": X[:, ride.I_ZSS].std(),
+        "actuator_force": (X @ K[0]).std(),
+    }
 
 
 @pytest.mark.parametrize("controller,q", [("FAS", 50.0), ("FASr", 500.0), ("PAS", None)])
@@ -99,7 +108,9 @@ def test_fas_cost_never_above_fasr(model):
     for q in np.geomspace(1e-2, 1e5, 15):
         Kr = control.reduced_gain(model, q, F0)
         F0 = Kr[0, [ride.I_ZSS, ride.I_VSEAT]]
-        assert control.design_cost(model, control.lqr_gain(model, q), q) <= control.design_cost(model, Kr, q) * (1 + 1e-6)
+        assert control.design_cost(model, control.lqr_gain(model, q), q) <= control.design_cost(
+            model, Kr, q
+        ) * (1 + 1e-6)
 
 
 def test_fasr_gradient_optimum_beats_neighbours(model):
@@ -116,9 +127,11 @@ def test_fasr_gradient_optimum_beats_neighbours(model):
         for a, b in ((1.02, 1), (0.98, 1), (1, 1.02), (1, 0.98)):
             net, damp = (F[0] + k_ss) * a, F[1] * b
             if not (0.02 * k_ss <= net <= k_ss + k_max and 1.0 <= damp <= c_max):
-                continue                      # the neighbour lies outside the feasible box
+                continue  # the neighbour lies outside the feasible box
             checked += 1
-            assert J0 <= control.design_cost(model, np.array([[net - k_ss, damp]]) @ Cy, q) * (1 + 1e-9)
+            assert J0 <= control.design_cost(model, np.array([[net - k_ss, damp]]) @ Cy, q) * (
+                1 + 1e-9
+            )
     assert checked >= 8
 
 
@@ -143,15 +156,23 @@ def test_ample_stroke_gives_large_comfort_gain(sweep, params):
 def test_iso2631_weightings_match_table_factors():
     # ISO 2631-1:1997 Table 3 (Wk) and the Wf table, one-third-octave centre frequencies
     f = np.array([0.5, 1.0, 2.0, 4.0, 6.3, 8.0, 16.0])
-    np.testing.assert_allclose(weighting_gain("Wk", 2 * np.pi * f), [0.418, 0.482, 0.531, 0.967, 1.054, 1.036, 0.768], atol=2e-3)
-    np.testing.assert_allclose(weighting_gain("Wf", 2 * np.pi * np.array([0.1, 0.16, 0.25])), [0.695, 1.006, 0.854], atol=3e-3)
+    np.testing.assert_allclose(
+        weighting_gain("Wk", 2 * np.pi * f),
+        [0.418, 0.482, 0.531, 0.967, 1.054, 1.036, 0.768],
+        atol=2e-3,
+    )
+    np.testing.assert_allclose(
+        weighting_gain("Wf", 2 * np.pi * np.array([0.1, 0.16, 0.25])),
+        [0.695, 1.006, 0.854],
+        atol=3e-3,
+    )
 
 
 def test_time_domain_weighting_matches_frequency_response():
     dt, f = 1e-3, 5.0
     t = np.arange(0, 20, dt)
     y = weighted_series("Wk", np.sin(2 * np.pi * f * t), dt)
-    amp = np.sqrt(2) * y[len(t) // 2:].std()
+    amp = np.sqrt(2) * y[len(t) // 2 :].std()
     assert amp == pytest.approx(weighting_gain("Wk", 2 * np.pi * f), rel=0.01)
 
 
@@ -159,23 +180,39 @@ def test_bump_simulation_panels(params):
     K = control.controller_gain(params, "FAS", 100.0)
     t, fr, rr = scenarios.bump_scenario(params)
     df = scenarios.simulate(params, K, t, fr, rr)
-    for col in ("heave_accel_m_s2", "pitch_accel_rad_s2", "seat_accel_m_s2", "stroke_m", "actuator_force_N",
-                "stroke_velocity_m_s", "ground_velocity_front_m_s", "road_front_m"):
+    for col in (
+        "heave_accel_m_s2",
+        "pitch_accel_rad_s2",
+        "seat_accel_m_s2",
+        "stroke_m",
+        "actuator_force_N",
+        "stroke_velocity_m_s",
+        "ground_velocity_front_m_s",
+        "road_front_m",
+    ):
         assert col in df and np.isfinite(df[col]).all()
     # the rear wheel meets the bump one wheelbase later
     lag = t[np.argmax(rr > 1e-4)] - t[np.argmax(fr > 1e-4)]
     assert lag == pytest.approx(params.delay_s, abs=2e-3)
-    assert abs(df["stroke_m"].iloc[-1]) < 0.2 * df["stroke_m"].abs().max()    # it settles
+    assert abs(df["stroke_m"].iloc[-1]) < 0.2 * df["stroke_m"].abs().max()  # it settles
     assert len(figures.scenario_figure({"FAS": df}).data) == 8
 
 
 def test_comfort_cli_json(capsys):
-    assert main(["comfort", "--json", "--n-q", "6", "--passive-damping", "500", "1000", "2000"]) == 0
+    assert (
+        main(["comfort", "--json", "--n-q", "6", "--passive-damping", "500", "1000", "2000"]) == 0
+    )
     out = json.loads(capsys.readouterr().out)
     pts = out["tradeoff"]
     assert {p["controller"] for p in pts} == {"PAS", "FAS", "FASr"}
     for p in pts:
-        assert {"controller", "q", "seat_damping_N_s_m", "rms_stroke_m", "rms_seat_accel_m_s2"} <= set(p)
+        assert {
+            "controller",
+            "q",
+            "seat_damping_N_s_m",
+            "rms_stroke_m",
+            "rms_seat_accel_m_s2",
+        } <= set(p)
         assert (p["q"] is None) == (p["controller"] == "PAS")
 
 
@@ -190,13 +227,16 @@ def test_requirements_from_ride_round_trip(tmp_path):
     assert main(["evaluate", "designs/design1_scott_russell.yaml", "--requirements", str(out)]) == 0
 
 
-@pytest.mark.parametrize("args,expect", [
-    (["comfort", "--seat-mass-kg", "-1"], "seat_mass_kg"),
-    (["comfort", "--speed-m-s", "0"], "speed_m_s"),
-    (["comfort", "--road-class", "Z"], "unknown road class 'Z'"),
-    (["comfort", "--q", "0", "1"], "--q values must be positive"),
-    (["requirements", "--from-ride", "--q", "-3"], "q must be positive"),
-])
+@pytest.mark.parametrize(
+    "args,expect",
+    [
+        (["comfort", "--seat-mass-kg", "-1"], "seat_mass_kg"),
+        (["comfort", "--speed-m-s", "0"], "speed_m_s"),
+        (["comfort", "--road-class", "Z"], "unknown road class 'Z'"),
+        (["comfort", "--q", "0", "1"], "--q values must be positive"),
+        (["requirements", "--from-ride", "--q", "-3"], "q must be positive"),
+    ],
+)
 def test_bad_ride_input_one_line(capsys, args, expect):
     assert main(args) == 2
     err = capsys.readouterr().err.strip().splitlines()
@@ -209,4 +249,6 @@ def test_ride_report_is_current():
     from designspace.reporting.ride_report import ride_report_markdown
 
     doc = Path(__file__).resolve().parent.parent / "docs" / "ride.md"
-    assert doc.read_text() == ride_report_markdown(), "regenerate with: designspace ride-report --write-doc docs/ride.md"
+    assert doc.read_text() == ride_report_markdown(), (
+        "regenerate with: designspace ride-report --write-doc docs/ride.md"
+    )

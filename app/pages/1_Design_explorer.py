@@ -1,4 +1,5 @@
 """Design explorer: change a bundled design's parts and geometry and see every requirement check."""
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -36,12 +37,18 @@ motors = list(cats["servomotors"].parts)
 screws = list(cats["ball_screws"].parts)
 parts["motor"] = sb.selectbox("Servomotor", motors, index=motors.index(parts["motor"]))
 parts["ball_screw"] = sb.selectbox("Ball screw", screws, index=screws.index(parts["ball_screw"]))
-g["lever_length_m"] = sb.slider("Lever length [mm]", 100.0, 400.0, g["lever_length_m"] * 1e3, 1.0) / 1e3
+g["lever_length_m"] = (
+    sb.slider("Lever length [mm]", 100.0, 400.0, g["lever_length_m"] * 1e3, 1.0) / 1e3
+)
 wires = sorted({round(w["diameter_m"] * 1e3, 2) for w in cats["spring_wire"]})
-sp["wire_diameter_m"] = sb.select_slider("Spring wire [mm]", wires, value=round(sp["wire_diameter_m"] * 1e3, 2)) / 1e3
+sp["wire_diameter_m"] = (
+    sb.select_slider("Spring wire [mm]", wires, value=round(sp["wire_diameter_m"] * 1e3, 2)) / 1e3
+)
 sp["active_coils"] = sb.slider("Active coils", 4.0, 40.0, float(sp["active_coils"]), 1.0)
 sp["arm_length_m"] = sb.slider("Spring arm [mm]", 50.0, 200.0, sp["arm_length_m"] * 1e3, 1.0) / 1e3
-base["masses"]["seat_mass_kg"] = sb.slider("Seat mass m_sd [kg]", 50.0, 250.0, base["masses"]["seat_mass_kg"], 5.0)
+base["masses"]["seat_mass_kg"] = sb.slider(
+    "Seat mass m_sd [kg]", 50.0, 250.0, base["masses"]["seat_mass_kg"], 5.0
+)
 base["name"] = base["name"] + "_edited"
 
 try:
@@ -53,24 +60,50 @@ except DesignspaceError as exc:
     st.stop()
 
 n_fail = sum(not c.passed and c.severity == "required" for c in ev.checks)
-(st.success if n_fail == 0 else st.warning)(f"{len(ev.checks)} checks, {n_fail} required check(s) failed")
-st.dataframe(pd.DataFrame([c.as_dict() for c in ev.checks])[["name", "value", "limit", "unit", "passed", "severity", "note"]],
-             hide_index=True, use_container_width=True)
+(st.success if n_fail == 0 else st.warning)(
+    f"{len(ev.checks)} checks, {n_fail} required check(s) failed"
+)
+st.dataframe(
+    pd.DataFrame([c.as_dict() for c in ev.checks])[
+        ["name", "value", "limit", "unit", "passed", "severity", "note"]
+    ],
+    hide_index=True,
+    use_container_width=True,
+)
 env = ev.envelope
 pos = np.asarray(env["seat_position_m"]) * 1e3
 c1, c2, c3 = st.columns(3)
-f1 = go.Figure([go.Scatter(x=pos, y=env["force_max_N"], name="max torque"), go.Scatter(x=pos, y=env["force_rated_N"], name="rated torque")])
+f1 = go.Figure(
+    [
+        go.Scatter(x=pos, y=env["force_max_N"], name="max torque"),
+        go.Scatter(x=pos, y=env["force_rated_N"], name="rated torque"),
+    ]
+)
 f1.add_hline(y=ev.requirements.seat_force_N, line_dash="dash", annotation_text="requirement")
 f1.update_layout(title="Seat force (Eq. 9)", xaxis_title="seat position [mm]", yaxis_title="N")
 c1.plotly_chart(f1, use_container_width=True)
-f2 = go.Figure([go.Scatter(x=pos, y=np.asarray(env["accel_max_m_s2"]) / 9.81, name="max torque"),
-                go.Scatter(x=pos, y=np.asarray(env["accel_rated_m_s2"]) / 9.81, name="rated torque")])
-f2.add_hline(y=ev.requirements.seat_accel_m_s2 / 9.81, line_dash="dash", annotation_text="requirement")
-f2.update_layout(title="Seat acceleration (Eq. 9)", xaxis_title="seat position [mm]", yaxis_title="g")
+f2 = go.Figure(
+    [
+        go.Scatter(x=pos, y=np.asarray(env["accel_max_m_s2"]) / 9.81, name="max torque"),
+        go.Scatter(x=pos, y=np.asarray(env["accel_rated_m_s2"]) / 9.81, name="rated torque"),
+    ]
+)
+f2.add_hline(
+    y=ev.requirements.seat_accel_m_s2 / 9.81, line_dash="dash", annotation_text="requirement"
+)
+f2.update_layout(
+    title="Seat acceleration (Eq. 9)", xaxis_title="seat position [mm]", yaxis_title="g"
+)
 c2.plotly_chart(f2, use_container_width=True)
 f3 = go.Figure([go.Scatter(x=pos, y=env["frequency_high_Hz"], name="drivetrain mode")])
 f3.add_hline(y=ev.requirements.bandwidth_Hz, line_dash="dash", annotation_text="bandwidth")
-f3.update_layout(title="Drivetrain mode (Eq. 12)", xaxis_title="seat position [mm]", yaxis_title="Hz")
+f3.update_layout(
+    title="Drivetrain mode (Eq. 12)", xaxis_title="seat position [mm]", yaxis_title="Hz"
+)
 c3.plotly_chart(f3, use_container_width=True)
-st.download_button("Download design (YAML, with provenance)", yaml.safe_dump(export_dict(design, None, cats), sort_keys=False),
-                   file_name=f"{design.name}.yaml", mime="application/x-yaml")
+st.download_button(
+    "Download design (YAML, with provenance)",
+    yaml.safe_dump(export_dict(design, None, cats), sort_keys=False),
+    file_name=f"{design.name}.yaml",
+    mime="application/x-yaml",
+)

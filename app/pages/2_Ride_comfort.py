@@ -1,4 +1,5 @@
 """Ride comfort: the comfort-stroke trade-off (covariance analysis) and time responses to a bump."""
+
 from __future__ import annotations
 
 import streamlit as st
@@ -7,7 +8,12 @@ from designspace.reporting.figures import scenario_figure, tradeoff_figure
 from designspace.ride.control import PAPER_Q, controller_gain, q_from_paper
 from designspace.ride.model import ride_parameters
 from designspace.ride.scenarios import bump_scenario, simulate
-from designspace.ride.tradeoff import PAPER_SEAT_DAMPING_N_S_M, comfort_tradeoff, default_q_grid, tradeoff_summary
+from designspace.ride.tradeoff import (
+    PAPER_SEAT_DAMPING_N_S_M,
+    comfort_tradeoff,
+    default_q_grid,
+    tradeoff_summary,
+)
 
 st.set_page_config(page_title="Ride comfort", layout="wide")
 st.title("Ride comfort: half-car + seat with LQR")
@@ -15,8 +21,15 @@ sb = st.sidebar
 road = sb.selectbox("ISO 8608 road class", list("ABCDE"), index=2)
 speed = sb.slider("Speed [m/s]", 5.0, 40.0, 15.0, 1.0)
 n_q = sb.slider("q values", 6, 60, 20)
-corr = sb.selectbox("Rear road input", ["delay", "none", "same"], help="delayed copy (exact), uncorrelated, or delay ignored")
-measure = sb.selectbox("Comfort measure", ["rms_seat_accel_m_s2", "rms_seat_accel_wk_m_s2", "rms_seat_accel_wf_m_s2", "msdv_1h_m_s15"])
+corr = sb.selectbox(
+    "Rear road input",
+    ["delay", "none", "same"],
+    help="delayed copy (exact), uncorrelated, or delay ignored",
+)
+measure = sb.selectbox(
+    "Comfort measure",
+    ["rms_seat_accel_m_s2", "rms_seat_accel_wk_m_s2", "rms_seat_accel_wf_m_s2", "msdv_1h_m_s15"],
+)
 
 
 @st.cache_data

@@ -4,15 +4,17 @@
 row (units are declared per column in the schema, values must parse and lie in range, ids are
 unique, provenance is present) and returns a :class:`Catalogs` mapping of families to parts.
 """
+
 from __future__ import annotations
 
 import csv
 import hashlib
 import math
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
-from typing import Any, Iterator, Mapping
+from typing import Any
 
 import yaml
 
@@ -38,7 +40,9 @@ class Part:
         try:
             return self.values[key]
         except KeyError:
-            raise CatalogError(f"catalogue {self.family}: part {self.id!r} has no column {key!r}") from None
+            raise CatalogError(
+                f"catalogue {self.family}: part {self.id!r} has no column {key!r}"
+            ) from None
 
     def get(self, key: str, default: Any = None) -> Any:
         v = self.values.get(key, default)
@@ -90,7 +94,9 @@ class Catalogs:
         try:
             return self.families[name]
         except KeyError:
-            raise CatalogError(f"no catalogue family {name!r} (have: {', '.join(self.families)})") from None
+            raise CatalogError(
+                f"no catalogue family {name!r} (have: {', '.join(self.families)})"
+            ) from None
 
     def hashes(self) -> dict[str, str]:
         return {name: fam.sha256 for name, fam in self.families.items()}
@@ -129,7 +135,9 @@ def load_family(name: str, spec: Mapping[str, Any], directory: Path) -> Family:
         if not cells or all(not c.strip() for c in cells):
             continue
         if len(cells) != len(header):
-            raise CatalogError(f"{label} row {rownum}: {len(cells)} cells, header has {len(header)}")
+            raise CatalogError(
+                f"{label} row {rownum}: {len(cells)} cells, header has {len(header)}"
+            )
         row = dict(zip(header, (c.strip() for c in cells)))
         pid = row["id"]
         if not pid:
@@ -156,7 +164,9 @@ def load_family(name: str, spec: Mapping[str, Any], directory: Path) -> Family:
             v = _parse_number(cell, where)
             lo, hi = float(decl.get("min", -math.inf)), float(decl.get("max", math.inf))
             if not lo <= v <= hi:
-                raise CatalogError(f"{where}: {v:g} outside [{lo:g}, {hi:g}] {decl.get('unit', '')}".rstrip())
+                raise CatalogError(
+                    f"{where}: {v:g} outside [{lo:g}, {hi:g}] {decl.get('unit', '')}".rstrip()
+                )
             values[col] = v
         prov = {c: row[c] for c in PROVENANCE_COLUMNS}
         for c in ("source", "location", "kind"):
@@ -164,17 +174,26 @@ def load_family(name: str, spec: Mapping[str, Any], directory: Path) -> Family:
                 raise CatalogError(f"{label} row {rownum} column {c}: provenance is missing")
         if prov["kind"] not in PROVENANCE_KINDS:
             raise CatalogError(
-                f"{label} row {rownum} column kind: {prov['kind']!r} not one of {', '.join(PROVENANCE_KINDS)}"
+                f"{label} row {rownum} column kind: {prov['kind']!r} not one of "
+                f"{', '.join(PROVENANCE_KINDS)}"
             )
         for est in filter(None, prov["estimated_fields"].split(";")):
             if est not in columns:
-                raise CatalogError(f"{label} row {rownum} column estimated_fields: {est!r} is not a column")
+                raise CatalogError(
+                    f"{label} row {rownum} column estimated_fields: {est!r} is not a column"
+                )
         for a, op, b in spec.get("checks", []):
             va, vb = values.get(a), values.get(b)
-            if isinstance(va, float) and isinstance(vb, float) and not (math.isnan(va) or math.isnan(vb)):
+            if (
+                isinstance(va, float)
+                and isinstance(vb, float)
+                and not (math.isnan(va) or math.isnan(vb))
+            ):
                 ok = va >= vb if op == ">=" else va > vb
                 if not ok:
-                    raise CatalogError(f"{label} row {rownum} column {a}: {va:g} must be {op} {b} ({vb:g})")
+                    raise CatalogError(
+                        f"{label} row {rownum} column {a}: {va:g} must be {op} {b} ({vb:g})"
+                    )
         parts[pid] = Part(name, pid, MappingProxyType(values), MappingProxyType(prov))
     if not parts:
         raise CatalogError(f"{label}: no data rows")
@@ -183,7 +202,8 @@ def load_family(name: str, spec: Mapping[str, Any], directory: Path) -> Family:
 
 
 def load_catalogs(directory: str | Path | None = None) -> Catalogs:
-    """Load every family declared in ``<directory>/schema.yaml`` (default: the bundled catalogues)."""
+    """Load every family declared in ``<directory>/schema.yaml`` (default: the bundled
+    catalogues)."""
     directory = Path(directory) if directory is not None else DEFAULT_DIR
     schema_path = directory / "schema.yaml"
     if not schema_path.is_file():

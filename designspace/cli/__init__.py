@@ -4,6 +4,7 @@ Errors print one line to stderr and exit with status 2; ``--json`` prints machin
 May import: everything below it; nothing imports the CLI (the app calls the library and
 :mod:`designspace.reporting` directly).
 """
+
 from .main import build_parser, main
 
 __all__ = ["build_parser", "main"]

@@ -1,4 +1,5 @@
 """CLI: ``identify``, ``identify-report`` and ``rig`` (the measured-data loop)."""
+
 from __future__ import annotations
 
 import json
@@ -24,22 +25,39 @@ def cmd_identify(args) -> int:
     if args.update:
         update_design(Path(args.update), diag, [str(p) for p in args.logs])
     if args.json:
-        json.dump(js, sys.stdout, indent=1, default=lambda o: None if isinstance(o, float) and not math.isfinite(o) else o)
+        json.dump(
+            js,
+            sys.stdout,
+            indent=1,
+            default=lambda o: None if isinstance(o, float) and not math.isfinite(o) else o,
+        )
         sys.stdout.write("\n")
     else:
-        print(f"logs: {js['log']}  experiment: {js['experiment']}  channels: {', '.join(js['channels'])}")
+        print(
+            f"logs: {js['log']}  experiment: {js['experiment']}  channels: "
+            f"{', '.join(js['channels'])}"
+        )
         print(f"RMS error before: {js['before']}")
         print(f"RMS error after:  {js['after']}")
         if not js["effects_added"]:
             print("no effect added: the declared model explains the log")
         for e in js["effects_added"]:
-            ps = ", ".join(f"{k} = {_fmt(v)}" + (f" ± {_fmt(e['uncertainty'][k])}" if k in e["uncertainty"] else "") for k, v in e["params"].items())
+            ps = ", ".join(
+                f"{k} = {_fmt(v)}"
+                + (f" ± {_fmt(e['uncertainty'][k])}" if k in e["uncertainty"] else "")
+                for k, v in e["params"].items()
+            )
             print(f"+ {e['effect']}: {ps} (error drop {e['error_drop']:.0%})\n    {e['evidence']}")
-        print("candidates: " + ", ".join(f"{c['effect']} {c['score']:.2f}{'*' if c['accepted'] else ''}" for c in js["candidates"]))
+        print(
+            "candidates: "
+            + ", ".join(
+                f"{c['effect']} {c['score']:.2f}{'*' if c['accepted'] else ''}"
+                for c in js["candidates"]
+            )
+        )
         if js["unexplained_residual"]:
             print(f"unexplained residual: {js['residual_note']}")
     return 0
-
 
 
 def cmd_identify_report(args) -> int:
@@ -52,33 +70,59 @@ def cmd_identify_report(args) -> int:
     return 0
 
 
-
 def cmd_rig(args) -> int:
     from ..files import read_yaml
     from ..identify.virtual_rig import PAPER_DESIGN1_RIG, write_experiment
 
     effects = read_yaml(args.effects) if args.effects else {}
-    kw = {k: v for k, v in (("frequency_Hz", args.frequency_Hz), ("duration_s", args.duration_s)) if v is not None}
-    path = write_experiment(args.output, PAPER_DESIGN1_RIG, effects or {}, experiment=args.experiment, seed=args.seed, **kw)
+    kw = {
+        k: v
+        for k, v in (("frequency_Hz", args.frequency_Hz), ("duration_s", args.duration_s))
+        if v is not None
+    }
+    path = write_experiment(
+        args.output,
+        PAPER_DESIGN1_RIG,
+        effects or {},
+        experiment=args.experiment,
+        seed=args.seed,
+        **kw,
+    )
     print(path)
     return 0
 
 
-
 def register(sub) -> None:
-    p = sub.add_parser("identify", help="identify missing effects from rig logs (CSV + YAML sidecar)")
+    p = sub.add_parser(
+        "identify", help="identify missing effects from rig logs (CSV + YAML sidecar)"
+    )
     p.add_argument("logs", nargs="+", metavar="LOG.csv")
     p.add_argument("--json", action="store_true")
-    p.add_argument("--report", default=None, metavar="DIR", help="write plots, tables and parameters to DIR")
-    p.add_argument("--update", default=None, metavar="DESIGN.yaml", help="write the identified effects into the design's calibration")
+    p.add_argument(
+        "--report", default=None, metavar="DIR", help="write plots, tables and parameters to DIR"
+    )
+    p.add_argument(
+        "--update",
+        default=None,
+        metavar="DESIGN.yaml",
+        help="write the identified effects into the design's calibration",
+    )
     p.set_defaults(func=cmd_identify)
-    p = sub.add_parser("identify-report", help="virtual-rig table for every effect (docs/identification.md)")
+    p = sub.add_parser(
+        "identify-report", help="virtual-rig table for every effect (docs/identification.md)"
+    )
     p.add_argument("--write-doc", default=None, metavar="PATH")
     p.set_defaults(func=cmd_identify_report)
     p = sub.add_parser("rig", help="write a virtual-rig log of one experiment")
     p.add_argument("output", metavar="LOG.csv")
-    p.add_argument("--experiment", default="slow_sine", choices=["slow_sine", "presliding", "spring", "locked", "speed_step", "free"])
-    p.add_argument("--effects", default=None, metavar="EFFECTS.yaml", help="mapping effect -> parameters")
+    p.add_argument(
+        "--experiment",
+        default="slow_sine",
+        choices=["slow_sine", "presliding", "spring", "locked", "speed_step", "free"],
+    )
+    p.add_argument(
+        "--effects", default=None, metavar="EFFECTS.yaml", help="mapping effect -> parameters"
+    )
     p.add_argument("--frequency-Hz", type=float, default=None)
     p.add_argument("--duration-s", type=float, default=None)
     p.add_argument("--seed", type=int, default=0)

@@ -1,10 +1,11 @@
 """The ``designspace`` entry point: the parser, the design sub-commands, and one-line errors."""
+
 from __future__ import annotations
 
 import argparse
 import json
 import sys
-from typing import Sequence
+from collections.abc import Sequence
 
 from ..errors import DesignspaceError
 from ..reporting.format import fmt as _fmt
@@ -42,10 +43,22 @@ def cmd_evaluate(args) -> int:
         json.dump(ev.to_json_dict(), sys.stdout, indent=1)
         sys.stdout.write("\n")
     else:
-        rows = [[c.name, c.value, c.limit, c.unit, ("pass" if c.passed else "FAIL") + ("" if c.severity == "required" else " (advisory)")]
-                for c in ev.checks]
-        _print_table(["check", "value", "limit", "unit", "result"], rows,
-                     title=f"{design.name} ({design.mechanism}) against {req.source}")
+        rows = [
+            [
+                c.name,
+                c.value,
+                c.limit,
+                c.unit,
+                ("pass" if c.passed else "FAIL")
+                + ("" if c.severity == "required" else " (advisory)"),
+            ]
+            for c in ev.checks
+        ]
+        _print_table(
+            ["check", "value", "limit", "unit", "result"],
+            rows,
+            title=f"{design.name} ({design.mechanism}) against {req.source}",
+        )
         n_fail = sum(not c.passed and c.severity == "required" for c in ev.checks)
         print(f"{len(ev.checks)} checks, {n_fail} required check(s) failed")
     return 1 if (args.strict and not ev.passed) else 0
@@ -63,8 +76,10 @@ def cmd_reproduce(args) -> int:
         json.dump([r.as_dict() for r in rows], sys.stdout, indent=1)
         sys.stdout.write("\n")
     elif not args.write_doc:
-        _print_table(["quantity", "paper", "model", "unit", "error", "status"],
-                     [[r.quantity, r.paper, r.model, r.unit, f"{r.rel_error:+.1%}", r.status] for r in rows])
+        _print_table(
+            ["quantity", "paper", "model", "unit", "error", "status"],
+            [[r.quantity, r.paper, r.model, r.unit, f"{r.rel_error:+.1%}", r.status] for r in rows],
+        )
     return 0
 
 
@@ -72,7 +87,9 @@ def cmd_export(args) -> int:
     from ..design.export import export_yaml
     from ..design.schema import load_design, load_requirements
 
-    path = export_yaml(load_design(args.design), args.output, load_requirements(args.requirements), seed=args.seed)
+    path = export_yaml(
+        load_design(args.design), args.output, load_requirements(args.requirements), seed=args.seed
+    )
     print(path)
     return 0
 
@@ -94,28 +111,44 @@ def cmd_catalog(args) -> int:
             json.dump(summary, sys.stdout, indent=1)
             sys.stdout.write("\n")
         else:
-            _print_table(["family", "rows", "sha256"], [[k, v["rows"], v["sha256"][:12]] for k, v in summary.items()])
+            _print_table(
+                ["family", "rows", "sha256"],
+                [[k, v["rows"], v["sha256"][:12]] for k, v in summary.items()],
+            )
     return 0
 
 
 def build_parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(prog="designspace", description="Active car-seat suspension design tool")
-    ap.add_argument("--catalogs", default=None, help="catalogue folder (default: the bundled catalogs/)")
+    ap = argparse.ArgumentParser(
+        prog="designspace", description="Active car-seat suspension design tool"
+    )
+    ap.add_argument(
+        "--catalogs", default=None, help="catalogue folder (default: the bundled catalogs/)"
+    )
     sub = ap.add_subparsers(dest="command", required=True)
 
     p = sub.add_parser("evaluate", help="check a design file against the requirements")
     p.add_argument("design")
-    p.add_argument("--requirements", default=None, help="requirements YAML (default: the paper's Table 1)")
+    p.add_argument(
+        "--requirements", default=None, help="requirements YAML (default: the paper's Table 1)"
+    )
     p.add_argument("--json", action="store_true")
     p.add_argument("--strict", action="store_true", help="exit 1 when a required check fails")
     p.set_defaults(func=cmd_evaluate)
 
     p = sub.add_parser("reproduce", help="reproduce the reference paper's numbers")
     p.add_argument("--json", action="store_true")
-    p.add_argument("--write-doc", default=None, metavar="PATH", help="write the markdown report (docs/reproduction.md)")
+    p.add_argument(
+        "--write-doc",
+        default=None,
+        metavar="PATH",
+        help="write the markdown report (docs/reproduction.md)",
+    )
     p.set_defaults(func=cmd_reproduce)
 
-    p = sub.add_parser("export", help="export a design with its evaluation summary and provenance (YAML)")
+    p = sub.add_parser(
+        "export", help="export a design with its evaluation summary and provenance (YAML)"
+    )
     p.add_argument("design")
     p.add_argument("-o", "--output", required=True)
     p.add_argument("--requirements", default=None)

@@ -1,4 +1,6 @@
-"""CLI: ``designspace comfort`` (the comfort-stroke trade-off), ``requirements --from-ride`` and ``ride-report``."""
+"""CLI: ``designspace comfort`` (the comfort-stroke trade-off), ``requirements --from-ride`` and
+``ride-report``."""
+
 from __future__ import annotations
 
 import json
@@ -39,17 +41,34 @@ def cmd_comfort(args) -> int:
         if np.any(~(damping > 0)):
             raise ParameterError("--passive-damping values must be positive")
     with progress("covariance sweep") as update:
-        df = comfort_tradeoff(params, args.road_class, q, damping, args.correlation, progress=update)
+        df = comfort_tradeoff(
+            params, args.road_class, q, damping, args.correlation, progress=update
+        )
     summary = tradeoff_summary(df, params, args.road_class)
     if args.plot:
-        atomic_write_text(args.plot, tradeoff_figure(df, args.measure).to_html(include_plotlyjs="cdn"))
+        atomic_write_text(
+            args.plot, tradeoff_figure(df, args.measure).to_html(include_plotlyjs="cdn")
+        )
     if args.json:
         rec = json.loads(df.to_json(orient="records"))
-        json.dump({"tradeoff": rec, "summary": summary, "parameters": params.model_dump()}, sys.stdout, indent=1)
+        json.dump(
+            {"tradeoff": rec, "summary": summary, "parameters": params.model_dump()},
+            sys.stdout,
+            indent=1,
+        )
         sys.stdout.write("\n")
     else:
-        cols = ["controller", "q", "seat_damping_N_s_m", "rms_stroke_m", "rms_seat_accel_m_s2", "rms_seat_accel_wk_m_s2",
-                "rms_seat_accel_wf_m_s2", "msdv_1h_m_s15", "rms_actuator_force_N"]
+        cols = [
+            "controller",
+            "q",
+            "seat_damping_N_s_m",
+            "rms_stroke_m",
+            "rms_seat_accel_m_s2",
+            "rms_seat_accel_wk_m_s2",
+            "rms_seat_accel_wf_m_s2",
+            "msdv_1h_m_s15",
+            "rms_actuator_force_N",
+        ]
         print(df[cols].to_string(index=False, float_format=lambda v: f"{v:.4g}"))
         print(json.dumps(summary, indent=1))
     return 0
@@ -59,10 +78,17 @@ def cmd_requirements(args) -> int:
     from ..errors import ParameterError
     from ..files import atomic_write_text, dump_yaml
     from ..ride.control import controller_gain, q_from_paper
-    from ..ride.scenarios import bump_scenario, requirements_from_simulations, simulate, stochastic_scenario
+    from ..ride.scenarios import (
+        bump_scenario,
+        requirements_from_simulations,
+        simulate,
+        stochastic_scenario,
+    )
 
     if not args.from_ride:
-        raise ParameterError("only --from-ride is implemented: derive requirements from ride simulations")
+        raise ParameterError(
+            "only --from-ride is implemented: derive requirements from ride simulations"
+        )
     params = _params(args)
     q = q_from_paper(args.q, args.q_scaling)
     if not q > 0:
@@ -75,11 +101,18 @@ def cmd_requirements(args) -> int:
     t, fr, rr = stochastic_scenario(params, args.road_class, args.duration_s, seed=args.seed)
     sims[f"ISO 8608 class {args.road_class}"] = simulate(params, K, t, fr, rr)
     req, peaks = requirements_from_simulations(
-        sims, args.reserve, source=f"ride: {args.controller} q={args.q:g} ({args.q_scaling}), v={params.speed_m_s:g} m/s, "
-                                   f"class {args.road_class}, bumps {args.bump_height_m:g} m at {', '.join(map(str, args.bump_frequencies))} Hz")
+        sims,
+        args.reserve,
+        source=f"ride: {args.controller} q={args.q:g} ({args.q_scaling}), v={params.speed_m_s:g} "
+        "m/s, "
+        f"class {args.road_class}, bumps {args.bump_height_m:g} m at "
+        f"{', '.join(map(str, args.bump_frequencies))} Hz",
+    )
     data = {**req.model_dump(), "derivation": {k: float(v) for k, v in peaks.items()}}
     text = dump_yaml({k: v for k, v in data.items() if k != "derivation"})
-    text += "# derivation (peaks before the reserve):\n" + "".join(f"#   {k}: {v:.6g}\n" for k, v in peaks.items())
+    text += "# derivation (peaks before the reserve):\n" + "".join(
+        f"#   {k}: {v:.6g}\n" for k, v in peaks.items()
+    )
     if args.output:
         atomic_write_text(args.output, text)
     if args.json:
@@ -100,15 +133,37 @@ def register(sub) -> None:
         p.add_argument("--seat-distance-m", type=float, default=None)
         p.add_argument("--json", action="store_true")
 
-    p = sub.add_parser("comfort", help="comfort-stroke trade-off by covariance analysis (PAS, FAS, FASr)")
+    p = sub.add_parser(
+        "comfort", help="comfort-stroke trade-off by covariance analysis (PAS, FAS, FASr)"
+    )
     common(p)
-    p.add_argument("--q", type=float, nargs="+", default=None, help="q values (default: 60 from 1e5 to 1e-2)")
+    p.add_argument(
+        "--q", type=float, nargs="+", default=None, help="q values (default: 60 from 1e5 to 1e-2)"
+    )
     p.add_argument("--n-q", type=int, default=60)
-    p.add_argument("--passive-damping", type=float, nargs="+", default=None, help="PAS seat damping values [N s/m]")
-    p.add_argument("--correlation", choices=["delay", "none", "same"], default="delay",
-                   help="rear input: delayed copy (exact), uncorrelated, or the same (delay ignored)")
-    p.add_argument("--measure", default="rms_seat_accel_m_s2",
-                   choices=["rms_seat_accel_m_s2", "rms_seat_accel_wk_m_s2", "rms_seat_accel_wf_m_s2", "msdv_1h_m_s15"])
+    p.add_argument(
+        "--passive-damping",
+        type=float,
+        nargs="+",
+        default=None,
+        help="PAS seat damping values [N s/m]",
+    )
+    p.add_argument(
+        "--correlation",
+        choices=["delay", "none", "same"],
+        default="delay",
+        help="rear input: delayed copy (exact), uncorrelated, or the same (delay ignored)",
+    )
+    p.add_argument(
+        "--measure",
+        default="rms_seat_accel_m_s2",
+        choices=[
+            "rms_seat_accel_m_s2",
+            "rms_seat_accel_wk_m_s2",
+            "rms_seat_accel_wf_m_s2",
+            "msdv_1h_m_s15",
+        ],
+    )
     p.add_argument("--plot", default=None, metavar="HTML", help="write the plotly trade-off figure")
     p.set_defaults(func=cmd_comfort)
 
@@ -120,7 +175,13 @@ def register(sub) -> None:
     p.add_argument("--q-scaling", choices=["si", "per_g2"], default="per_g2")
     p.add_argument("--reserve", type=float, default=1.25)
     p.add_argument("--bump-height-m", type=float, default=0.10)
-    p.add_argument("--bump-frequencies", type=float, nargs="+", default=[10.0], help="cosine bumps (paper §2.2: 10 Hz)")
+    p.add_argument(
+        "--bump-frequencies",
+        type=float,
+        nargs="+",
+        default=[10.0],
+        help="cosine bumps (paper §2.2: 10 Hz)",
+    )
     p.add_argument("--duration-s", type=float, default=20.0)
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("-o", "--output", default=None)
@@ -137,6 +198,8 @@ def cmd_ride_report(args) -> int:
 
 
 def register_report(sub) -> None:
-    p = sub.add_parser("ride-report", help="the paper's ride claims in this model's numbers (docs/ride.md)")
+    p = sub.add_parser(
+        "ride-report", help="the paper's ride claims in this model's numbers (docs/ride.md)"
+    )
     p.add_argument("--write-doc", default=None, metavar="PATH")
     p.set_defaults(func=cmd_ride_report)

@@ -1,4 +1,5 @@
 """Terminal helpers shared by the command-line modules: a progress bar on stderr."""
+
 from __future__ import annotations
 
 import sys
@@ -7,7 +8,8 @@ from contextlib import contextmanager
 
 @contextmanager
 def progress(label: str):
-    """A rich progress bar on stderr when it is a terminal; yields ``update(done, total)`` (or None)."""
+    """A rich progress bar on stderr when it is a terminal; yields ``update(done, total)`` (or
+    None)."""
     if not sys.stderr.isatty():
         yield None
         return

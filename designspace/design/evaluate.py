@@ -5,11 +5,13 @@
 over the stroke; it broadcasts, so a batch of designs (arrays of shape (N, 1)) runs in one call.
 ``evaluate()`` adds the requirement checks.
 """
+
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import asdict, dataclass, field
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
 
@@ -25,7 +27,8 @@ N_POINTS = 41
 
 @dataclass(frozen=True)
 class DesignParameters:
-    """Every number the models need, in SI. Built by :func:`resolve`; an optimiser may build it directly."""
+    """Every number the models need, in SI. Built by :func:`resolve`; an optimiser may build it
+    directly."""
 
     mechanism: str
     lever_length_m: float
@@ -41,17 +44,17 @@ class DesignParameters:
     screw_inertia_kg_m2: float
     seat_mass_kg: float
     carrier_mass_kg: float
-    spring_rate_N_m: float              # one spring, at the arm end (Eq. 10)
+    spring_rate_N_m: float  # one spring, at the arm end (Eq. 10)
     spring_count: int
     bearing_stiffness_N_m: float
     nut_stiffness_N_m: float
     screw_core_diameter_m: float
     screw_youngs_modulus_Pa: float
-    screw_free_length_min_m: float      # effective screw length at the nut's nearest position
-    extra_compliance_m_N: float         # sum of 1/k of the extra series elements, divided by the paths
+    screw_free_length_min_m: float  # effective screw length at the nut's nearest position
+    extra_compliance_m_N: float  # sum of 1/k of the extra series elements, divided by the paths
     near_bearing_at_low: bool
-    torque_constant: float = 1.0        # K_m (calibration); delivered torque = K_m * reference
-    coulomb_friction_Nm: float = 0.0    # identified Coulomb friction at the motor shaft (calibration)
+    torque_constant: float = 1.0  # K_m (calibration); delivered torque = K_m * reference
+    coulomb_friction_Nm: float = 0.0  # identified Coulomb friction at the motor shaft (calibration)
 
     def as_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -82,7 +85,12 @@ def resolve(design: Design, catalogs: Catalogs | None = None) -> DesignParameter
     if j_motor is None:
         j_motor = motor["rotor_inertia_kg_m2"]
     g, st, sp = design.geometry, design.stiffness, design.spring
-    free_min = st.support_bearing_width_m / 2 + st.bearing_to_thread_m + st.thread_runout_m + screw["nut_length_m"] / 2
+    free_min = (
+        st.support_bearing_width_m / 2
+        + st.bearing_to_thread_m
+        + st.thread_runout_m
+        + screw["nut_length_m"] / 2
+    )
     extra = sum(1 / k for k in st.extra_series_N_m) / st.parallel_paths
     cal = design.calibration or {}
     return DesignParameters(
@@ -101,7 +109,11 @@ def resolve(design: Design, catalogs: Catalogs | None = None) -> DesignParameter
         seat_mass_kg=design.masses.seat_mass_kg,
         carrier_mass_kg=design.masses.carrier_mass_kg,
         spring_rate_N_m=spring.torsion_spring_rate_N_m(
-            sp.wire_diameter_m, sp.arm_length_m, sp.active_coils, sp.coil_diameter_m, mat["youngs_modulus_Pa"]
+            sp.wire_diameter_m,
+            sp.arm_length_m,
+            sp.active_coils,
+            sp.coil_diameter_m,
+            mat["youngs_modulus_Pa"],
         ),
         spring_count=sp.count,
         bearing_stiffness_N_m=screw["bearing_stiffness_N_m"],
@@ -116,8 +128,11 @@ def resolve(design: Design, catalogs: Catalogs | None = None) -> DesignParameter
     )
 
 
-def _calibrated(cal: Mapping[str, Any], effect: str, keys: tuple[str, ...], default: float) -> float:
-    """A parameter of an identified effect (``designspace identify --update``): the first of ``keys`` present."""
+def _calibrated(
+    cal: Mapping[str, Any], effect: str, keys: tuple[str, ...], default: float
+) -> float:
+    """A parameter of an identified effect (``designspace identify --update``): the first of
+    ``keys`` present."""
     params = cal.get(effect)
     if isinstance(params, dict):
         for key in keys:
@@ -126,8 +141,13 @@ def _calibrated(cal: Mapping[str, Any], effect: str, keys: tuple[str, ...], defa
     return default
 
 
-def envelope(p: Mapping[str, Any] | DesignParameters, req: Requirements | None = None, n_points: int = N_POINTS) -> dict[str, Any]:
-    """Every model over the stroke. Scalars give arrays of ``n_points``; arrays of shape (N, 1) give (N, n_points).
+def envelope(
+    p: Mapping[str, Any] | DesignParameters,
+    req: Requirements | None = None,
+    n_points: int = N_POINTS,
+) -> dict[str, Any]:
+    """Every model over the stroke. Scalars give arrays of ``n_points``; arrays of shape (N, 1)
+    give (N, n_points).
 
     Seat force and acceleration come from Eq. 9 with the delivered torque ``K_m M - M_fric``;
     the requirement side (actuator force, motor torque and speed, nut acceleration) from Eq. 5-8
@@ -149,7 +169,9 @@ def envelope(p: Mapping[str, Any] | DesignParameters, req: Requirements | None =
     x = mech.nut_position(y, L)
     r = mech.ratio(y, L)
     lead, eta = p["lead_m"], p["efficiency"]
-    j_tot = drive.drive_inertia_kg_m2(p["motor_inertia_kg_m2"], p["coupling_inertia_kg_m2"], p["screw_inertia_kg_m2"])
+    j_tot = drive.drive_inertia_kg_m2(
+        p["motor_inertia_kg_m2"], p["coupling_inertia_kg_m2"], p["screw_inertia_kg_m2"]
+    )
     km, mfric = p.get("torque_constant", 1.0), p.get("coulomb_friction_Nm", 0.0)
     args = (r, lead, eta, p["seat_mass_kg"], p["carrier_mass_kg"], j_tot)
     f_max, a_max = drive.seat_force_at_torque(km * p["max_torque_Nm"] - mfric, *args)
@@ -161,9 +183,13 @@ def envelope(p: Mapping[str, Any] | DesignParameters, req: Requirements | None =
     _, _, nut_acc = mech.nut_motion(y, req.seat_speed_m_s, req.seat_accel_m_s2, L)
     x_near = mech.nut_position(y_low if p["near_bearing_at_low"] else y_high, L)
     k_screw = stiffness.screw_axial_stiffness_N_m(
-        p["screw_core_diameter_m"], p["screw_free_length_min_m"] + _m.fabs(x - x_near), p["screw_youngs_modulus_Pa"]
+        p["screw_core_diameter_m"],
+        p["screw_free_length_min_m"] + _m.fabs(x - x_near),
+        p["screw_youngs_modulus_Pa"],
     )
-    k_spin = stiffness.drivetrain_stiffness_N_m(p["bearing_stiffness_N_m"], p["nut_stiffness_N_m"], k_screw, p["extra_compliance_m_N"])
+    k_spin = stiffness.drivetrain_stiffness_N_m(
+        p["bearing_stiffness_N_m"], p["nut_stiffness_N_m"], k_screw, p["extra_compliance_m_N"]
+    )
     m2 = drive.reflected_mass_at_seat_kg(r, p["carrier_mass_kg"], j_tot, lead)
     k1 = p["spring_rate_N_m"] * p["spring_count"]
     f1, f2 = stiffness.two_mass_frequencies_Hz(k1, p["seat_mass_kg"], k_spin * r**2, m2)
@@ -185,7 +211,9 @@ def envelope(p: Mapping[str, Any] | DesignParameters, req: Requirements | None =
         "screw_stiffness_N_m": k_screw,
         "drivetrain_stiffness_N_m": k_spin,
         "reflected_mass_kg": m2,
-        "motor_side_inertia_kg_m2": drive.motor_side_inertia_kg_m2(r, j_tot, lead, p["carrier_mass_kg"], p["seat_mass_kg"]),
+        "motor_side_inertia_kg_m2": drive.motor_side_inertia_kg_m2(
+            r, j_tot, lead, p["carrier_mass_kg"], p["seat_mass_kg"]
+        ),
         "frequency_low_Hz": f1,
         "frequency_high_Hz": f2,
         "drive_inertia_kg_m2": j_tot + 0 * y,
@@ -200,13 +228,19 @@ class Check:
     unit: str
     passed: bool
     comparison: str
-    severity: str = "required"   # required | advisory
+    severity: str = "required"  # required | advisory
     note: str = ""
 
     def as_dict(self) -> dict[str, Any]:
         return {
-            "name": self.name, "value": _num(self.value), "limit": _num(self.limit), "unit": self.unit,
-            "passed": bool(self.passed), "comparison": self.comparison, "severity": self.severity, "note": self.note,
+            "name": self.name,
+            "value": _num(self.value),
+            "limit": _num(self.limit),
+            "unit": self.unit,
+            "passed": bool(self.passed),
+            "comparison": self.comparison,
+            "severity": self.severity,
+            "note": self.note,
         }
 
 
@@ -234,7 +268,9 @@ class Evaluation:
 
     def to_json_dict(self) -> dict[str, Any]:
         env = {k: np.asarray(v).tolist() for k, v in self.envelope.items()}
-        freqs = np.stack([self.envelope["frequency_low_Hz"], self.envelope["frequency_high_Hz"]], axis=-1).tolist()
+        freqs = np.stack(
+            [self.envelope["frequency_low_Hz"], self.envelope["frequency_high_Hz"]], axis=-1
+        ).tolist()
         return {
             "design": self.design.name,
             "mechanism": self.design.mechanism,
@@ -260,8 +296,12 @@ def _check(name, value, limit, unit, comparison, severity="required", note="") -
     return Check(name, value, limit, unit, bool(ok), comparison, severity, note)
 
 
-def evaluate(design: Design, requirements: Requirements | None = None, catalogs: Catalogs | None = None,
-             n_points: int = N_POINTS) -> Evaluation:
+def evaluate(
+    design: Design,
+    requirements: Requirements | None = None,
+    catalogs: Catalogs | None = None,
+    n_points: int = N_POINTS,
+) -> Evaluation:
     """Evaluate a design against the requirements: envelope over the stroke plus every check."""
     catalogs = catalogs or load_catalogs()
     req = requirements or Requirements()
@@ -281,16 +321,22 @@ def evaluate(design: Design, requirements: Requirements | None = None, catalogs:
     torque_req = float(np.max(env["motor_torque_required_Nm"]))
     omega_req = float(np.max(env["motor_speed_required_rad_s"]))
     f_seat_max = float(env["force_max_N"][0])
-    f_act_max = drive.actuator_force_N(p.torque_constant * p.max_torque_Nm - p.coulomb_friction_Nm, p.lead_m, p.efficiency)
+    f_act_max = drive.actuator_force_N(
+        p.torque_constant * p.max_torque_Nm - p.coulomb_friction_Nm, p.lead_m, p.efficiency
+    )
     k_total = p.spring_rate_N_m * p.spring_count
     static_per_spring = req.spring_static_load_N / sp.count
     f_spring_max = spring.spring_max_force_N(static_per_spring, stroke, p.spring_rate_N_m)
-    sigma = spring.torsion_spring_stress_Pa(f_spring_max, sp.arm_length_m, sp.wire_diameter_m, sp.coil_diameter_m)
+    sigma = spring.torsion_spring_stress_Pa(
+        f_spring_max, sp.arm_length_m, sp.wire_diameter_m, sp.coil_diameter_m
+    )
     backlash = loads.backlash_m(
         [catalogs["bearings"][j.bearing]["clearance_max_m"] * j.count for j in design.joints]
     )
     screw_max_speed = screw["max_speed_rad_s"]
-    crit = spindle.critical_speed_rad_s(screw["core_diameter_m"], g.screw_length_m, design.stiffness.screw_mounting)
+    crit = spindle.critical_speed_rad_s(
+        screw["core_diameter_m"], g.screw_length_m, design.stiffness.screw_mounting
+    )
     footprint = float(mech.footprint(g.seat_height_low_m, g.lever_length_m))
     a_max = np.asarray(env["accel_max_m_s2"])
     covered = float(np.mean(a_max >= req.seat_accel_m_s2))
@@ -298,37 +344,133 @@ def evaluate(design: Design, requirements: Requirements | None = None, catalogs:
 
     checks = [
         _check("suspension stroke", stroke, req.stroke_m, "m", ">="),
-        _check("seat force at max torque, lowest over stroke (Eq. 9)", np.min(env["force_max_N"]), req.seat_force_N, "N", ">="),
-        _check("seat acceleration at max torque, lowest over stroke (Eq. 9)", np.min(a_max), req.seat_accel_m_s2, "m/s^2", ">=",
-               note=f"required acceleration reached over {covered:.0%} of the stroke"),
-        _check("required motor torque (Eq. 8, no inertia)", torque_req, p.max_torque_Nm, "N m", "<="),
+        _check(
+            "seat force at max torque, lowest over stroke (Eq. 9)",
+            np.min(env["force_max_N"]),
+            req.seat_force_N,
+            "N",
+            ">=",
+        ),
+        _check(
+            "seat acceleration at max torque, lowest over stroke (Eq. 9)",
+            np.min(a_max),
+            req.seat_accel_m_s2,
+            "m/s^2",
+            ">=",
+            note=f"required acceleration reached over {covered:.0%} of the stroke",
+        ),
+        _check(
+            "required motor torque (Eq. 8, no inertia)", torque_req, p.max_torque_Nm, "N m", "<="
+        ),
         _check("required motor speed (Eq. 7)", omega_req, p.rated_speed_rad_s, "rad/s", "<="),
-        _check("spindle speed against its permissible speed", omega_req, req.spindle_speed_fraction * screw_max_speed, "rad/s", "<=",
-               note=f"{req.spindle_speed_fraction:.0%} of the catalogue maximum"),
-        _check("spindle critical speed margin", omega_req, req.critical_speed_fraction * crit, "rad/s", "<=",
-               note=f"critical speed {crit:.0f} rad/s ({design.stiffness.screw_mounting})"),
-        _check("spindle load factor C_dyn / F_act,req", spindle.load_factor(screw["dynamic_load_N"], f_act_req), req.spindle_load_factor_min, "1", ">="),
-        _check("spindle threaded length", threaded_needed, g.screw_threaded_length_m, "m", "<=",
-               note="nut travel + nut length + thread run-out"),
-        _check("nut acceleration at required seat motion", np.max(env["nut_accel_required_m_s2"]), req.nut_accel_max_m_s2, "m/s^2", "<=",
-               severity="advisory", note="preferably below 1 g (§3.1.2, Zou et al.)"),
-        _check("coupling rated torque against motor max torque", coup["rated_torque_Nm"], p.max_torque_Nm, "N m", ">="),
-        _check("spring total stiffness", k_total,
-               [req.spring_stiffness_N_m * (1 - req.spring_stiffness_tolerance), req.spring_stiffness_N_m * (1 + req.spring_stiffness_tolerance)],
-               "N/m", "within"),
-        _check("spring stress at largest deflection (Eq. 11 with q)", sigma, req.spring_stress_fraction * mat["yield_strength_Pa"], "Pa", "<="),
-        _check("drivetrain mode, lowest over stroke (Eq. 12)", np.min(env["frequency_high_Hz"]), req.bandwidth_Hz, "Hz", ">="),
+        _check(
+            "spindle speed against its permissible speed",
+            omega_req,
+            req.spindle_speed_fraction * screw_max_speed,
+            "rad/s",
+            "<=",
+            note=f"{req.spindle_speed_fraction:.0%} of the catalogue maximum",
+        ),
+        _check(
+            "spindle critical speed margin",
+            omega_req,
+            req.critical_speed_fraction * crit,
+            "rad/s",
+            "<=",
+            note=f"critical speed {crit:.0f} rad/s ({design.stiffness.screw_mounting})",
+        ),
+        _check(
+            "spindle load factor C_dyn / F_act,req",
+            spindle.load_factor(screw["dynamic_load_N"], f_act_req),
+            req.spindle_load_factor_min,
+            "1",
+            ">=",
+        ),
+        _check(
+            "spindle threaded length",
+            threaded_needed,
+            g.screw_threaded_length_m,
+            "m",
+            "<=",
+            note="nut travel + nut length + thread run-out",
+        ),
+        _check(
+            "nut acceleration at required seat motion",
+            np.max(env["nut_accel_required_m_s2"]),
+            req.nut_accel_max_m_s2,
+            "m/s^2",
+            "<=",
+            severity="advisory",
+            note="preferably below 1 g (§3.1.2, Zou et al.)",
+        ),
+        _check(
+            "coupling rated torque against motor max torque",
+            coup["rated_torque_Nm"],
+            p.max_torque_Nm,
+            "N m",
+            ">=",
+        ),
+        _check(
+            "spring total stiffness",
+            k_total,
+            [
+                req.spring_stiffness_N_m * (1 - req.spring_stiffness_tolerance),
+                req.spring_stiffness_N_m * (1 + req.spring_stiffness_tolerance),
+            ],
+            "N/m",
+            "within",
+        ),
+        _check(
+            "spring stress at largest deflection (Eq. 11 with q)",
+            sigma,
+            req.spring_stress_fraction * mat["yield_strength_Pa"],
+            "Pa",
+            "<=",
+        ),
+        _check(
+            "drivetrain mode, lowest over stroke (Eq. 12)",
+            np.min(env["frequency_high_Hz"]),
+            req.bandwidth_Hz,
+            "Hz",
+            ">=",
+        ),
         _check("backlash estimate (joint clearances)", backlash, req.backlash_max_m, "m", "<="),
-        _check("installation height", g.seat_height_high_m + req.joint_allowance_m, req.installation_height_m, "m", "<="),
-        _check("installation length (both mechanisms)", footprint, req.installation_length_m, "m", "<="),
+        _check(
+            "installation height",
+            g.seat_height_high_m + req.joint_allowance_m,
+            req.installation_height_m,
+            "m",
+            "<=",
+        ),
+        _check(
+            "installation length (both mechanisms)", footprint, req.installation_length_m, "m", "<="
+        ),
     ]
-    flange = motor.get("flange_m")            # None where the catalogue does not give it
+    flange = motor.get("flange_m")  # None where the catalogue does not give it
     if flange is not None:
-        checks.append(_check("motor flange within installation height", flange, req.installation_height_m, "m", "<="))
+        checks.append(
+            _check(
+                "motor flange within installation height",
+                flange,
+                req.installation_height_m,
+                "m",
+                "<=",
+            )
+        )
     if req.seat_force_rms_N is not None:
-        rms_torque = drive.motor_torque_Nm(req.seat_force_rms_N / float(np.min(env["transmission_ratio"])), p.lead_m, p.efficiency)
-        checks.append(_check("RMS motor torque (thermal)", rms_torque, p.rated_torque_Nm, "N m", "<=",
-                             note="RMS seat force at the lowest transmission ratio"))
+        rms_torque = drive.motor_torque_Nm(
+            req.seat_force_rms_N / float(np.min(env["transmission_ratio"])), p.lead_m, p.efficiency
+        )
+        checks.append(
+            _check(
+                "RMS motor torque (thermal)",
+                rms_torque,
+                p.rated_torque_Nm,
+                "N m",
+                "<=",
+                note="RMS seat force at the lowest transmission ratio",
+            )
+        )
 
     lever = mech.lever_loads_N(f_seat_max, f_act_max, phi_min)
     figures = {
@@ -347,8 +489,12 @@ def evaluate(design: Design, requirements: Requirements | None = None, catalogs:
         "spring_total_N_m": k_total,
         "spring_max_force_N": f_spring_max,
         "spring_stress_Pa": sigma,
-        "spring_stress_uncorrected_Pa": spring.torsion_spring_stress_Pa(f_spring_max, sp.arm_length_m, sp.wire_diameter_m),
-        "spring_preload_angle_rad": spring.preload_angle_rad(static_per_spring, p.spring_rate_N_m, sp.arm_length_m),
+        "spring_stress_uncorrected_Pa": spring.torsion_spring_stress_Pa(
+            f_spring_max, sp.arm_length_m, sp.wire_diameter_m
+        ),
+        "spring_preload_angle_rad": spring.preload_angle_rad(
+            static_per_spring, p.spring_rate_N_m, sp.arm_length_m
+        ),
         "wire_length_m": spring.wire_length_m(sp.active_coils, sp.coil_diameter_m),
         "coil_length_m": spring.coil_length_m(sp.active_coils, sp.wire_diameter_m, sp.coil_gap_m),
         "drivetrain_stiffness_min_N_m": float(np.min(env["drivetrain_stiffness_N_m"])),
@@ -360,7 +506,12 @@ def evaluate(design: Design, requirements: Requirements | None = None, catalogs:
         "frequency_high_min_Hz": float(np.min(env["frequency_high_Hz"])),
         "frequency_high_max_Hz": float(np.max(env["frequency_high_Hz"])),
         "friction_torque_estimate_Nm": drive.friction_torque_estimate_Nm(
-            p.max_torque_Nm, screw["efficiency"], design.efficiency.guide, design.efficiency.bearing, design.efficiency.bearings_in_path),
+            p.max_torque_Nm,
+            screw["efficiency"],
+            design.efficiency.guide,
+            design.efficiency.bearing,
+            design.efficiency.bearings_in_path,
+        ),
         "backlash_m": backlash,
         "critical_speed_rad_s": crit,
         "footprint_m": footprint,

@@ -1,12 +1,14 @@
 """YAML export of a chosen design: the full design, its evaluation summary and provenance.
 
 The file is a valid design file (``designspace evaluate`` reads it back); the extra ``provenance``
-records the package version, the catalogue hashes, and the seed and study/trial of a search when given.
+records the package version, the catalogue hashes, and the seed and study/trial of a search when
+given.
 """
+
 from __future__ import annotations
 
 import platform
-from datetime import datetime, timezone
+from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
@@ -17,15 +19,19 @@ from .evaluate import evaluate
 from .schema import Design, Requirements
 
 
-def export_dict(design: Design, requirements: Requirements | None = None, catalogs: Catalogs | None = None,
-                **search_info: Any) -> dict:
+def export_dict(
+    design: Design,
+    requirements: Requirements | None = None,
+    catalogs: Catalogs | None = None,
+    **search_info: Any,
+) -> dict:
     catalogs = catalogs or load_catalogs()
     ev = evaluate(design, requirements, catalogs)
     data = design.model_dump(mode="json")
     data["provenance"] = {
         **(design.provenance or {}),
         "exported_by": f"designspace {__version__}",
-        "exported_at": datetime.now(timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"),
+        "exported_at": datetime.now(UTC).strftime("%Y-%m-%dT%H:%M:%SZ"),
         "python": platform.python_version(),
         "catalog_sha256": catalogs.hashes(),
         "requirements": ev.requirements.model_dump(mode="json"),
@@ -36,7 +42,16 @@ def export_dict(design: Design, requirements: Requirements | None = None, catalo
     return data
 
 
-def export_yaml(design: Design, path: str | Path, requirements: Requirements | None = None,
-                catalogs: Catalogs | None = None, **search_info: Any) -> Path:
+def export_yaml(
+    design: Design,
+    path: str | Path,
+    requirements: Requirements | None = None,
+    catalogs: Catalogs | None = None,
+    **search_info: Any,
+) -> Path:
     """Write the export atomically (temporary file, then rename)."""
-    return atomic_write_text(path, "# designspace design export (SI units)\n" + dump_yaml(export_dict(design, requirements, catalogs, **search_info)))
+    return atomic_write_text(
+        path,
+        "# designspace design export (SI units)\n"
+        + dump_yaml(export_dict(design, requirements, catalogs, **search_info)),
+    )

@@ -4,10 +4,11 @@ A design names catalogue parts by id and gives geometry, spring, masses, efficie
 stiffness assumptions; an optimiser writes the same structure. Requirements are Table 1 of the
 paper plus the extra checks, with the paper's values as defaults; the ride model writes them.
 """
+
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any, Literal, Optional
+from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
@@ -27,27 +28,38 @@ class Parts(_Frozen):
     ball_screw: str = Field(description="ball_screws id")
     coupling: str = Field(description="couplings id")
     spring_material: str = Field(description="materials id (use: spring)")
-    lever_material: Optional[str] = Field(None, description="materials id (use: structure)")
-    linear_guide: Optional[str] = Field(None, description="linear_guides id (Scott-Russell)")
+    lever_material: str | None = Field(None, description="materials id (use: structure)")
+    linear_guide: str | None = Field(None, description="linear_guides id (Scott-Russell)")
 
 
 class Geometry(_Frozen):
     lever_length_m: float = Field(gt=0, le=2.0, description="Scott-Russell L_sr or Kempe L_k [m]")
-    seat_height_low_m: float = Field(gt=0, le=1.0, description="seat joint height at the lowest position [m]")
-    seat_height_high_m: float = Field(gt=0, le=1.0, description="seat joint height at the highest position [m]")
-    screw_threaded_length_m: float = Field(gt=0, le=3.0, description="threaded length of the spindle [m]")
-    screw_length_m: float = Field(gt=0, le=3.0, description="total spindle length (inertia, critical speed) [m]")
+    seat_height_low_m: float = Field(
+        gt=0, le=1.0, description="seat joint height at the lowest position [m]"
+    )
+    seat_height_high_m: float = Field(
+        gt=0, le=1.0, description="seat joint height at the highest position [m]"
+    )
+    screw_threaded_length_m: float = Field(
+        gt=0, le=3.0, description="threaded length of the spindle [m]"
+    )
+    screw_length_m: float = Field(
+        gt=0, le=3.0, description="total spindle length (inertia, critical speed) [m]"
+    )
 
     @model_validator(mode="after")
     def _order(self):
         if self.seat_height_high_m <= self.seat_height_low_m:
             raise ValueError(
-                f"seat_height_high_m ({self.seat_height_high_m:g}) must exceed seat_height_low_m ({self.seat_height_low_m:g})"
+                f"seat_height_high_m ({self.seat_height_high_m:g}) must exceed seat_height_low_m "
+                f"({self.seat_height_low_m:g})"
             )
         if self.lever_length_m <= self.seat_height_high_m:
             raise ValueError(
-                f"lever_length_m ({self.lever_length_m:g}) is too short for the stroke: it must exceed "
-                f"seat_height_high_m ({self.seat_height_high_m:g}) so the lever stays below vertical"
+                f"lever_length_m ({self.lever_length_m:g}) is too short for the stroke: it must "
+                "exceed "
+                f"seat_height_high_m ({self.seat_height_high_m:g}) so the lever stays below "
+                "vertical"
             )
         if self.screw_length_m < self.screw_threaded_length_m:
             raise ValueError("screw_length_m must be at least screw_threaded_length_m")
@@ -70,25 +82,45 @@ class SpringSet(_Frozen):
 
 
 class Masses(_Frozen):
-    seat_mass_kg: float = Field(gt=0, le=1000, description="m_sd: seat, occupant and parts moving with the seat [kg]")
-    carrier_mass_kg: float = Field(ge=0, le=500, description="m_mech: parts moving with the nut [kg]")
+    seat_mass_kg: float = Field(
+        gt=0, le=1000, description="m_sd: seat, occupant and parts moving with the seat [kg]"
+    )
+    carrier_mass_kg: float = Field(
+        ge=0, le=500, description="m_mech: parts moving with the nut [kg]"
+    )
 
 
 class Efficiency(_Frozen):
     overall: float = Field(gt=0, le=1, description="drive efficiency used in Eq. 8-9 [1]")
     guide: float = Field(0.94, gt=0, le=1, description="linear guide efficiency in Eq. 13 [1]")
     bearing: float = Field(0.94, gt=0, le=1, description="joint-bearing efficiency in Eq. 13 [1]")
-    bearings_in_path: int = Field(3, ge=0, le=20, description="joint bearings in the power path (Eq. 13) [1]")
+    bearings_in_path: int = Field(
+        3, ge=0, le=20, description="joint bearings in the power path (Eq. 13) [1]"
+    )
 
 
 class Stiffness(_Frozen):
-    extra_series_N_m: tuple[float, ...] = Field((), description="per-path stiffnesses in series after the nut [N/m]")
-    parallel_paths: int = Field(1, ge=1, le=8, description="identical load paths sharing the extra elements [1]")
-    support_bearing_width_m: float = Field(0.012, gt=0, le=0.2, description="axial support bearing width [m]")
-    bearing_to_thread_m: float = Field(0.010, ge=0, le=0.5, description="journal from bearing to thread start [m]")
-    thread_runout_m: float = Field(0.0025, ge=0, le=0.1, description="non-functional tapered thread end [m]")
-    nut_near_bearing_at: Literal["low", "high"] = Field("low", description="seat end at which the nut is nearest the bearing")
-    screw_mounting: Literal["fixed_fixed", "fixed_supported", "supported_supported", "fixed_free"] = "fixed_supported"
+    extra_series_N_m: tuple[float, ...] = Field(
+        (), description="per-path stiffnesses in series after the nut [N/m]"
+    )
+    parallel_paths: int = Field(
+        1, ge=1, le=8, description="identical load paths sharing the extra elements [1]"
+    )
+    support_bearing_width_m: float = Field(
+        0.012, gt=0, le=0.2, description="axial support bearing width [m]"
+    )
+    bearing_to_thread_m: float = Field(
+        0.010, ge=0, le=0.5, description="journal from bearing to thread start [m]"
+    )
+    thread_runout_m: float = Field(
+        0.0025, ge=0, le=0.1, description="non-functional tapered thread end [m]"
+    )
+    nut_near_bearing_at: Literal["low", "high"] = Field(
+        "low", description="seat end at which the nut is nearest the bearing"
+    )
+    screw_mounting: Literal[
+        "fixed_fixed", "fixed_supported", "supported_supported", "fixed_free"
+    ] = "fixed_supported"
     screw_youngs_modulus_Pa: float = Field(210e9, gt=1e9, le=5e11)
 
     @model_validator(mode="after")
@@ -115,7 +147,9 @@ class Design(_Frozen):
     efficiency: Efficiency
     stiffness: Stiffness = Stiffness()
     joints: tuple[Joint, ...] = ()
-    calibration: dict[str, Any] = Field(default_factory=dict, description="identified effects (designspace identify --update)")
+    calibration: dict[str, Any] = Field(
+        default_factory=dict, description="identified effects (designspace identify --update)"
+    )
     provenance: dict[str, Any] = Field(default_factory=dict)
 
     @field_validator("mechanism")
@@ -127,7 +161,9 @@ class Design(_Frozen):
             raise ValueError(str(exc)) from None
         return v
 
-    def __hash__(self) -> int:  # calibration/provenance dicts are not hashable; hash the canonical JSON
+    def __hash__(
+        self,
+    ) -> int:  # calibration/provenance dicts are not hashable; hash the canonical JSON
         return hash(self.model_dump_json())
 
 
@@ -138,22 +174,50 @@ class Requirements(_Frozen):
     source: str = "paper Table 1 (Machines 2026, 14, 288) and §3.1"
     stroke_m: float = Field(0.080, gt=0, le=1.0, description="total suspension stroke (±40 mm) [m]")
     seat_speed_m_s: float = Field(0.5, gt=0, le=10, description="seat speed [m/s]")
-    seat_accel_m_s2: float = Field(1.0 * G, gt=0, le=200, description="relative seat acceleration (1 g) [m/s^2]")
+    seat_accel_m_s2: float = Field(
+        1.0 * G, gt=0, le=200, description="relative seat acceleration (1 g) [m/s^2]"
+    )
     seat_force_N: float = Field(1000.0, gt=0, le=1e5, description="peak seat force [N]")
-    seat_force_rms_N: Optional[float] = Field(None, gt=0, le=1e5, description="RMS seat force for the thermal check [N]")
-    spring_static_load_N: float = Field(2000.0, gt=0, le=1e5, description="static load on the springs [N]")
-    spring_stiffness_N_m: float = Field(10000.0, gt=0, le=1e7, description="total spring stiffness [N/m]")
-    spring_stiffness_tolerance: float = Field(0.10, ge=0, le=1, description="allowed relative deviation [1]")
-    bandwidth_Hz: float = Field(30.0, gt=0, le=1e4, description="lowest allowed drivetrain mode [Hz]")
-    backlash_max_m: float = Field(0.11e-3, ge=0, le=0.01, description="allowed backlash (prototype about 0.1 mm) [m]")
+    seat_force_rms_N: float | None = Field(
+        None, gt=0, le=1e5, description="RMS seat force for the thermal check [N]"
+    )
+    spring_static_load_N: float = Field(
+        2000.0, gt=0, le=1e5, description="static load on the springs [N]"
+    )
+    spring_stiffness_N_m: float = Field(
+        10000.0, gt=0, le=1e7, description="total spring stiffness [N/m]"
+    )
+    spring_stiffness_tolerance: float = Field(
+        0.10, ge=0, le=1, description="allowed relative deviation [1]"
+    )
+    bandwidth_Hz: float = Field(
+        30.0, gt=0, le=1e4, description="lowest allowed drivetrain mode [Hz]"
+    )
+    backlash_max_m: float = Field(
+        0.11e-3, ge=0, le=0.01, description="allowed backlash (prototype about 0.1 mm) [m]"
+    )
     installation_height_m: float = Field(0.180, gt=0, le=2, description="installation height [m]")
-    joint_allowance_m: float = Field(0.020, ge=0, le=0.5, description="height taken by the seat-side joints (§3.1.2) [m]")
-    installation_length_m: float = Field(0.500, gt=0, le=5, description="seat length for both mechanisms [m]")
-    spindle_speed_fraction: float = Field(0.8, gt=0, le=1, description="allowed fraction of the spindle's max speed [1]")
-    spindle_load_factor_min: float = Field(3.0, gt=0, le=100, description="C_dyn over the largest axial force [1]")
-    nut_accel_max_m_s2: float = Field(1.0 * G, gt=0, le=1000, description="preferred nut acceleration limit (advisory) [m/s^2]")
-    spring_stress_fraction: float = Field(1.0, gt=0, le=2, description="allowed spring stress as a fraction of yield [1]")
-    critical_speed_fraction: float = Field(0.8, gt=0, le=1, description="allowed fraction of the critical speed [1]")
+    joint_allowance_m: float = Field(
+        0.020, ge=0, le=0.5, description="height taken by the seat-side joints (§3.1.2) [m]"
+    )
+    installation_length_m: float = Field(
+        0.500, gt=0, le=5, description="seat length for both mechanisms [m]"
+    )
+    spindle_speed_fraction: float = Field(
+        0.8, gt=0, le=1, description="allowed fraction of the spindle's max speed [1]"
+    )
+    spindle_load_factor_min: float = Field(
+        3.0, gt=0, le=100, description="C_dyn over the largest axial force [1]"
+    )
+    nut_accel_max_m_s2: float = Field(
+        1.0 * G, gt=0, le=1000, description="preferred nut acceleration limit (advisory) [m/s^2]"
+    )
+    spring_stress_fraction: float = Field(
+        1.0, gt=0, le=2, description="allowed spring stress as a fraction of yield [1]"
+    )
+    critical_speed_fraction: float = Field(
+        0.8, gt=0, le=1, description="allowed fraction of the critical speed [1]"
+    )
 
 
 def _format_validation(path: str, exc: ValidationError) -> str:
@@ -161,7 +225,11 @@ def _format_validation(path: str, exc: ValidationError) -> str:
     loc = ".".join(str(p) for p in err["loc"]) or "(top level)"
     msg = err["msg"].removeprefix("Value error, ")
     got = err.get("input")
-    shown = "" if isinstance(got, dict) or err["type"] in ("missing", "value_error") else f" (got {got!r})"
+    shown = (
+        ""
+        if isinstance(got, dict) or err["type"] in ("missing", "value_error")
+        else f" (got {got!r})"
+    )
     more = f"; {len(exc.errors()) - 1} more error(s)" if len(exc.errors()) > 1 else ""
     return f"{path}: {loc}: {msg}{shown}{more}"
 

@@ -6,11 +6,13 @@ order, delay, backlash force scale, lever length). ``params(coef, nl, context)``
 coefficients into the parameters under the contract's names. Effects are registered in
 :data:`EFFECTS`; the selection (:mod:`.selection`) knows nothing of any single effect.
 """
+
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Callable, Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -33,12 +35,22 @@ class Effect:
     to_params: Callable[[np.ndarray, float | None, Context], dict]
     # grid of the nonlinear parameter
     nonlinear: Sequence[float] | Callable[[Context], Sequence[float]] | None = None
-    refine: bool = False  # refine the best grid value between its neighbours (bounded scalar search)
-    experiments: tuple[str, ...] | None = None  # where the effect is identifiable (None: everywhere)
+    refine: bool = (
+        False  # refine the best grid value between its neighbours (bounded scalar search)
+    )
+    experiments: tuple[str, ...] | None = (
+        None  # where the effect is identifiable (None: everywhere)
+    )
     valid: Callable[[dict], bool] | None = None  # physical plausibility of the fitted parameters
-    fixed: bool = False  # the column enters with coefficient 1: the nonlinear parameter carries the size
-    edge_ok: bool = False  # the nonlinear parameter is a nuisance (order, smoothing): grid edge accepted
-    prescreen: Callable | None = None  # (problem, base X, base fixed, grid, rows) -> grid values to fit
+    fixed: bool = (
+        False  # the column enters with coefficient 1: the nonlinear parameter carries the size
+    )
+    edge_ok: bool = (
+        False  # the nonlinear parameter is a nuisance (order, smoothing): grid edge accepted
+    )
+    prescreen: Callable | None = (
+        None  # (problem, base X, base fixed, grid, rows) -> grid values to fit
+    )
 
     def grid(self, c: Context) -> Sequence[float]:
         return tuple(self.nonlinear(c)) if callable(self.nonlinear) else tuple(self.nonlinear or ())
@@ -113,7 +125,8 @@ def _lever_grid(c: Context):
 
 
 def _cogging_prescreen(prob: Problem, base_X, base_fixed, grid, rows, keep: int = 3):
-    """Periods per revolution whose raw sin/cos columns carry the most residual power (one pass each)."""
+    """Periods per revolution whose raw sin/cos columns carry the most residual power (one pass
+    each)."""
     y = prob.y - base_fixed
     coef = prob.solve(base_X, y, rows)
     r = (y - (base_X @ coef if coef.size else 0.0))[rows]
@@ -185,8 +198,11 @@ def _cogging_columns(c, nl):
 
 
 def _cogging_params(p, nl, c):
-    return {"amplitude_Nm": float(math.hypot(p[0], p[1])), "periods_per_rev": int(round(nl)),
-            "phase_rad": float(math.atan2(p[1], p[0]))}
+    return {
+        "amplitude_Nm": float(math.hypot(p[0], p[1])),
+        "periods_per_rev": int(round(nl)),
+        "phase_rad": float(math.atan2(p[1], p[0])),
+    }
 
 
 def _torque_constant_columns(c, nl):
@@ -206,7 +222,10 @@ def _inertia_columns(c, nl):
 
 
 def _inertia_params(p, nl, c):
-    return {"inertia_extra_kg_m2": p[0], "drive_inertia_kg_m2": c.log.declared.drive_inertia_kg_m2 + p[0]}
+    return {
+        "inertia_extra_kg_m2": p[0],
+        "drive_inertia_kg_m2": c.log.declared.drive_inertia_kg_m2 + p[0],
+    }
 
 
 def _inertia_valid(q):
@@ -275,39 +294,149 @@ def _backlash_valid(q):
     return q["backlash_m"] > 0
 
 
-register_effect(Effect("coulomb", "torque", "a step with the sign of the motor speed",
-                       _coulomb_columns, _coulomb_params))
-register_effect(Effect("viscous", "torque", "proportional to the motor speed",
-                       _viscous_columns, _viscous_params))
-register_effect(Effect("stribeck", "torque", "a speed-sign step that decays as the speed rises",
-                       _stribeck_columns, _stribeck_params, nonlinear=tuple(np.geomspace(0.3, 30, 13)),
-                       refine=True, valid=_stribeck_valid))
-register_effect(Effect("presliding", "torque", "hysteresis against displacement just after each reversal",
-                       _presliding_columns, _presliding_params, nonlinear=tuple(np.geomspace(1.0, 3000.0, 16)),
-                       refine=True, fixed=True, experiments=("presliding",)))
-register_effect(Effect("position_friction", "torque",
-                       "a speed-sign step whose size follows the transmission ratio",
-                       _position_friction_columns, _position_friction_params, valid=_position_friction_valid))
-register_effect(Effect("cogging", "torque", "periodic in the motor angle", _cogging_columns, _cogging_params,
-                       nonlinear=tuple(float(n) for n in range(1, 73)), edge_ok=True,
-                       prescreen=_cogging_prescreen))
-register_effect(Effect("torque_constant", "torque", "proportional to the whole predicted torque",
-                       _torque_constant_columns, _torque_constant_params, valid=_torque_constant_valid))
-register_effect(Effect("inertia", "torque", "proportional to the motor acceleration",
-                       _inertia_columns, _inertia_params, valid=_inertia_valid))
-register_effect(Effect("payload", "torque", "seat acceleration plus gravity, referred through the ratio",
-                       _payload_columns, _payload_params, valid=_payload_valid))
-register_effect(Effect("spring", "torque",
-                       "a force that grows with the seat position, referred through the ratio",
-                       _spring_columns, _spring_params))
-register_effect(Effect("delay", "torque", "the rate of change of the torque (a lag)",
-                       _delay_columns, _delay_params, nonlinear=tuple(np.arange(0.25e-3, 6.01e-3, 0.25e-3)),
-                       refine=True, fixed=True))
-register_effect(Effect("lever_length", "position", "seat-position error that grows with the stroke",
-                       _lever_length_columns, _lever_length_params, nonlinear=_lever_grid, refine=True,
-                       fixed=True))
-register_effect(Effect("compliance", "position", "seat-position lag proportional to the nut force",
-                       _compliance_columns, _compliance_params, valid=_compliance_valid))
-register_effect(Effect("backlash", "position", "a seat-position jump where the nut force changes sign",
-                       _backlash_columns, _backlash_params, nonlinear=(0.5, 2.0, 5.0, 20.0, 50.0, 150.0, 500.0),
-                       valid=_backlash_valid, edge_ok=True))
+register_effect(
+    Effect(
+        "coulomb",
+        "torque",
+        "a step with the sign of the motor speed",
+        _coulomb_columns,
+        _coulomb_params,
+    )
+)
+register_effect(
+    Effect(
+        "viscous", "torque", "proportional to the motor speed", _viscous_columns, _viscous_params
+    )
+)
+register_effect(
+    Effect(
+        "stribeck",
+        "torque",
+        "a speed-sign step that decays as the speed rises",
+        _stribeck_columns,
+        _stribeck_params,
+        nonlinear=tuple(np.geomspace(0.3, 30, 13)),
+        refine=True,
+        valid=_stribeck_valid,
+    )
+)
+register_effect(
+    Effect(
+        "presliding",
+        "torque",
+        "hysteresis against displacement just after each reversal",
+        _presliding_columns,
+        _presliding_params,
+        nonlinear=tuple(np.geomspace(1.0, 3000.0, 16)),
+        refine=True,
+        fixed=True,
+        experiments=("presliding",),
+    )
+)
+register_effect(
+    Effect(
+        "position_friction",
+        "torque",
+        "a speed-sign step whose size follows the transmission ratio",
+        _position_friction_columns,
+        _position_friction_params,
+        valid=_position_friction_valid,
+    )
+)
+register_effect(
+    Effect(
+        "cogging",
+        "torque",
+        "periodic in the motor angle",
+        _cogging_columns,
+        _cogging_params,
+        nonlinear=tuple(float(n) for n in range(1, 73)),
+        edge_ok=True,
+        prescreen=_cogging_prescreen,
+    )
+)
+register_effect(
+    Effect(
+        "torque_constant",
+        "torque",
+        "proportional to the whole predicted torque",
+        _torque_constant_columns,
+        _torque_constant_params,
+        valid=_torque_constant_valid,
+    )
+)
+register_effect(
+    Effect(
+        "inertia",
+        "torque",
+        "proportional to the motor acceleration",
+        _inertia_columns,
+        _inertia_params,
+        valid=_inertia_valid,
+    )
+)
+register_effect(
+    Effect(
+        "payload",
+        "torque",
+        "seat acceleration plus gravity, referred through the ratio",
+        _payload_columns,
+        _payload_params,
+        valid=_payload_valid,
+    )
+)
+register_effect(
+    Effect(
+        "spring",
+        "torque",
+        "a force that grows with the seat position, referred through the ratio",
+        _spring_columns,
+        _spring_params,
+    )
+)
+register_effect(
+    Effect(
+        "delay",
+        "torque",
+        "the rate of change of the torque (a lag)",
+        _delay_columns,
+        _delay_params,
+        nonlinear=tuple(np.arange(0.25e-3, 6.01e-3, 0.25e-3)),
+        refine=True,
+        fixed=True,
+    )
+)
+register_effect(
+    Effect(
+        "lever_length",
+        "position",
+        "seat-position error that grows with the stroke",
+        _lever_length_columns,
+        _lever_length_params,
+        nonlinear=_lever_grid,
+        refine=True,
+        fixed=True,
+    )
+)
+register_effect(
+    Effect(
+        "compliance",
+        "position",
+        "seat-position lag proportional to the nut force",
+        _compliance_columns,
+        _compliance_params,
+        valid=_compliance_valid,
+    )
+)
+register_effect(
+    Effect(
+        "backlash",
+        "position",
+        "a seat-position jump where the nut force changes sign",
+        _backlash_columns,
+        _backlash_params,
+        nonlinear=(0.5, 2.0, 5.0, 20.0, 50.0, 150.0, 500.0),
+        valid=_backlash_valid,
+        edge_ok=True,
+    )
+)

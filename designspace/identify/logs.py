@@ -1,15 +1,19 @@
-"""Rig logs (``../shared/rig-log-format.md``): a CSV of samples and a YAML sidecar with the declared hardware.
+"""Rig logs (``../shared/rig-log-format.md``): a CSV of samples and a YAML sidecar with the
+declared hardware.
 
-``read_log`` validates both files and returns a frozen :class:`RigLog`; every problem is one line naming
+``read_log`` validates both files and returns a frozen :class:`RigLog`; every problem is one line
+naming
 the file and the row, column or field. ``write_log`` writes both files atomically.
 """
+
 from __future__ import annotations
 
 import csv
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
 
@@ -18,7 +22,13 @@ from ..errors import LogError, ParameterError
 from ..files import atomic_write_text, dump_yaml, parse_finite, read_yaml
 from ..models.mechanisms import get_mechanism, mechanism_names
 
-REQUIRED_COLUMNS = ("time_s", "motor_angle_rad", "motor_speed_rad_s", "torque_ref_Nm", "seat_position_m")
+REQUIRED_COLUMNS = (
+    "time_s",
+    "motor_angle_rad",
+    "motor_speed_rad_s",
+    "torque_ref_Nm",
+    "seat_position_m",
+)
 OPTIONAL_COLUMNS = ("seat_accel_m_s2", "angle_ref_rad")
 EXPERIMENTS = ("slow_sine", "presliding", "spring", "locked", "speed_step", "free")
 DECLARED_FIELDS = {
@@ -36,8 +46,8 @@ DECLARED_FIELDS = {
     "gravity_m_s2": (0.0, 30.0),
 }
 # sensor resolutions when the sidecar's optional ``sensors`` mapping does not give them (paper §5.2)
-DEFAULT_ENCODER_COUNTS = 131072         # rotary encoder counts per revolution in identification mode
-DEFAULT_POSITION_RESOLUTION_M = 2e-6    # linear (seat-position) encoder resolution [m]
+DEFAULT_ENCODER_COUNTS = 131072  # rotary encoder counts per revolution in identification mode
+DEFAULT_POSITION_RESOLUTION_M = 2e-6  # linear (seat-position) encoder resolution [m]
 SENSOR_FIELDS = {
     # name: (min, max)
     "encoder_counts_per_rev": (1.0, 1e9),
@@ -103,12 +113,20 @@ def _declared_from_design(path: Path, where: str) -> dict[str, Any]:
     except DesignError as exc:
         raise LogError(f"{where}: declared.design: {exc}") from None
     return {
-        "mechanism": d.mechanism, "lever_length_m": d.geometry.lever_length_m,
+        "mechanism": d.mechanism,
+        "lever_length_m": d.geometry.lever_length_m,
         "central_height_m": 0.5 * (d.geometry.seat_height_low_m + d.geometry.seat_height_high_m),
-        "screw_lead_m": p.lead_m, "carrier_mass_kg": d.masses.carrier_mass_kg, "seat_mass_kg": d.masses.seat_mass_kg,
-        "drive_inertia_kg_m2": p.motor_inertia_kg_m2 + p.coupling_inertia_kg_m2 + p.screw_inertia_kg_m2,
-        "torque_constant": p.torque_constant, "spring_stiffness_N_m": p.spring_rate_N_m * p.spring_count,
-        "spring_preload_N": 0.0, "coulomb_friction_Nm": p.coulomb_friction_Nm, "gravity_m_s2": GRAVITY_M_S2,
+        "screw_lead_m": p.lead_m,
+        "carrier_mass_kg": d.masses.carrier_mass_kg,
+        "seat_mass_kg": d.masses.seat_mass_kg,
+        "drive_inertia_kg_m2": p.motor_inertia_kg_m2
+        + p.coupling_inertia_kg_m2
+        + p.screw_inertia_kg_m2,
+        "torque_constant": p.torque_constant,
+        "spring_stiffness_N_m": p.spring_rate_N_m * p.spring_count,
+        "spring_preload_N": 0.0,
+        "coulomb_friction_Nm": p.coulomb_friction_Nm,
+        "gravity_m_s2": GRAVITY_M_S2,
     }
 
 
@@ -131,14 +149,19 @@ def _read_sidecar(path: Path) -> tuple[dict, Declared]:
         dpath = Path(dec["design"])
         if not dpath.is_absolute():
             dpath = (path.parent / dpath).resolve()
-        dec = {**_declared_from_design(dpath, label), **{k: v for k, v in dec.items() if k != "design"}}
+        dec = {
+            **_declared_from_design(dpath, label),
+            **{k: v for k, v in dec.items() if k != "design"},
+        }
     mech = dec.get("mechanism")
     if mech is None:
         raise LogError(f"{label}: field declared.mechanism is missing")
     try:
         get_mechanism(mech)
     except ParameterError:
-        raise LogError(f"{label}: field declared.mechanism: {mech!r} not one of {', '.join(mechanism_names())}") from None
+        raise LogError(
+            f"{label}: field declared.mechanism: {mech!r} not one of {', '.join(mechanism_names())}"
+        ) from None
     values = {}
     for name, (lo, hi) in DECLARED_FIELDS.items():
         if name not in dec:
@@ -147,11 +170,16 @@ def _read_sidecar(path: Path) -> tuple[dict, Declared]:
         if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
             raise LogError(f"{label}: field declared.{name}: {v!r} is not a finite number")
         if not lo <= v <= hi:
-            raise LogError(f"{label}: field declared.{name}: {v:g} outside its physical range [{lo:g}, {hi:g}]")
+            raise LogError(
+                f"{label}: field declared.{name}: {v:g} outside its physical range [{lo:g}, {hi:g}]"
+            )
         values[name] = float(v)
     if values["lever_length_m"] <= values["central_height_m"]:
-        raise LogError(f"{label}: field declared.lever_length_m: {values['lever_length_m']:g} is shorter than "
-                       f"declared.central_height_m ({values['central_height_m']:g}); the lever cannot reach the central position")
+        raise LogError(
+            f"{label}: field declared.lever_length_m: {values['lever_length_m']:g} is shorter than "
+            f"declared.central_height_m ({values['central_height_m']:g}); the lever cannot reach "
+            "the central position"
+        )
     return meta, Declared(mechanism=mech, **values)
 
 
@@ -165,12 +193,16 @@ def _read_sensors(meta: Mapping[str, Any], label: str) -> dict[str, float]:
     out = {}
     for name, v in sensors.items():
         if name not in SENSOR_FIELDS:
-            raise LogError(f"{label}: field sensors.{name}: unknown (valid: {', '.join(SENSOR_FIELDS)})")
+            raise LogError(
+                f"{label}: field sensors.{name}: unknown (valid: {', '.join(SENSOR_FIELDS)})"
+            )
         lo, hi = SENSOR_FIELDS[name]
         if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
             raise LogError(f"{label}: field sensors.{name}: {v!r} is not a finite number")
         if not lo <= v <= hi:
-            raise LogError(f"{label}: field sensors.{name}: {v:g} outside its range [{lo:g}, {hi:g}]")
+            raise LogError(
+                f"{label}: field sensors.{name}: {v:g} outside its range [{lo:g}, {hi:g}]"
+            )
         out[name] = float(v)
     return out
 
@@ -190,15 +222,27 @@ def read_log(csv_path: str | Path) -> RigLog:
     bad = np.flatnonzero(np.diff(t) <= 0)
     if bad.size:
         r = int(bad[0]) + 3
-        raise LogError(f"{label} row {r} column time_s: {t[bad[0] + 1]!r} does not increase (previous {t[bad[0]]!r})")
+        raise LogError(
+            f"{label} row {r} column time_s: {t[bad[0] + 1]!r} does not increase (previous "
+            f"{t[bad[0]]!r})"
+        )
     _check_ranges(label, data, declared)
     sensors = _read_sensors(meta, str(sidecar_path(csv_path)))
-    return RigLog(csv_path, meta["experiment"], str(meta.get("description", "")), dict(meta.get("excitation") or {}),
-                  declared, data, tuple(c for c in header if c not in wanted), sensors)
+    return RigLog(
+        csv_path,
+        meta["experiment"],
+        str(meta.get("description", "")),
+        dict(meta.get("excitation") or {}),
+        declared,
+        data,
+        tuple(c for c in header if c not in wanted),
+        sensors,
+    )
 
 
 def _fast_read(csv_path: Path):
-    """pandas' C parser for well-formed files; ``(None, None)`` sends anything unusual to the validating reader."""
+    """pandas' C parser for well-formed files; ``(None, None)`` sends anything unusual to the
+    validating reader."""
     import pandas as pd
 
     try:
@@ -206,7 +250,11 @@ def _fast_read(csv_path: Path):
     except Exception:  # noqa: BLE001 - any parser complaint: let the validating reader name the place
         return None, None
     header = [str(h).strip() for h in df.columns]
-    if any(c not in header for c in REQUIRED_COLUMNS) or len(set(header)) != len(header) or len(df) < 10:
+    if (
+        any(c not in header for c in REQUIRED_COLUMNS)
+        or len(set(header)) != len(header)
+        or len(df) < 10
+    ):
         return None, None
     wanted = [c for c in header if c in REQUIRED_COLUMNS or c in OPTIONAL_COLUMNS]
     try:
@@ -237,7 +285,10 @@ def _validating_read(csv_path: Path, label: str):
         rows = []
         for rownum, cells in enumerate(reader, start=2):
             if len(cells) != len(header):
-                raise LogError(f"{label} row {rownum}: {len(cells)} cells, header has {len(header)} (truncated or malformed row)")
+                raise LogError(
+                    f"{label} row {rownum}: {len(cells)} cells, header has {len(header)} "
+                    "(truncated or malformed row)"
+                )
             vals = []
             for c, i in zip(wanted, idx):
                 cell = cells[i].strip()
@@ -252,31 +303,47 @@ def _validating_read(csv_path: Path, label: str):
 
 
 def _check_ranges(label: str, data: Mapping[str, np.ndarray], d: Declared) -> None:
-    th_min, th_max = get_mechanism(d.mechanism).motor_angle_travel_rad(d.lever_length_m, d.central_height_m,
-                                                                      d.screw_lead_m)
+    th_min, th_max = get_mechanism(d.mechanism).motor_angle_travel_rad(
+        d.lever_length_m, d.central_height_m, d.screw_lead_m
+    )
     th = data["motor_angle_rad"]
     for i in (int(np.argmax(th)), int(np.argmin(th))):
         if not th_min < th[i] < th_max:
-            raise LogError(f"{label} row {i + 2} column motor_angle_rad: {th[i]:.6g} rad is outside the declared mechanism's "
-                           f"travel ({th_min:.4g} to {th_max:.4g} rad); degrees instead of radians?")
+            raise LogError(
+                f"{label} row {i + 2} column motor_angle_rad: {th[i]:.6g} rad is outside the "
+                "declared mechanism's "
+                f"travel ({th_min:.4g} to {th_max:.4g} rad); degrees instead of radians?"
+            )
     w = data["motor_speed_rad_s"]
     i = int(np.argmax(np.abs(w)))
     if abs(w[i]) > MAX_SPEED_RAD_S:
-        raise LogError(f"{label} row {i + 2} column motor_speed_rad_s: {w[i]:.6g} exceeds {MAX_SPEED_RAD_S:g} rad/s; rpm or deg/s instead of rad/s?")
+        raise LogError(
+            f"{label} row {i + 2} column motor_speed_rad_s: {w[i]:.6g} exceeds {MAX_SPEED_RAD_S:g} "
+            "rad/s; rpm or deg/s instead of rad/s?"
+        )
     z = data["seat_position_m"]
     i = int(np.argmax(np.abs(z)))
     if abs(z[i]) > d.lever_length_m:
-        raise LogError(f"{label} row {i + 2} column seat_position_m: {z[i]:.6g} m is larger than the lever ({d.lever_length_m:g} m); mm instead of m?")
+        raise LogError(
+            f"{label} row {i + 2} column seat_position_m: {z[i]:.6g} m is larger than the lever "
+            f"({d.lever_length_m:g} m); mm instead of m?"
+        )
     tq = data["torque_ref_Nm"]
     i = int(np.argmax(np.abs(tq)))
     if abs(tq[i]) > MAX_TORQUE_NM:
-        raise LogError(f"{label} row {i + 2} column torque_ref_Nm: {tq[i]:.6g} exceeds {MAX_TORQUE_NM:g} N m")
+        raise LogError(
+            f"{label} row {i + 2} column torque_ref_Nm: {tq[i]:.6g} exceeds {MAX_TORQUE_NM:g} N m"
+        )
 
 
-def write_log(csv_path: str | Path, data: Mapping[str, np.ndarray], sidecar: Mapping[str, Any]) -> Path:
+def write_log(
+    csv_path: str | Path, data: Mapping[str, np.ndarray], sidecar: Mapping[str, Any]
+) -> Path:
     """Write ``NAME.csv`` and ``NAME.yaml`` (each through a temporary file and a rename)."""
     csv_path = Path(csv_path)
-    cols = [c for c in (*REQUIRED_COLUMNS, *OPTIONAL_COLUMNS) if c in data] + [c for c in data if c not in REQUIRED_COLUMNS + OPTIONAL_COLUMNS]
+    cols = [c for c in (*REQUIRED_COLUMNS, *OPTIONAL_COLUMNS) if c in data] + [
+        c for c in data if c not in REQUIRED_COLUMNS + OPTIONAL_COLUMNS
+    ]
     arr = np.column_stack([np.asarray(data[c], dtype=float) for c in cols])
     lines = [",".join(cols)]
     lines += [",".join(f"{v:.10g}" for v in row) for row in arr]

@@ -1,11 +1,15 @@
 """Nominal prediction of a rig log from its measured motion with the declared model.
 
-The torque reference is predicted by inverse dynamics of the declared mechanism (exact kinematics from
-the mechanism object, with its velocity terms; position-dependent reflected inertia; gravity; declared
+The torque reference is predicted by inverse dynamics of the declared mechanism (exact kinematics
+from
+the mechanism object, with its velocity terms; position-dependent reflected inertia; gravity;
+declared
 springs and Coulomb friction; torque constant), the seat position from the motor angle. Every
 prediction and measured signal passes one identical smoothing filter, so linear model terms match
-whatever the filter does. Sensor resolutions come from the sidecar's ``sensors`` where it gives them.
+whatever the filter does. Sensor resolutions come from the sidecar's ``sensors`` where it gives
+them.
 """
+
 from __future__ import annotations
 
 import math
@@ -18,7 +22,7 @@ from ..models.drive import nut_travel_per_motor_angle_m
 from ..models.mechanisms import get_mechanism
 from .logs import DEFAULT_ENCODER_COUNTS, DEFAULT_POSITION_RESOLUTION_M, RigLog
 
-SG_WINDOW = 41          # Savitzky-Golay window [samples]: 20 ms at 2 kHz
+SG_WINDOW = 41  # Savitzky-Golay window [samples]: 20 ms at 2 kHz
 SG_ORDER = 3
 
 
@@ -27,9 +31,14 @@ def _sg(x, dt, deriv=0, window=SG_WINDOW):
     return signal.savgol_filter(x, w, SG_ORDER, deriv=deriv, delta=dt, mode="interp")
 
 
-def seat_kinematics(mechanism: str, lever_length_m: float, central_height_m: float, lead_m: float, th, w, a):
-    """Seat height, speed, acceleration and dy/dth from the motor motion (positive angle raises the seat)."""
-    return get_mechanism(mechanism).seat_from_motor(th, w, a, lever_length_m, central_height_m, lead_m)
+def seat_kinematics(
+    mechanism: str, lever_length_m: float, central_height_m: float, lead_m: float, th, w, a
+):
+    """Seat height, speed, acceleration and dy/dth from the motor motion (positive angle raises the
+    seat)."""
+    return get_mechanism(mechanism).seat_from_motor(
+        th, w, a, lever_length_m, central_height_m, lead_m
+    )
 
 
 @dataclass
@@ -37,7 +46,8 @@ class Context:
     """Everything the effect signatures need, for one log.
 
     Model terms are built from central-difference kinematics; every prediction, every effect column
-    and the measured signals then pass one identical smoothing filter (:func:`smooth`), so linear terms
+    and the measured signals then pass one identical smoothing filter (:func:`smooth`), so linear
+    terms
     match exactly whatever the filter is.
     """
 
@@ -46,23 +56,25 @@ class Context:
     th: np.ndarray
     w: np.ndarray
     a: np.ndarray
-    w_f: np.ndarray           # smoothed speed: standstill detection and reversal directions
+    w_f: np.ndarray  # smoothed speed: standstill detection and reversal directions
     y: np.ndarray
     ydd: np.ndarray
     dydth: np.ndarray
-    z_meas: np.ndarray        # smoothed
-    z_pred: np.ndarray        # smoothed
+    z_meas: np.ndarray  # smoothed
+    z_pred: np.ndarray  # smoothed
     z_pred_raw: np.ndarray
-    tau_meas: np.ndarray      # smoothed, aligned with the zero-order hold
-    tau_pred: np.ndarray      # smoothed reference torque the nominal model predicts
+    tau_meas: np.ndarray  # smoothed, aligned with the zero-order hold
+    tau_pred: np.ndarray  # smoothed reference torque the nominal model predicts
     tau_pred_raw: np.ndarray
-    nut_force: np.ndarray     # nut force from the measured torque [N] (raw)
+    nut_force: np.ndarray  # nut force from the measured torque [N] (raw)
     sgn: np.ndarray
     channels: tuple[str, ...]
     dt: float
     lever_length_m: float
-    encoder_counts: float = DEFAULT_ENCODER_COUNTS          # rotary encoder counts per revolution
-    position_resolution_m: float = DEFAULT_POSITION_RESOLUTION_M  # seat-position (linear encoder) resolution [m]
+    encoder_counts: float = DEFAULT_ENCODER_COUNTS  # rotary encoder counts per revolution
+    position_resolution_m: float = (
+        DEFAULT_POSITION_RESOLUTION_M  # seat-position (linear encoder) resolution [m]
+    )
 
     @property
     def r_tau(self):
@@ -77,12 +89,14 @@ class Context:
 
 
 def nominal_context(log: RigLog, lever_length_m: float | None = None) -> Context:
-    """Kinematics, smoothed signals and the nominal predictions of one log (see the module docstring)."""
+    """Kinematics, smoothed signals and the nominal predictions of one log (see the module
+    docstring)."""
     d = log.declared
     dt = log.dt_s
     t = log.data["time_s"]
     th_raw = log.data["motor_angle_rad"]
-    # central differences: an unfiltered speed and acceleration (the common smoothing comes after the model)
+    # central differences: an unfiltered speed and acceleration (the common smoothing comes after
+    # the model)
     th = th_raw
     w = np.gradient(th_raw, dt)
     a = np.concatenate([[0.0], (th_raw[2:] - 2 * th_raw[1:-1] + th_raw[:-2]) / dt**2, [0.0]])
@@ -94,21 +108,51 @@ def nominal_context(log: RigLog, lever_length_m: float | None = None) -> Context
     y0 = seat_kinematics(d.mechanism, L, d.central_height_m, d.screw_lead_m, zero, zero, zero)[0][0]
     k = nut_travel_per_motor_angle_m(d.screw_lead_m)
     z = y - y0
-    # the logged reference acts over the following sample (zero-order hold): align it with centred derivatives
+    # the logged reference acts over the following sample (zero-order hold): align it with centred
+    # derivatives
     tq = log.data["torque_ref_Nm"]
     tq_aligned = np.concatenate([[tq[0]], 0.5 * (tq[1:] + tq[:-1])])
     counts = log.sensors.get("encoder_counts_per_rev", DEFAULT_ENCODER_COUNTS)
     resolution = log.sensors.get("seat_position_resolution_m", DEFAULT_POSITION_RESOLUTION_M)
-    sgn = np.tanh(w_f / (0.2 * stick_speed_rad_s(dt, counts)))   # a sign, saturated wherever the torque channel is used
+    sgn = np.tanh(
+        w_f / (0.2 * stick_speed_rad_s(dt, counts))
+    )  # a sign, saturated wherever the torque channel is used
     spring_up = d.spring_preload_N - d.spring_stiffness_N_m * z
     f_seat = d.seat_mass_kg * (ydd + d.gravity_m_s2) - spring_up
-    tau_need = (d.drive_inertia_kg_m2 + d.carrier_mass_kg * k**2) * a + f_seat * dydth + d.coulomb_friction_Nm * sgn
+    tau_need = (
+        (d.drive_inertia_kg_m2 + d.carrier_mass_kg * k**2) * a
+        + f_seat * dydth
+        + d.coulomb_friction_Nm * sgn
+    )
     tau_pred_raw = tau_need / d.torque_constant
     locked = log.experiment == "locked"
-    nut_force = (d.torque_constant * tq_aligned - d.drive_inertia_kg_m2 * a - d.coulomb_friction_Nm * sgn) / k - d.carrier_mass_kg * k * a
-    return Context(log, t, th, w, a, w_f, y, ydd, dydth, _sg(log.data["seat_position_m"], dt), _sg(z, dt), z,
-                   _sg(tq_aligned, dt), _sg(tau_pred_raw, dt), tau_pred_raw, nut_force, sgn,
-                   ("position",) if locked else ("torque", "position"), dt, L, counts, resolution)
+    nut_force = (
+        d.torque_constant * tq_aligned - d.drive_inertia_kg_m2 * a - d.coulomb_friction_Nm * sgn
+    ) / k - d.carrier_mass_kg * k * a
+    return Context(
+        log,
+        t,
+        th,
+        w,
+        a,
+        w_f,
+        y,
+        ydd,
+        dydth,
+        _sg(log.data["seat_position_m"], dt),
+        _sg(z, dt),
+        z,
+        _sg(tq_aligned, dt),
+        _sg(tau_pred_raw, dt),
+        tau_pred_raw,
+        nut_force,
+        sgn,
+        ("position",) if locked else ("torque", "position"),
+        dt,
+        L,
+        counts,
+        resolution,
+    )
 
 
 def stick_speed_rad_s(dt: float, encoder_counts: float = DEFAULT_ENCODER_COUNTS) -> float:
@@ -117,17 +161,24 @@ def stick_speed_rad_s(dt: float, encoder_counts: float = DEFAULT_ENCODER_COUNTS)
 
 
 def valid_mask(c: Context, channel: str = "position"):
-    """Drop the filter edges and the first second (ramp-in and start-up transients); on the torque channel
-    also drop standstill, where friction is indeterminate (stiction) and no inverse-dynamics model applies."""
+    """Drop the filter edges and the first second (ramp-in and start-up transients); on the torque
+    channel
+    also drop standstill, where friction is indeterminate (stiction) and no inverse-dynamics model
+    applies."""
     m = np.ones(len(c.t), dtype=bool)
     m[: max(SG_WINDOW, int(1.0 / c.dt))] = False
     m[-SG_WINDOW:] = False
     if channel == "torque":
         if c.log.experiment == "presliding":
-            slow = stick_speed_rad_s(c.dt, c.encoder_counts)            # keep the presliding zone: that is what the test is for
+            slow = stick_speed_rad_s(
+                c.dt, c.encoder_counts
+            )  # keep the presliding zone: that is what the test is for
         else:
-            # around reversals the friction flips below the encoder's resolution (stick-slip): leave it out
-            slow = max(3 * stick_speed_rad_s(c.dt, c.encoder_counts), 0.02 * float(np.max(np.abs(c.w_f))))
+            # around reversals the friction flips below the encoder's resolution (stick-slip): leave
+            # it out
+            slow = max(
+                3 * stick_speed_rad_s(c.dt, c.encoder_counts), 0.02 * float(np.max(np.abs(c.w_f)))
+            )
         moving = np.abs(c.w_f) > slow
         # widen the standstill intervals by half a filter window: the filtered signals smear them
         moving = np.convolve(~moving, np.ones(SG_WINDOW), mode="same") == 0
@@ -136,13 +187,25 @@ def valid_mask(c: Context, channel: str = "position"):
 
 
 def noise_floor(c: Context, channel: str) -> float:
-    """Residual RMS that sensor resolution alone leaves after the filters: encoder quantisation through the
-    acceleration filter times the reflected inertia (torque), or linear-encoder quantisation (position)."""
+    """Residual RMS that sensor resolution alone leaves after the filters: encoder quantisation
+    through the
+    acceleration filter times the reflected inertia (torque), or linear-encoder quantisation
+    (position)."""
     if channel == "position":
-        return c.position_resolution_m / math.sqrt(12) * float(np.linalg.norm(signal.savgol_coeffs(SG_WINDOW, SG_ORDER)))
+        return (
+            c.position_resolution_m
+            / math.sqrt(12)
+            * float(np.linalg.norm(signal.savgol_coeffs(SG_WINDOW, SG_ORDER)))
+        )
     d = c.log.declared
     k = nut_travel_per_motor_angle_m(d.screw_lead_m)
-    j_eff = d.drive_inertia_kg_m2 + d.carrier_mass_kg * k**2 + d.seat_mass_kg * float(np.median(c.dydth**2))
-    h2 = np.convolve(np.array([1.0, -2.0, 1.0]) / c.dt**2, signal.savgol_coeffs(SG_WINDOW, SG_ORDER))
+    j_eff = (
+        d.drive_inertia_kg_m2
+        + d.carrier_mass_kg * k**2
+        + d.seat_mass_kg * float(np.median(c.dydth**2))
+    )
+    h2 = np.convolve(
+        np.array([1.0, -2.0, 1.0]) / c.dt**2, signal.savgol_coeffs(SG_WINDOW, SG_ORDER)
+    )
     q = 2 * math.pi / c.encoder_counts
     return j_eff * q / math.sqrt(12) * float(np.linalg.norm(h2)) / d.torque_constant

@@ -1,8 +1,10 @@
-"""What identification reports: the contract JSON (``../shared/rig-log-format.md``) and the calibration
+"""What identification reports: the contract JSON (``../shared/rig-log-format.md``) and the
+calibration
 that ``identify --update`` writes into a design file."""
+
 from __future__ import annotations
 
-from datetime import datetime, timezone
+from datetime import UTC, datetime
 from pathlib import Path
 
 from .selection import Diagnosis
@@ -10,15 +12,25 @@ from .selection import Diagnosis
 
 def contract_json(diag: Diagnosis) -> dict:
     logs = [c.log for c in diag.contexts]
-    channels = sorted({ch for c in diag.contexts for ch in c.channels}, key=["torque", "position"].index)
+    channels = sorted(
+        {ch for c in diag.contexts for ch in c.channels}, key=["torque", "position"].index
+    )
     return {
         "log": logs[0].csv_path.name if len(logs) == 1 else [lg.csv_path.name for lg in logs],
         "experiment": logs[0].experiment if len(logs) == 1 else [lg.experiment for lg in logs],
         "channels": channels,
         "before": diag.before,
         "after": diag.after,
-        "effects_added": [{"effect": e.effect, "params": e.params, "uncertainty": e.uncertainty,
-                           "evidence": e.evidence, "error_drop": float(e.error_drop)} for e in diag.effects_added],
+        "effects_added": [
+            {
+                "effect": e.effect,
+                "params": e.params,
+                "uncertainty": e.uncertainty,
+                "evidence": e.evidence,
+                "error_drop": float(e.error_drop),
+            }
+            for e in diag.effects_added
+        ],
         "candidates": diag.candidates,
         "unexplained_residual": bool(diag.unexplained),
         "residual_note": diag.residual_note,
@@ -26,16 +38,22 @@ def contract_json(diag: Diagnosis) -> dict:
 
 
 def update_design(design_path: Path, diag, log_names) -> None:
-    """Write the identified effects into the design's calibration section (atomically, validated)."""
+    """Write the identified effects into the design's calibration section (atomically,
+    validated)."""
     from ..design.schema import design_from_dict
     from ..files import atomic_write_text, dump_yaml, read_yaml
 
     data = read_yaml(design_path)
     cal = dict(data.get("calibration") or {})
     for e in diag.effects_added:
-        cal[e.effect] = {k: (float(v) if isinstance(v, (int, float)) else v) for k, v in e.params.items()}
-    cal["provenance"] = {"source": "designspace identify", "logs": list(log_names),
-                         "date": datetime.now(timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")}
+        cal[e.effect] = {
+            k: (float(v) if isinstance(v, (int, float)) else v) for k, v in e.params.items()
+        }
+    cal["provenance"] = {
+        "source": "designspace identify",
+        "logs": list(log_names),
+        "date": datetime.now(UTC).strftime("%Y-%m-%dT%H:%M:%SZ"),
+    }
     data["calibration"] = cal
-    design_from_dict(data, str(design_path))       # still a valid design
+    design_from_dict(data, str(design_path))  # still a valid design
     atomic_write_text(design_path, dump_yaml(data))

@@ -5,11 +5,13 @@ they were not fitted on; an effect that does not lower the held-out error, whose
 are unphysical, or whose nonlinear optimum sits on the edge of its search range is refused. Accepted
 effects are then pruned by backward elimination and fitted jointly, with jackknife uncertainties.
 """
+
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 from scipy import optimize, signal
@@ -18,9 +20,9 @@ from .effects import EFFECTS, Effect
 from .logs import RigLog
 from .nominal import Context, noise_floor, nominal_context, valid_mask
 
-N_BLOCKS = 10           # time blocks; even blocks train, odd blocks test, and the reverse
-MIN_GAIN = 0.05         # an effect must remove at least 5 % of the held-out squared error
-PICKUP_RATIO = 40.0     # a spectral line this far above its neighbourhood counts as structure
+N_BLOCKS = 10  # time blocks; even blocks train, odd blocks test, and the reverse
+MIN_GAIN = 0.05  # an effect must remove at least 5 % of the held-out squared error
+PICKUP_RATIO = 40.0  # a spectral line this far above its neighbourhood counts as structure
 
 
 @dataclass
@@ -52,7 +54,7 @@ def _blocks(n: int):
     fold = np.zeros(n, dtype=bool)
     for b in range(N_BLOCKS):
         if b % 2 == 0:
-            fold[edges[b]:edges[b + 1]] = True
+            fold[edges[b] : edges[b + 1]] = True
     return fold
 
 
@@ -64,7 +66,11 @@ class Problem:
         self.channel = channel
         masks = [valid_mask(c, channel) for c in self.ctxs]
         self.mask = np.concatenate(masks) if masks else np.zeros(0, bool)
-        self.train = np.concatenate([_blocks(len(c.t)) for c in self.ctxs]) if self.ctxs else np.zeros(0, bool)
+        self.train = (
+            np.concatenate([_blocks(len(c.t)) for c in self.ctxs])
+            if self.ctxs
+            else np.zeros(0, bool)
+        )
         target = [(c.r_tau if channel == "torque" else c.r_z) for c in self.ctxs]
         self.y = np.concatenate(target) if target else np.zeros(0)
         self.floor = max((noise_floor(c, channel) for c in self.ctxs), default=0.0)
@@ -72,7 +78,8 @@ class Problem:
         self._cache: dict = {}
 
     def columns(self, effect: Effect, nl):
-        """Effect columns, each passed through the same smoothing as the measured signals (cached)."""
+        """Effect columns, each passed through the same smoothing as the measured signals
+        (cached)."""
         key = (effect.name, None if nl is None else float(nl))
         if key not in self._cache:
             parts = []
@@ -85,15 +92,19 @@ class Problem:
         return self._cache[key]
 
     def bandwidth_share(self, effect: Effect, nl, smoothed) -> float:
-        """RMS of the smoothed columns over the RMS of the raw ones (1: inside the filter's passband)."""
-        raw = np.concatenate([np.asarray(effect.columns(c, nl), dtype=float) for c in self.ctxs], axis=0)
+        """RMS of the smoothed columns over the RMS of the raw ones (1: inside the filter's
+        passband)."""
+        raw = np.concatenate(
+            [np.asarray(effect.columns(c, nl), dtype=float) for c in self.ctxs], axis=0
+        )
         m = self.mask
         num = float(np.sqrt(np.mean(smoothed[m] ** 2)))
         den = float(np.sqrt(np.mean(raw[m] ** 2)))
         return num / den if den > 0 else 1.0
 
     def solve(self, X, y, rows):
-        """Least squares through the normal equations (few columns, many rows), lstsq if ill-conditioned."""
+        """Least squares through the normal equations (few columns, many rows), lstsq if
+        ill-conditioned."""
         if X is None or X.shape[1] == 0:
             return np.zeros(0)
         Xr = X[rows]
@@ -127,7 +138,8 @@ def _with(X, extra):
 
 
 def _best_nl(prob: Problem, effect: Effect, base_X, base_fixed):
-    """Choose the nonlinear parameter on the training blocks only (then refine), so the CV stays honest."""
+    """Choose the nonlinear parameter on the training blocks only (then refine), so the CV stays
+    honest."""
     grid = effect.grid(prob.ctxs[0])
     if not grid:
         return None
@@ -137,7 +149,9 @@ def _best_nl(prob: Problem, effect: Effect, base_X, base_fixed):
 
     def train_sse(v):
         col = prob.columns(effect, v)
-        X, fixed = (base_X, base_fixed + col[:, 0]) if effect.fixed else (_with(base_X, col), base_fixed)
+        X, fixed = (
+            (base_X, base_fixed + col[:, 0]) if effect.fixed else (_with(base_X, col), base_fixed)
+        )
         y = prob.y - fixed
         coef = prob.solve(X, y, tr)
         r = y[tr] - (X[tr] @ coef if coef.size else 0.0)
@@ -146,26 +160,31 @@ def _best_nl(prob: Problem, effect: Effect, base_X, base_fixed):
     scores = [train_sse(v) for v in grid]
     i = int(np.argmin(scores))
     if not effect.edge_ok and len(grid) > 2 and i in (0, len(grid) - 1):
-        return None                       # optimum on the edge of the search range: not identified, refuse
+        return None  # optimum on the edge of the search range: not identified, refuse
     best = grid[i]
     if effect.refine:
         lo, hi = grid[max(i - 1, 0)], grid[min(i + 1, len(grid) - 1)]
         if lo < hi:
-            res = optimize.minimize_scalar(train_sse, bounds=(lo, hi), method="bounded",
-                                           options={"xatol": 1e-7 * abs(best) + 1e-12})
+            res = optimize.minimize_scalar(
+                train_sse,
+                bounds=(lo, hi),
+                method="bounded",
+                options={"xatol": 1e-7 * abs(best) + 1e-12},
+            )
             if res.fun <= scores[i]:
                 best = float(res.x)
     return best
 
 
 def _leave_one_block_out(prob: Problem):
-    """The evaluation mask with one of the ten time blocks (of every log) left out, block by block."""
+    """The evaluation mask with one of the ten time blocks (of every log) left out, block by
+    block."""
     starts = np.cumsum([0] + [len(c.t) for c in prob.ctxs])
     for b in range(N_BLOCKS):
         keep = prob.mask.copy()
         for j in range(len(prob.ctxs)):
             edges = np.linspace(starts[j], starts[j + 1], N_BLOCKS + 1).astype(int)
-            keep[edges[b]:edges[b + 1]] = False
+            keep[edges[b] : edges[b + 1]] = False
         yield keep
 
 
@@ -175,7 +194,8 @@ def _jack_spread(vals) -> float:
 
 
 def _jackknife(prob: Problem, fit_fn):
-    """Parameter spread over the ten time blocks (leave one block out): honest for correlated residuals."""
+    """Parameter spread over the ten time blocks (leave one block out): honest for correlated
+    residuals."""
     est = [fit_fn(keep) for keep in _leave_one_block_out(prob)]
     out = {}
     for k in est[0]:
@@ -186,7 +206,8 @@ def _jackknife(prob: Problem, fit_fn):
 
 
 def _nl_jackknife(prob: Problem, effect: Effect, nl: float, others) -> float | None:
-    """Jackknife spread of a fixed effect's nonlinear parameter: re-optimised with each time block left out,
+    """Jackknife spread of a fixed effect's nonlinear parameter: re-optimised with each time block
+    left out,
     the other accepted effects refitted alongside."""
     X_o, fixed_o = _assemble(prob, others)
     lo, hi = 0.8 * nl, 1.25 * nl
@@ -197,8 +218,15 @@ def _nl_jackknife(prob: Problem, effect: Effect, nl: float, others) -> float | N
         r = y[rows] - (X_o[rows] @ coef if coef.size else 0.0)
         return float(np.sum(r**2))
 
-    est = [optimize.minimize_scalar(lambda v, keep=keep: sse(v, keep), bounds=(lo, hi), method="bounded",
-                                    options={"xatol": 1e-6 * abs(nl)}).x for keep in _leave_one_block_out(prob)]
+    est = [
+        optimize.minimize_scalar(
+            lambda v, keep=keep: sse(v, keep),
+            bounds=(lo, hi),
+            method="bounded",
+            options={"xatol": 1e-6 * abs(nl)},
+        ).x
+        for keep in _leave_one_block_out(prob)
+    ]
     return _jack_spread(est)
 
 
@@ -218,13 +246,14 @@ def _assemble(prob: Problem, accepted):
 
 
 def _backward_eliminate(prob: Problem, accepted):
-    """Drop, one at a time, any accepted effect whose removal costs less than ``MIN_GAIN`` of held-out error."""
+    """Drop, one at a time, any accepted effect whose removal costs less than ``MIN_GAIN`` of
+    held-out error."""
     accepted = list(accepted)
     while len(accepted) > 1:
         full = prob.cv_sse(*_assemble(prob, accepted))
         costs = []
         for i in range(len(accepted)):
-            rest = accepted[:i] + accepted[i + 1:]
+            rest = accepted[:i] + accepted[i + 1 :]
             costs.append(prob.cv_sse(*_assemble(prob, rest)) / full - 1 if full > 0 else 0.0)
         i = int(np.argmin(costs))
         if costs[i] >= MIN_GAIN:
@@ -256,13 +285,15 @@ def _diagnose_channel(ctxs, channel, names, diag):
             col = prob.columns(eff, nl)
             if not eff.fixed and prob.bandwidth_share(eff, nl, col) < 0.5:
                 first_round.setdefault(eff.name, 0.0)
-                continue                  # the signature lies mostly beyond the measurement bandwidth: refuse
-            X, fixed = (base_X, base_fixed + col[:, 0]) if eff.fixed else (_with(base_X, col), base_fixed)
+                continue  # the signature lies mostly beyond the measurement bandwidth: refuse
+            X, fixed = (
+                (base_X, base_fixed + col[:, 0]) if eff.fixed else (_with(base_X, col), base_fixed)
+            )
             if eff.valid is not None and not eff.fixed:
                 coef = prob.fit(X, fixed)
-                if not eff.valid(eff.to_params(coef[-col.shape[1]:], nl, prob.ctxs[0])):
+                if not eff.valid(eff.to_params(coef[-col.shape[1] :], nl, prob.ctxs[0])):
                     first_round.setdefault(eff.name, 0.0)
-                    continue              # the best fit is physically implausible: refuse
+                    continue  # the best fit is physically implausible: refuse
             sse = prob.cv_sse(X, fixed)
             gain = 1 - sse / base_sse if base_sse > 0 else 0.0
             trials.append((gain, eff, nl, X, fixed))
@@ -273,7 +304,7 @@ def _diagnose_channel(ctxs, channel, names, diag):
         heldout_rms = math.sqrt(base_sse / prob.n_eval)
         rms_drop = heldout_rms * (1 - math.sqrt(max(0.0, 1 - gain)))
         if gain < MIN_GAIN or heldout_rms < 2 * prob.floor or rms_drop < 0.5 * prob.floor:
-            break                         # nothing that generalises, or nothing above the sensors' resolution
+            break  # nothing that generalises, or nothing above the sensors' resolution
         accepted.append((eff, nl))
         pool = [e for e in pool if e.name != eff.name]
         base_X, base_fixed, base_sse = X, fixed, prob.cv_sse(X, fixed)
@@ -289,15 +320,18 @@ def _diagnose_channel(ctxs, channel, names, diag):
         w = 0 if eff.fixed else prob.columns(eff, nl).shape[1]
         spans.append((col, w))
         col += w
-    # torque-channel coefficients are in reference units: a delivered torque is coefficient x K_m(true)/K_m(declared)
-    km_col = next((lo for (eff, _), (lo, _) in zip(accepted, spans) if eff.name == "torque_constant"), None)
+    # torque-channel coefficients are in reference units: a delivered torque is coefficient x
+    # K_m(true)/K_m(declared)
+    km_col = next(
+        (lo for (eff, _), (lo, _) in zip(accepted, spans) if eff.name == "torque_constant"), None
+    )
 
     def km_ratio_of(cf):
         return 1.0 / (1.0 + cf[km_col]) if km_col is not None and cf.size else 1.0
 
     def params_of(eff, nl, cf, lo, w):
         scale = 1.0 if eff.name == "torque_constant" or channel != "torque" else km_ratio_of(cf)
-        return eff.to_params(cf[lo:lo + w] * scale if cf.size else cf, nl, prob.ctxs[0])
+        return eff.to_params(cf[lo : lo + w] * scale if cf.size else cf, nl, prob.ctxs[0])
 
     sse_chain = prob.cv_sse(None, np.zeros_like(prob.y))
     X_so_far, fixed_so_far = None, np.zeros_like(prob.y)
@@ -311,7 +345,9 @@ def _diagnose_channel(ctxs, channel, names, diag):
         if eff.fixed and nl is not None:
             others = [a for a in accepted if a[0].name != eff.name]
             spread = _nl_jackknife(prob, eff, float(nl), others)
-            nl_name = next(k for k, v in params.items() if isinstance(v, float) and math.isclose(v, float(nl)))
+            nl_name = next(
+                k for k, v in params.items() if isinstance(v, float) and math.isclose(v, float(nl))
+            )
             unc = {nl_name: spread}
             if eff.name == "presliding":
                 unc["sigma0_Nm_deg"] = spread * math.pi / 180
@@ -323,13 +359,28 @@ def _diagnose_channel(ctxs, channel, names, diag):
         sse_new = prob.cv_sse(X_so_far, fixed_so_far)
         drop = 1 - math.sqrt(sse_new / sse_chain) if sse_chain > 0 else 0.0
         sse_chain = sse_new
-        diag.effects_added.append(Fitted(eff.name, nl, coef[lo:lo + w], _clean(params), _clean(unc),
-                                         f"the {channel} residual correlates with {eff.signature}; on held-out blocks "
-                                         f"it removes {first_round.get(eff.name, 0):.0%} of the squared error",
-                                         drop, first_round.get(eff.name, 0.0)))
+        diag.effects_added.append(
+            Fitted(
+                eff.name,
+                nl,
+                coef[lo : lo + w],
+                _clean(params),
+                _clean(unc),
+                f"the {channel} residual correlates with {eff.signature}; on held-out blocks "
+                f"it removes {first_round.get(eff.name, 0):.0%} of the squared error",
+                drop,
+                first_round.get(eff.name, 0.0),
+            )
+        )
     for name, g in first_round.items():
-        diag.candidates.append({"effect": name, "channel": channel, "score": float(g),
-                                "accepted": any(e.name == name for e, _ in accepted)})
+        diag.candidates.append(
+            {
+                "effect": name,
+                "channel": channel,
+                "score": float(g),
+                "accepted": any(e.name == name for e, _ in accepted),
+            }
+        )
     diag.after[key] = _rms(resid[prob.mask])
     diag.residuals_after[channel] = (prob, resid)
     note = _structure(prob, resid, channel)
@@ -340,7 +391,8 @@ def _diagnose_channel(ctxs, channel, names, diag):
 
 
 def diagnose(logs: Sequence[RigLog], candidates: Sequence[str] | None = None) -> Diagnosis:
-    """Position channel first (kinematics); an accepted lever length rebuilds the model for the torque channel."""
+    """Position channel first (kinematics); an accepted lever length rebuilds the model for the
+    torque channel."""
     ctxs = [nominal_context(lg) for lg in logs]
     diag = Diagnosis(ctxs)
     names = list(candidates or EFFECTS)
@@ -369,28 +421,35 @@ def _clean(d: Mapping[str, Any]) -> dict:
 
 
 def _structure(prob: Problem, resid: np.ndarray, channel: str) -> str:
-    """A narrow spectral peak far above the residual's median level is structure no effect explained."""
+    """A narrow spectral peak far above the residual's median level is structure no effect
+    explained."""
     notes = []
     start = 0
     for c in prob.ctxs:
-        seg = resid[start:start + len(c.t)][valid_mask(c)]   # spectra need contiguous samples: keep standstill
+        seg = resid[start : start + len(c.t)][
+            valid_mask(c)
+        ]  # spectra need contiguous samples: keep standstill
         start += len(c.t)
         if len(seg) < 4096:
             continue
         if channel == "position" and np.sqrt(np.mean(seg**2)) < 2 * c.position_resolution_m:
-            continue                      # at the linear encoder's resolution: sensor noise, not structure
+            continue  # at the linear encoder's resolution: sensor noise, not structure
         f, P = signal.welch(seg - seg.mean(), fs=1 / c.dt, nperseg=4096)
         band = np.flatnonzero(f > 2.0)
         if band.size < 50:
             continue
-        # a narrow line: far above the median of its own neighbourhood (the filter shapes broadband noise smoothly)
-        local = np.array([np.median(P[max(j - 25, 0):j + 26]) for j in band])
+        # a narrow line: far above the median of its own neighbourhood (the filter shapes broadband
+        # noise smoothly)
+        local = np.array([np.median(P[max(j - 25, 0) : j + 26]) for j in band])
         ratio = P[band] / np.maximum(local, 1e-300)
         i = int(np.argmax(ratio))
         share = P[band][i] * (f[1] - f[0]) / max(np.var(seg), 1e-30)
         if ratio[i] > PICKUP_RATIO and share > 0.02:
-            notes.append(f"a periodic component at {f[band[i]]:.1f} Hz in the {channel} residual of {c.log.csv_path.name} "
-                         f"that no effect in the library explains")
+            notes.append(
+                f"a periodic component at {f[band[i]]:.1f} Hz in the {channel} residual of "
+                f"{c.log.csv_path.name} "
+                f"that no effect in the library explains"
+            )
     return "; ".join(dict.fromkeys(notes))
 
 

@@ -1,24 +1,31 @@
 """Virtual rig: writes contract logs of the paper's experiments with any mix of effects.
 
 The simulation is written independently of the identification's predictor: it integrates the
-Lagrange equation ``M(th) th'' + 0.5 M'(th) th'^2 = tau - Q - V'(th)`` with ``M = J + m_H k^2 + m_s y'(th)^2``,
-where ``y(th)`` is the rig's own kinematics and ``y'``, ``y''`` are central finite differences; friction is
+Lagrange equation ``M(th) th'' + 0.5 M'(th) th'^2 = tau - Q - V'(th)`` with ``M = J + m_H k^2 + m_s
+y'(th)^2``,
+where ``y(th)`` is the rig's own kinematics and ``y'``, ``y''`` are central finite differences;
+friction is
 a Dahl state (Coulomb level possibly speed- and position-dependent); the drive delivers
-``K_m tau_ref(t - d)``; a position (P) and speed (PI) controller closes the loop at the 0.5 ms sample
+``K_m tau_ref(t - d)``; a position (P) and speed (PI) controller closes the loop at the 0.5 ms
+sample
 time. Sensors: rotary encoder 131 072 counts/rev, linear encoder 2 um, noisy drive speed.
 
 Effect parameters (``effects`` mapping, names as in the log contract):
 coulomb {coulomb_Nm}, viscous {viscous_Nm_s_rad}, stribeck {static_extra_Nm, stribeck_speed_rad_s},
-presliding {sigma0_Nm_rad}, position_friction {seat_friction_N}, cogging {amplitude_Nm, periods_per_rev, phase_rad},
-torque_constant {K_m}, inertia {inertia_extra_kg_m2}, payload {seat_payload_kg}, spring {stiffness_N_m, preload_N},
+presliding {sigma0_Nm_rad}, position_friction {seat_friction_N}, cogging {amplitude_Nm,
+periods_per_rev, phase_rad},
+torque_constant {K_m}, inertia {inertia_extra_kg_m2}, payload {seat_payload_kg}, spring
+{stiffness_N_m, preload_N},
 lever_length {lever_length_m}, backlash {backlash_m}, compliance {stiffness_N_m}, delay {delay_s};
 and, outside the library, pickup {frequency_Hz, amplitude_Nm} (added to the logged torque only).
 """
+
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
 
@@ -30,13 +37,22 @@ from .logs import DEFAULT_POSITION_RESOLUTION_M as LINEAR_RESOLUTION_M
 from .logs import write_log
 
 SAMPLE_S = 0.5e-3
-LOCK_STIFFNESS_N_M = 7696.0 / 0.23e-3     # §6.5.2: 0.23 mm of lock deflection for 7696 N peak to peak
+LOCK_STIFFNESS_N_M = 7696.0 / 0.23e-3  # §6.5.2: 0.23 mm of lock deflection for 7696 N peak to peak
 
 PAPER_DESIGN1_RIG = {
     # Design 1 on the rig without seat and springs (§6): seat frame ~10 kg, carrier 10 kg
-    "mechanism": SCOTT_RUSSELL.name, "lever_length_m": 0.260, "central_height_m": 0.120, "screw_lead_m": 0.010,
-    "carrier_mass_kg": 10.0, "seat_mass_kg": 10.0, "drive_inertia_kg_m2": 1.24e-4, "torque_constant": 1.0,
-    "spring_stiffness_N_m": 0.0, "spring_preload_N": 0.0, "coulomb_friction_Nm": 0.075, "gravity_m_s2": GRAVITY_M_S2,
+    "mechanism": SCOTT_RUSSELL.name,
+    "lever_length_m": 0.260,
+    "central_height_m": 0.120,
+    "screw_lead_m": 0.010,
+    "carrier_mass_kg": 10.0,
+    "seat_mass_kg": 10.0,
+    "drive_inertia_kg_m2": 1.24e-4,
+    "torque_constant": 1.0,
+    "spring_stiffness_N_m": 0.0,
+    "spring_preload_N": 0.0,
+    "coulomb_friction_Nm": 0.075,
+    "gravity_m_s2": GRAVITY_M_S2,
 }
 
 
@@ -55,22 +71,29 @@ def _truth(declared: Mapping[str, Any], effects: Mapping[str, Mapping[str, float
         "p": declared["spring_preload_N"] + g("spring", "preload_N", 0.0),
         "L": g("lever_length", "lever_length_m", declared["lever_length_m"]),
         "Fc": declared["coulomb_friction_Nm"] + g("coulomb", "coulomb_Nm", 0.0),
-        "Fs": g("stribeck", "static_extra_Nm", 0.0), "ws": g("stribeck", "stribeck_speed_rad_s", 1.0),
+        "Fs": g("stribeck", "static_extra_Nm", 0.0),
+        "ws": g("stribeck", "stribeck_speed_rad_s", 1.0),
         "Fj": g("position_friction", "seat_friction_N", 0.0),
         "b": g("viscous", "viscous_Nm_s_rad", 0.0),
         "sigma0": g("presliding", "sigma0_Nm_rad", 2.0e4),
-        "Acog": g("cogging", "amplitude_Nm", 0.0), "ncog": g("cogging", "periods_per_rev", 1.0), "phcog": g("cogging", "phase_rad", 0.0),
+        "Acog": g("cogging", "amplitude_Nm", 0.0),
+        "ncog": g("cogging", "periods_per_rev", 1.0),
+        "phcog": g("cogging", "phase_rad", 0.0),
         "delay": g("delay", "delay_s", 0.0),
-        "kc": g("compliance", "stiffness_N_m", 1e13), "gap": g("backlash", "backlash_m", 0.0),
-        "pick_f": g("pickup", "frequency_Hz", 0.0), "pick_a": g("pickup", "amplitude_Nm", 0.0),
+        "kc": g("compliance", "stiffness_N_m", 1e13),
+        "gap": g("backlash", "backlash_m", 0.0),
+        "pick_f": g("pickup", "frequency_Hz", 0.0),
+        "pick_a": g("pickup", "amplitude_Nm", 0.0),
         "g": declared["gravity_m_s2"],
     }
 
 
 class _Kinematics:
-    """The rig's seat height as a function of the motor angle (true lever length), differentiated numerically.
+    """The rig's seat height as a function of the motor angle (true lever length), differentiated
+    numerically.
 
-    The initialisation puts the seat at its central height (paper §5.3), whatever the true lever length.
+    The initialisation puts the seat at its central height (paper §5.3), whatever the true lever
+    length.
     """
 
     def __init__(self, declared, L_true):
@@ -89,11 +112,21 @@ class _Kinematics:
         return b, (c - a) / (2 * h), (c - 2 * b + a) / (h * h)
 
 
-def simulate_experiment(declared: Mapping[str, Any], effects: Mapping[str, Mapping[str, float]] | None = None, *,
-                        experiment: str = "slow_sine", duration_s: float = 20.0, frequency_Hz: float = 0.05,
-                        amplitude_rad: float | None = None, speed_rad_s: float = 31.4, step_s: float = 0.25,
-                        torque_amplitude_Nm: float = 4.8, seed: int = 0, substeps: int = 8,
-                        speed_noise_rad_s: float = 0.005) -> dict[str, np.ndarray]:
+def simulate_experiment(
+    declared: Mapping[str, Any],
+    effects: Mapping[str, Mapping[str, float]] | None = None,
+    *,
+    experiment: str = "slow_sine",
+    duration_s: float = 20.0,
+    frequency_Hz: float = 0.05,
+    amplitude_rad: float | None = None,
+    speed_rad_s: float = 31.4,
+    step_s: float = 0.25,
+    torque_amplitude_Nm: float = 4.8,
+    seed: int = 0,
+    substeps: int = 8,
+    speed_noise_rad_s: float = 0.005,
+) -> dict[str, np.ndarray]:
     """Run one experiment and return the logged columns (SI)."""
     tr = _truth(declared, effects or {})
     kin = _Kinematics(declared, tr["L"])
@@ -102,25 +135,40 @@ def simulate_experiment(declared: Mapping[str, Any], effects: Mapping[str, Mappi
     n = int(round(duration_s / SAMPLE_S))
     dt = SAMPLE_S / substeps
     if amplitude_rad is None:
-        # the stroke of ±40 mm at the seat, less a margin: nut travel over the lever ratio at the centre
+        # the stroke of ±40 mm at the seat, less a margin: nut travel over the lever ratio at the
+        # centre
         amplitude_rad = 0.035 / (kin.derivs(0.0)[1])
     # controller tuned on the declared model at the central position
     _, yp0, _ = kin.derivs(0.0)
-    Jm = declared["drive_inertia_kg_m2"] + declared["carrier_mass_kg"] * k**2 + declared["seat_mass_kg"] * yp0**2
+    Jm = (
+        declared["drive_inertia_kg_m2"]
+        + declared["carrier_mass_kg"] * k**2
+        + declared["seat_mass_kg"] * yp0**2
+    )
     wc = 250.0
     Kv, Ti, Kp = Jm * wc, 4.0 / wc, wc / 6.0
     tau_max = 7.1 * 2
     locked = experiment == "locked"
     delay_n = int(round(tr["delay"] / dt))
-    buf = [0.0] * delay_n          # dead time in substeps (empty buffer: no delay)
+    buf = [0.0] * delay_n  # dead time in substeps (empty buffer: no delay)
     th, w, alpha, F, integ, s_gap = 0.0, 0.0, 0.0, 0.0, 0.0, 1.0
     q = 2 * math.pi / ENCODER_COUNTS
-    out = {c: np.empty(n) for c in ("time_s", "motor_angle_rad", "motor_speed_rad_s", "torque_ref_Nm", "seat_position_m",
-                                    "seat_accel_m_s2", "angle_ref_rad")}
+    out = {
+        c: np.empty(n)
+        for c in (
+            "time_s",
+            "motor_angle_rad",
+            "motor_speed_rad_s",
+            "torque_ref_Nm",
+            "seat_position_m",
+            "seat_accel_m_s2",
+            "angle_ref_rad",
+        )
+    }
     tau_ref = 0.0
     c_lock = None
-    seat_z = 0.0      # locked test: seat deflection against the lock [m]
-    defl = 0.0        # nut-to-seat deflection along the carrier (compliance + gap) [m]
+    seat_z = 0.0  # locked test: seat deflection against the lock [m]
+    defl = 0.0  # nut-to-seat deflection along the carrier (compliance + gap) [m]
     for i in range(n):
         t = i * SAMPLE_S
         # ---- sensors
@@ -137,7 +185,14 @@ def simulate_experiment(declared: Mapping[str, Any], effects: Mapping[str, Mappi
         th_ref = 0.0
         if experiment in ("slow_sine", "spring", "presliding", "free"):
             th_ref = amplitude_rad * ramp * math.sin(2 * math.pi * frequency_Hz * t)
-            w_ff = amplitude_rad * ramp * 2 * math.pi * frequency_Hz * math.cos(2 * math.pi * frequency_Hz * t)
+            w_ff = (
+                amplitude_rad
+                * ramp
+                * 2
+                * math.pi
+                * frequency_Hz
+                * math.cos(2 * math.pi * frequency_Hz * t)
+            )
             w_ref = w_ff + Kp * (th_ref - th_meas)
         elif experiment == "speed_step":
             phase = (t / step_s) % 4.0
@@ -154,7 +209,9 @@ def simulate_experiment(declared: Mapping[str, Any], effects: Mapping[str, Mappi
         out["time_s"][i] = t
         out["motor_angle_rad"][i] = th_meas
         out["motor_speed_rad_s"][i] = round(w_meas, 4)
-        out["torque_ref_Nm"][i] = tau_ref + (tr["pick_a"] * math.sin(2 * math.pi * tr["pick_f"] * t) if tr["pick_a"] else 0.0)
+        out["torque_ref_Nm"][i] = tau_ref + (
+            tr["pick_a"] * math.sin(2 * math.pi * tr["pick_f"] * t) if tr["pick_a"] else 0.0
+        )
         out["seat_position_m"][i] = z_meas
         out["seat_accel_m_s2"][i] = (ypp * w * w + yp * alpha) + 0.01 * rng.standard_normal()
         out["angle_ref_rad"][i] = th_ref
@@ -163,17 +220,23 @@ def simulate_experiment(declared: Mapping[str, Any], effects: Mapping[str, Mappi
             buf.append(tau_ref)
             tau_del = tr["Km"] * buf.pop(0)
             y, yp, ypp = kin.derivs(th)
-            # Dahl friction with a Coulomb level that may depend on speed (Stribeck) and position (joint friction)
-            Fc = tr["Fc"] + tr["Fs"] * math.exp(-(w / tr["ws"]) ** 2) + tr["Fj"] * abs(yp)
+            # Dahl friction with a Coulomb level that may depend on speed (Stribeck) and position
+            # (joint friction)
+            Fc = tr["Fc"] + tr["Fs"] * math.exp(-((w / tr["ws"]) ** 2)) + tr["Fj"] * abs(yp)
             dth = w * dt
             if Fc > 0:
-                F += tr["sigma0"] * (1.0 - math.copysign(1.0, dth) * F / Fc) * dth if dth != 0 else 0.0
+                F += (
+                    tr["sigma0"] * (1.0 - math.copysign(1.0, dth) * F / Fc) * dth
+                    if dth != 0
+                    else 0.0
+                )
                 F = max(-Fc, min(Fc, F))
             else:
                 F = 0.0
             Q = F + tr["b"] * w + tr["Acog"] * math.sin(tr["ncog"] * th + tr["phcog"])
             if locked:
-                # seat held by the lock; the drivetrain (compliance + gap) carries the force quasi-statically
+                # seat held by the lock; the drivetrain (compliance + gap) carries the force quasi-
+                # statically
                 if c_lock is None:
                     c_lock = (k / yp) ** 2 / LOCK_STIFFNESS_N_M
                 xh = k * th
@@ -199,9 +262,17 @@ def simulate_experiment(declared: Mapping[str, Any], effects: Mapping[str, Mappi
     return out
 
 
-def write_experiment(path: str | Path, declared: Mapping[str, Any] | None = None, effects=None, *, experiment="slow_sine",
-                     description: str = "", **kw) -> Path:
-    """Simulate and write ``path`` (.csv) and its sidecar; ``declared`` defaults to Design 1 on the rig."""
+def write_experiment(
+    path: str | Path,
+    declared: Mapping[str, Any] | None = None,
+    effects=None,
+    *,
+    experiment="slow_sine",
+    description: str = "",
+    **kw,
+) -> Path:
+    """Simulate and write ``path`` (.csv) and its sidecar; ``declared`` defaults to Design 1 on the
+    rig."""
     declared = dict(declared or PAPER_DESIGN1_RIG)
     data = simulate_experiment(declared, effects, experiment=experiment, **kw)
     excitation = {"kind": "none"}
@@ -210,45 +281,112 @@ def write_experiment(path: str | Path, declared: Mapping[str, Any] | None = None
     elif experiment == "speed_step":
         excitation = {"kind": "step", "speed_rad_s": kw.get("speed_rad_s", 31.4)}
     elif experiment == "locked":
-        excitation = {"kind": "sine", "frequency_Hz": kw.get("frequency_Hz", 0.05), "torque_amplitude_Nm": kw.get("torque_amplitude_Nm", 4.8)}
-    sidecar = {"experiment": experiment, "description": description or f"virtual rig: {experiment}",
-               "excitation": excitation, "declared": declared}
+        excitation = {
+            "kind": "sine",
+            "frequency_Hz": kw.get("frequency_Hz", 0.05),
+            "torque_amplitude_Nm": kw.get("torque_amplitude_Nm", 4.8),
+        }
+    sidecar = {
+        "experiment": experiment,
+        "description": description or f"virtual rig: {experiment}",
+        "excitation": excitation,
+        "declared": declared,
+    }
     return write_log(path, data, sidecar)
 
 
 W_PER_100RPM = 100 * 2 * math.pi / 60
 
-# The paper's sizes where it gives them (§6): 0.19 Nm Coulomb of which 0.075 is the motor's, 0.03 Nm per
-# 100 rpm, sigma0 0.5 Nm/deg, K_m 1.27, backlash 0.1 mm, 5.6 kN/mm; the rest are sizes of our choosing.
+# The paper's sizes where it gives them (§6): 0.19 Nm Coulomb of which 0.075 is the motor's,
+# 0.03 Nm per 100 rpm, sigma0 0.5 Nm/deg, K_m 1.27, backlash 0.1 mm, 5.6 kN/mm; the rest are sizes
+# of our choosing.
 # name: (effects, experiment, simulation options, [(effect, parameter, injected value, tolerance)])
 STANDARD_CASES = {
-    "coulomb": ({"coulomb": {"coulomb_Nm": 0.115}}, "slow_sine", {"frequency_Hz": 0.05, "duration_s": 20.0},
-                [("coulomb", "total_coulomb_Nm", 0.19, 0.10)]),
-    "viscous": ({"viscous": {"viscous_Nm_s_rad": 0.03 / W_PER_100RPM}}, "slow_sine", {"frequency_Hz": 0.5, "duration_s": 10.0},
-                [("viscous", "viscous_Nm_per_100rpm", 0.03, 0.10)]),
-    "stribeck": ({"stribeck": {"static_extra_Nm": 0.1, "stribeck_speed_rad_s": 2.0}}, "slow_sine", {"frequency_Hz": 0.1, "duration_s": 20.0},
-                 [("stribeck", "static_extra_Nm", 0.1, 0.10), ("stribeck", "stribeck_speed_rad_s", 2.0, 0.10)]),
-    "presliding": ({"presliding": {"sigma0_Nm_rad": 0.5 * 180 / math.pi}}, "presliding",
-                   {"frequency_Hz": 0.05, "amplitude_rad": math.radians(2.0), "duration_s": 40.0},
-                   [("presliding", "sigma0_Nm_deg", 0.5, 0.10)]),
-    "position_friction": ({"position_friction": {"seat_friction_N": 20.0}}, "slow_sine", {"frequency_Hz": 0.05, "duration_s": 20.0},
-                          [("position_friction", "seat_friction_N", 20.0, 0.10)]),
-    "cogging": ({"cogging": {"amplitude_Nm": 0.04, "periods_per_rev": 8, "phase_rad": 0.3}}, "slow_sine", {"frequency_Hz": 0.1, "duration_s": 20.0},
-                [("cogging", "amplitude_Nm", 0.04, 0.10), ("cogging", "periods_per_rev", 8, 0.0)]),
-    "torque_constant": ({"torque_constant": {"K_m": 1.27}}, "speed_step", {"duration_s": 8.0},
-                        [("torque_constant", "K_m", 1.27, 0.10)]),
-    "inertia": ({"inertia": {"inertia_extra_kg_m2": 0.5e-4}}, "speed_step", {"duration_s": 8.0},
-                [("inertia", "inertia_extra_kg_m2", 0.5e-4, 0.10)]),
-    "payload": ({"payload": {"seat_payload_kg": 5.0}}, "speed_step", {"duration_s": 8.0},
-                [("payload", "seat_payload_kg", 5.0, 0.10)]),
-    "spring": ({"spring": {"stiffness_N_m": 9230.0, "preload_N": 50.0}}, "spring", {"frequency_Hz": 0.5, "duration_s": 10.0},
-               [("spring", "stiffness_N_m", 9230.0, 0.10), ("spring", "preload_N", 50.0, 0.10)]),
-    "lever_length": ({"lever_length": {"lever_length_m": 0.264}}, "slow_sine", {"frequency_Hz": 0.5, "duration_s": 10.0},
-                     [("lever_length", "lever_length_m", 0.264, 0.10)]),
-    "backlash": ({"backlash": {"backlash_m": 0.1e-3}}, "locked", {"duration_s": 20.0},
-                 [("backlash", "backlash_m", 0.1e-3, 0.10)]),
-    "compliance": ({"compliance": {"stiffness_N_m": 5.6e6}}, "locked", {"duration_s": 20.0},
-                   [("compliance", "stiffness_N_m", 5.6e6, 0.10)]),
-    "delay": ({"delay": {"delay_s": 1e-3}}, "speed_step", {"duration_s": 8.0},
-              [("delay", "delay_s", 1e-3, 0.25)]),      # stated resolution: half the 0.5 ms sample (0.25 ms)
+    "coulomb": (
+        {"coulomb": {"coulomb_Nm": 0.115}},
+        "slow_sine",
+        {"frequency_Hz": 0.05, "duration_s": 20.0},
+        [("coulomb", "total_coulomb_Nm", 0.19, 0.10)],
+    ),
+    "viscous": (
+        {"viscous": {"viscous_Nm_s_rad": 0.03 / W_PER_100RPM}},
+        "slow_sine",
+        {"frequency_Hz": 0.5, "duration_s": 10.0},
+        [("viscous", "viscous_Nm_per_100rpm", 0.03, 0.10)],
+    ),
+    "stribeck": (
+        {"stribeck": {"static_extra_Nm": 0.1, "stribeck_speed_rad_s": 2.0}},
+        "slow_sine",
+        {"frequency_Hz": 0.1, "duration_s": 20.0},
+        [
+            ("stribeck", "static_extra_Nm", 0.1, 0.10),
+            ("stribeck", "stribeck_speed_rad_s", 2.0, 0.10),
+        ],
+    ),
+    "presliding": (
+        {"presliding": {"sigma0_Nm_rad": 0.5 * 180 / math.pi}},
+        "presliding",
+        {"frequency_Hz": 0.05, "amplitude_rad": math.radians(2.0), "duration_s": 40.0},
+        [("presliding", "sigma0_Nm_deg", 0.5, 0.10)],
+    ),
+    "position_friction": (
+        {"position_friction": {"seat_friction_N": 20.0}},
+        "slow_sine",
+        {"frequency_Hz": 0.05, "duration_s": 20.0},
+        [("position_friction", "seat_friction_N", 20.0, 0.10)],
+    ),
+    "cogging": (
+        {"cogging": {"amplitude_Nm": 0.04, "periods_per_rev": 8, "phase_rad": 0.3}},
+        "slow_sine",
+        {"frequency_Hz": 0.1, "duration_s": 20.0},
+        [("cogging", "amplitude_Nm", 0.04, 0.10), ("cogging", "periods_per_rev", 8, 0.0)],
+    ),
+    "torque_constant": (
+        {"torque_constant": {"K_m": 1.27}},
+        "speed_step",
+        {"duration_s": 8.0},
+        [("torque_constant", "K_m", 1.27, 0.10)],
+    ),
+    "inertia": (
+        {"inertia": {"inertia_extra_kg_m2": 0.5e-4}},
+        "speed_step",
+        {"duration_s": 8.0},
+        [("inertia", "inertia_extra_kg_m2", 0.5e-4, 0.10)],
+    ),
+    "payload": (
+        {"payload": {"seat_payload_kg": 5.0}},
+        "speed_step",
+        {"duration_s": 8.0},
+        [("payload", "seat_payload_kg", 5.0, 0.10)],
+    ),
+    "spring": (
+        {"spring": {"stiffness_N_m": 9230.0, "preload_N": 50.0}},
+        "spring",
+        {"frequency_Hz": 0.5, "duration_s": 10.0},
+        [("spring", "stiffness_N_m", 9230.0, 0.10), ("spring", "preload_N", 50.0, 0.10)],
+    ),
+    "lever_length": (
+        {"lever_length": {"lever_length_m": 0.264}},
+        "slow_sine",
+        {"frequency_Hz": 0.5, "duration_s": 10.0},
+        [("lever_length", "lever_length_m", 0.264, 0.10)],
+    ),
+    "backlash": (
+        {"backlash": {"backlash_m": 0.1e-3}},
+        "locked",
+        {"duration_s": 20.0},
+        [("backlash", "backlash_m", 0.1e-3, 0.10)],
+    ),
+    "compliance": (
+        {"compliance": {"stiffness_N_m": 5.6e6}},
+        "locked",
+        {"duration_s": 20.0},
+        [("compliance", "stiffness_N_m", 5.6e6, 0.10)],
+    ),
+    "delay": (
+        {"delay": {"delay_s": 1e-3}},
+        "speed_step",
+        {"duration_s": 8.0},
+        [("delay", "delay_s", 1e-3, 0.25)],
+    ),  # stated resolution: half the 0.5 ms sample (0.25 ms)
 }

@@ -3,6 +3,7 @@
 Model functions use only these (and + - * / **), so the evaluator (numpy), the optimiser
 (CasADi SX/MX) and the identification share one implementation of each equation.
 """
+
 from __future__ import annotations
 
 import casadi as ca

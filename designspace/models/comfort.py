@@ -1,5 +1,7 @@
 """Comfort measures: ISO 2631-1:1997 Annex A frequency weightings Wk (vertical comfort) and Wf
-(motion sickness), weighted RMS from a spectrum or a time series, and the motion-sickness dose value."""
+(motion sickness), weighted RMS from a spectrum or a time series, and the motion-sickness dose
+value."""
+
 from __future__ import annotations
 
 import math
@@ -7,10 +9,13 @@ import math
 import numpy as np
 from scipy import signal
 
-# ISO 2631-1:1997 Table A.2: f1, f2 band limits; f3, f4, Q4 a-v transition; f5, Q5, f6, Q6 upward step.
+# ISO 2631-1:1997 Table A.2: f1, f2 band limits; f3, f4, Q4 a-v transition; f5, Q5, f6, Q6 upward
+# step.
 WEIGHTINGS = {
     "Wk": dict(f1=0.4, f2=100.0, f3=12.5, f4=12.5, Q4=0.63, f5=2.37, Q5=0.91, f6=3.35, Q6=0.91),
-    "Wf": dict(f1=0.08, f2=0.63, f3=math.inf, f4=0.25, Q4=0.86, f5=0.0625, Q5=0.80, f6=0.1, Q6=0.80),
+    "Wf": dict(
+        f1=0.08, f2=0.63, f3=math.inf, f4=0.25, Q4=0.86, f5=0.0625, Q5=0.80, f6=0.1, Q6=0.80
+    ),
 }
 
 
@@ -26,7 +31,10 @@ def weighting_tf(name: str):
     num_t = [1.0] if math.isinf(w["f3"]) else [1 / w["f3"], 1]
     ht = (num_t, [1 / w["f4"] ** 2, 1 / (c["Q4"] * w["f4"]), 1])
     k = (w["f5"] / w["f6"]) ** 2
-    hs = ([k / w["f5"] ** 2, k / (c["Q5"] * w["f5"]), k], [1 / w["f6"] ** 2, 1 / (c["Q6"] * w["f6"]), 1])
+    hs = (
+        [k / w["f5"] ** 2, k / (c["Q5"] * w["f5"]), k],
+        [1 / w["f6"] ** 2, 1 / (c["Q6"] * w["f6"]), 1],
+    )
     num, den = np.array([1.0]), np.array([1.0])
     for n_, d_ in (hh, hl, ht, hs):
         num, den = np.polymul(num, n_), np.polymul(den, d_)
@@ -48,5 +56,6 @@ def weighted_series(name: str, accel_m_s2, dt_s: float) -> np.ndarray:
 
 
 def msdv_m_s15(accel_wf_rms_m_s2: float, exposure_s: float) -> float:
-    """Motion-sickness dose value for a stationary exposure: ``a_wf,rms sqrt(T)`` [m/s^1.5] (ISO 2631-1 Annex D)."""
+    """Motion-sickness dose value for a stationary exposure: ``a_wf,rms sqrt(T)`` [m/s^1.5] (ISO
+    2631-1 Annex D)."""
     return accel_wf_rms_m_s2 * math.sqrt(exposure_s)

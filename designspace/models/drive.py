@@ -3,6 +3,7 @@
 ``lead_m`` is the spindle pitch ``P_h``; the spindle ratio is ``i = 2 pi / P_h`` [rad/m].
 ``ratio`` is the mechanism transmission ratio ``F_seat / F_act`` (``tan(phi)`` or 1).
 """
+
 from __future__ import annotations
 
 import math
@@ -14,7 +15,8 @@ def spindle_ratio_rad_m(lead_m):
 
 
 def nut_travel_per_motor_angle_m(lead_m):
-    """``k = P_h / 2 pi``: nut travel per radian of motor angle, the inverse of the spindle ratio [m/rad]."""
+    """``k = P_h / 2 pi``: nut travel per radian of motor angle, the inverse of the spindle ratio
+    [m/rad]."""
     return lead_m / (2 * math.pi)
 
 
@@ -44,17 +46,23 @@ def actuator_side_mass_kg(carrier_mass_kg, drive_inertia_kg_m2, lead_m):
 
 
 def reflected_mass_at_seat_kg(ratio, carrier_mass_kg, drive_inertia_kg_m2, lead_m):
-    """Actuator-side inertia referred to the seat: ``(m_mech + J_tot i^2) r^2`` (bracket of Eq. 9) [kg]."""
+    """Actuator-side inertia referred to the seat: ``(m_mech + J_tot i^2) r^2`` (bracket of Eq. 9)
+    [kg]."""
     return actuator_side_mass_kg(carrier_mass_kg, drive_inertia_kg_m2, lead_m) * ratio**2
 
 
 def motor_side_inertia_kg_m2(ratio, drive_inertia_kg_m2, lead_m, carrier_mass_kg, seat_mass_kg):
     """Eq. 20: ``J_m' = J_tot + (P_h/2pi)^2 (m_H + m_sd / r^2)`` [kg m^2]."""
-    return drive_inertia_kg_m2 + nut_travel_per_motor_angle_m(lead_m) ** 2 * (carrier_mass_kg + seat_mass_kg / ratio**2)
+    return drive_inertia_kg_m2 + nut_travel_per_motor_angle_m(lead_m) ** 2 * (
+        carrier_mass_kg + seat_mass_kg / ratio**2
+    )
 
 
-def seat_force_at_torque(motor_torque_Nm, ratio, lead_m, efficiency, seat_mass_kg, carrier_mass_kg, drive_inertia_kg_m2):
-    """Eq. 9 with ``F_seat = m_sd a_seat``: seat force [N] and acceleration [m/s^2] at a motor torque.
+def seat_force_at_torque(
+    motor_torque_Nm, ratio, lead_m, efficiency, seat_mass_kg, carrier_mass_kg, drive_inertia_kg_m2
+):
+    """Eq. 9 with ``F_seat = m_sd a_seat``: seat force [N] and acceleration [m/s^2] at a motor
+    torque.
 
     ``F_seat = M i eta r - (m_mech + J_tot i^2) r^2 a_seat`` and ``a_seat = F_seat / m_sd`` give
     ``F_seat = M i eta r / (1 + (m_mech + J_tot i^2) r^2 / m_sd)``.
@@ -65,19 +73,32 @@ def seat_force_at_torque(motor_torque_Nm, ratio, lead_m, efficiency, seat_mass_k
     return force, force / seat_mass_kg
 
 
-def friction_torque_estimate_Nm(max_torque_Nm, efficiency_spindle, efficiency_guide, efficiency_bearing, bearings_in_path=3):
+def friction_torque_estimate_Nm(
+    max_torque_Nm, efficiency_spindle, efficiency_guide, efficiency_bearing, bearings_in_path=3
+):
     """Eq. 13: ``M_fric = M_max (1 - eta_spin eta_guide eta_bear^n)`` [N m] (printed with n = 3)."""
-    return max_torque_Nm * (1 - efficiency_spindle * efficiency_guide * efficiency_bearing**bearings_in_path)
+    return max_torque_Nm * (
+        1 - efficiency_spindle * efficiency_guide * efficiency_bearing**bearings_in_path
+    )
 
 
 def equivalent_bandwidth_Hz(delay_s, lag_s):
-    """Current loop as one first-order lag ``T_ei = T_d + T_t`` (§6.2.1): bandwidth ``1/(2 pi T_ei)`` [Hz]."""
+    """Current loop as one first-order lag ``T_ei = T_d + T_t`` (§6.2.1): bandwidth ``1/(2 pi
+    T_ei)`` [Hz]."""
     return 1 / (2 * math.pi * (delay_s + lag_s))
 
 
-def locked_stiffness(motor_angle_pp_rad, torque_ref_amplitude_Nm, torque_constant, lead_m,
-                     lock_deflection_m, lever_angle_rad, ratio=None):
-    """§6.5.2 locked-seat test: actuator travel, net deformation, force (peak to peak) and stiffness.
+def locked_stiffness(
+    motor_angle_pp_rad,
+    torque_ref_amplitude_Nm,
+    torque_constant,
+    lead_m,
+    lock_deflection_m,
+    lever_angle_rad,
+    ratio=None,
+):
+    """§6.5.2 locked-seat test: actuator travel, net deformation, force (peak to peak) and
+    stiffness.
 
     ``dx = phi P/2pi``; ``dx_net = dx - dy / r`` (``r = tan(phi_lev)`` for Scott-Russell);
     ``F = 2 K_m M_ref i`` (peak to peak, no efficiency in a quasi-static test); ``k = F / dx_net``.

@@ -13,6 +13,7 @@ lever's seat-side guide. The *transmission ratio* is ``r = |v_act / v_seat| = F_
 
 Kinematic methods broadcast over numpy arrays and accept CasADi symbols.
 """
+
 from __future__ import annotations
 
 import math
@@ -69,8 +70,15 @@ class Mechanism:
         raise NotImplementedError
 
     # -- motion from the motor angle (rig logs, identification, virtual rig)
-    def seat_from_motor(self, motor_angle_rad, motor_speed_rad_s, motor_accel_rad_s2, lever_length_m,
-                        central_height_m, lead_m):
+    def seat_from_motor(
+        self,
+        motor_angle_rad,
+        motor_speed_rad_s,
+        motor_accel_rad_s2,
+        lever_length_m,
+        central_height_m,
+        lead_m,
+    ):
         """Seat height, speed, acceleration and ``dy/dtheta`` from the motor motion.
 
         A positive motor angle raises the seat; angle 0 is the central position.
@@ -78,13 +86,15 @@ class Mechanism:
         """
         raise NotImplementedError
 
-    def seat_height_at_motor_angle(self, motor_angle_rad: float, lever_length_m: float,
-                                   central_height_m: float, lead_m: float) -> float:
+    def seat_height_at_motor_angle(
+        self, motor_angle_rad: float, lever_length_m: float, central_height_m: float, lead_m: float
+    ) -> float:
         """Seat height at one motor angle (scalar, for time-stepping simulations) [m]."""
         raise NotImplementedError
 
-    def motor_angle_travel_rad(self, lever_length_m: float, central_height_m: float,
-                               lead_m: float) -> tuple[float, float]:
+    def motor_angle_travel_rad(
+        self, lever_length_m: float, central_height_m: float, lead_m: float
+    ) -> tuple[float, float]:
         """Open interval of motor angles the mechanism can reach from its central position [rad]."""
         raise NotImplementedError
 
@@ -93,7 +103,8 @@ class Mechanism:
 
 
 class ScottRussell(Mechanism):
-    """Dual Scott-Russell linkage (Design 1): ``y = L sin(phi)``, ``x = L cos(phi)``, ratio ``tan(phi)``."""
+    """Dual Scott-Russell linkage (Design 1): ``y = L sin(phi)``, ``x = L cos(phi)``, ratio
+    ``tan(phi)``."""
 
     name = "scott_russell"
     label = "Scott-Russell (Design 1)"
@@ -124,7 +135,9 @@ class ScottRussell(Mechanism):
         return x, xd, xdd
 
     @staticmethod
-    def seat_motion_from_carrier(carrier_travel_m, carrier_speed_m_s, carrier_accel_m_s2, lever_length_m):
+    def seat_motion_from_carrier(
+        carrier_travel_m, carrier_speed_m_s, carrier_accel_m_s2, lever_length_m
+    ):
         """Seat height, speed and acceleration from the carrier travel (Eq. 21-23) [m, m/s, m/s^2].
 
         ``x_H`` is the carrier (H-frame) travel measured from the position where the lever is
@@ -142,17 +155,27 @@ class ScottRussell(Mechanism):
 
     def lever_loads_N(self, seat_force_max_N, actuator_force_max_N, lever_angle_min_rad) -> dict:
         """Eq. 14-16: long-lever loads F1, F2 and the short-lever force [N]."""
-        f1, f2, f_short = loads.scott_russell_lever_loads_N(seat_force_max_N, actuator_force_max_N,
-                                                            lever_angle_min_rad)
+        f1, f2, f_short = loads.scott_russell_lever_loads_N(
+            seat_force_max_N, actuator_force_max_N, lever_angle_min_rad
+        )
         return {"lever_load_F1_N": f1, "lever_load_F2_N": f2, "short_lever_force_N": f_short}
 
-    def seat_from_motor(self, motor_angle_rad, motor_speed_rad_s, motor_accel_rad_s2, lever_length_m,
-                        central_height_m, lead_m):
+    def seat_from_motor(
+        self,
+        motor_angle_rad,
+        motor_speed_rad_s,
+        motor_accel_rad_s2,
+        lever_length_m,
+        central_height_m,
+        lead_m,
+    ):
         """Eq. 21-23 with ``x_H = L - x_c + k theta``, ``k = P_h / 2 pi``."""
         L, k = lever_length_m, nut_travel_per_motor_angle_m(lead_m)
         x_c = math.sqrt(L**2 - central_height_m**2)
         xh = L - x_c + k * motor_angle_rad  # carrier travel from the horizontal-lever position
-        y, yd, ydd = self.seat_motion_from_carrier(xh, k * motor_speed_rad_s, k * motor_accel_rad_s2, L)
+        y, yd, ydd = self.seat_motion_from_carrier(
+            xh, k * motor_speed_rad_s, k * motor_accel_rad_s2, L
+        )
         dydth = k * (L - xh) / y
         return y, yd, ydd, dydth
 
@@ -163,7 +186,8 @@ class ScottRussell(Mechanism):
         return math.sqrt(lever_length_m**2 - x * x)
 
     def motor_angle_travel_rad(self, lever_length_m, central_height_m, lead_m):
-        """``x = x_c - k theta`` must stay in (0, L): the lever cannot pass vertical or horizontal."""
+        """``x = x_c - k theta`` must stay in (0, L): the lever cannot pass vertical or
+        horizontal."""
         k = nut_travel_per_motor_angle_m(lead_m)
         x_c = math.sqrt(lever_length_m**2 - central_height_m**2)
         return -(lever_length_m - x_c) / k, x_c / k
@@ -191,7 +215,11 @@ class Kempe(Mechanism):
     def nut_motion(self, seat_height_m, seat_speed_m_s, seat_accel_m_s2, lever_length_m):
         """Nut motion equals seat motion (constant ratio 1) [m, m/s, m/s^2]."""
         zero = 0 * seat_height_m
-        return self.nut_position(seat_height_m, lever_length_m), seat_speed_m_s + zero, seat_accel_m_s2 + zero
+        return (
+            self.nut_position(seat_height_m, lever_length_m),
+            seat_speed_m_s + zero,
+            seat_accel_m_s2 + zero,
+        )
 
     def footprint(self, seat_height_low_m, lever_length_m):
         """Two outer ``L_k`` spans at the flattest angle, ``2 L_k cos(phi_low)`` [m]."""
@@ -199,14 +227,28 @@ class Kempe(Mechanism):
 
     def lever_loads_N(self, seat_force_max_N, actuator_force_max_N, lever_angle_min_rad) -> dict:
         """Eq. 17: the actuator-lever force [N]."""
-        return {"lever_force_N": loads.kempe_lever_force_N(actuator_force_max_N, lever_angle_min_rad)}
+        return {
+            "lever_force_N": loads.kempe_lever_force_N(actuator_force_max_N, lever_angle_min_rad)
+        }
 
-    def seat_from_motor(self, motor_angle_rad, motor_speed_rad_s, motor_accel_rad_s2, lever_length_m,
-                        central_height_m, lead_m):
+    def seat_from_motor(
+        self,
+        motor_angle_rad,
+        motor_speed_rad_s,
+        motor_accel_rad_s2,
+        lever_length_m,
+        central_height_m,
+        lead_m,
+    ):
         """Ratio 1: ``y = y_c + k theta`` and its derivatives."""
         k = nut_travel_per_motor_angle_m(lead_m)
         y = central_height_m + k * motor_angle_rad
-        return y, k * motor_speed_rad_s, k * motor_accel_rad_s2, np.full_like(np.asarray(motor_angle_rad, float), k)
+        return (
+            y,
+            k * motor_speed_rad_s,
+            k * motor_accel_rad_s2,
+            np.full_like(np.asarray(motor_angle_rad, float), k),
+        )
 
     def seat_height_at_motor_angle(self, motor_angle_rad, lever_length_m, central_height_m, lead_m):
         return central_height_m + nut_travel_per_motor_angle_m(lead_m) * motor_angle_rad
@@ -239,4 +281,6 @@ def get_mechanism(name: str) -> Mechanism:
     try:
         return MECHANISMS[name]
     except (KeyError, TypeError):
-        raise ParameterError(f"unknown mechanism {name!r} (valid: {', '.join(MECHANISMS)})") from None
+        raise ParameterError(
+            f"unknown mechanism {name!r} (valid: {', '.join(MECHANISMS)})"
+        ) from None

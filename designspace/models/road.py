@@ -1,4 +1,6 @@
-"""Road inputs: ISO 8608 roughness classes, cosine bumps, and stochastic profiles with bumps and potholes."""
+"""Road inputs: ISO 8608 roughness classes, cosine bumps, and stochastic profiles with bumps and
+potholes."""
+
 from __future__ import annotations
 
 import math
@@ -9,14 +11,25 @@ from ..errors import ParameterError
 
 N0_CYCLES_M = 0.1  # ISO 8608 reference spatial frequency [cycles/m]
 # ISO 8608 geometric-mean displacement PSD G_d(n0) for waviness w = 2 [m^3]
-ISO8608_GD_N0 = {"A": 16e-6, "B": 64e-6, "C": 256e-6, "D": 1024e-6, "E": 4096e-6, "F": 16384e-6, "G": 65536e-6, "H": 262144e-6}
+ISO8608_GD_N0 = {
+    "A": 16e-6,
+    "B": 64e-6,
+    "C": 256e-6,
+    "D": 1024e-6,
+    "E": 4096e-6,
+    "F": 16384e-6,
+    "G": 65536e-6,
+    "H": 262144e-6,
+}
 
 
 def iso8608_gd(road_class: str) -> float:
     try:
         return ISO8608_GD_N0[road_class.upper()]
     except (KeyError, AttributeError):
-        raise ParameterError(f"unknown road class {road_class!r} (valid: {', '.join(ISO8608_GD_N0)})") from None
+        raise ParameterError(
+            f"unknown road class {road_class!r} (valid: {', '.join(ISO8608_GD_N0)})"
+        ) from None
 
 
 def road_velocity_intensity(road_class: str, speed_m_s: float) -> float:
@@ -41,12 +54,21 @@ def cosine_bump_slope(x_m, height_m: float, length_m: float, start_m: float = 0.
     """``dz/dx`` of :func:`cosine_bump_profile` [1]."""
     x = np.asarray(x_m, dtype=float) - start_m
     inside = (x >= 0) & (x <= length_m)
-    return np.where(inside, 0.5 * height_m * (2 * np.pi / length_m) * np.sin(2 * np.pi * x / length_m), 0.0)
+    return np.where(
+        inside, 0.5 * height_m * (2 * np.pi / length_m) * np.sin(2 * np.pi * x / length_m), 0.0
+    )
 
 
-def stochastic_profile(length_m: float, dx_m: float, road_class: str, seed: int = 0,
-                       n_min: float = 0.011, n_max: float = 2.83):
-    """ISO 8608 profile by random-phase harmonic superposition over ``[n_min, n_max]`` cycles/m [m]."""
+def stochastic_profile(
+    length_m: float,
+    dx_m: float,
+    road_class: str,
+    seed: int = 0,
+    n_min: float = 0.011,
+    n_max: float = 2.83,
+):
+    """ISO 8608 profile by random-phase harmonic superposition over ``[n_min, n_max]`` cycles/m
+    [m]."""
     gd = iso8608_gd(road_class)
     rng = np.random.default_rng(seed)
     x = np.arange(0.0, length_m, dx_m)
@@ -57,12 +79,15 @@ def stochastic_profile(length_m: float, dx_m: float, road_class: str, seed: int 
     z = np.zeros_like(x)
     for chunk in range(0, n.size, 256):
         sl = slice(chunk, chunk + 256)
-        z += (amp[sl, None] * np.cos(2 * np.pi * n[sl, None] * x[None, :] + phase[sl, None])).sum(axis=0)
+        z += (amp[sl, None] * np.cos(2 * np.pi * n[sl, None] * x[None, :] + phase[sl, None])).sum(
+            axis=0
+        )
     return x, z
 
 
 def add_events(x_m, z_m, events):
-    """Add cosine bumps (positive height) and potholes (negative height): ``[(start_m, length_m, height_m), ...]``."""
+    """Add cosine bumps (positive height) and potholes (negative height): ``[(start_m, length_m,
+    height_m), ...]``."""
     z = np.array(z_m, dtype=float)
     for start, length, height in events:
         z += cosine_bump_profile(x_m, height, length, start)

@@ -2,13 +2,24 @@
 
 Formulas from the HIWIN catalogue BS-08-2-EN-1704-K §3.7.4-3.7.6, converted to SI.
 """
+
 from __future__ import annotations
 
 import math
 
 # end-fixing factors (HIWIN §3.7.5): fixed-fixed, fixed-supported, supported-supported, fixed-free
-CRITICAL_SPEED_FACTORS = {"fixed_fixed": 1.0, "fixed_supported": 0.692, "supported_supported": 0.446, "fixed_free": 0.147}
-BUCKLING_FACTORS = {"fixed_fixed": 1.0, "fixed_supported": 0.5, "supported_supported": 0.25, "fixed_free": 0.0625}
+CRITICAL_SPEED_FACTORS = {
+    "fixed_fixed": 1.0,
+    "fixed_supported": 0.692,
+    "supported_supported": 0.446,
+    "fixed_free": 0.147,
+}
+BUCKLING_FACTORS = {
+    "fixed_fixed": 1.0,
+    "fixed_supported": 0.5,
+    "supported_supported": 0.25,
+    "fixed_free": 0.0625,
+}
 
 
 def critical_speed_rad_s(core_diameter_m, unsupported_length_m, mounting="fixed_supported"):

@@ -1,12 +1,19 @@
 """Torsion-spring set that carries the static seat load (paper §3.2, Eq. 10-11; DIN EN 13906-3)."""
+
 from __future__ import annotations
 
 import math
 
 
-def torsion_spring_rate_N_m(wire_diameter_m, arm_length_m, active_coils, coil_diameter_m, youngs_modulus_Pa):
+def torsion_spring_rate_N_m(
+    wire_diameter_m, arm_length_m, active_coils, coil_diameter_m, youngs_modulus_Pa
+):
     """Eq. 10: force rate at the arm end ``k_sp = E d^4 / (64 L_sp^2 N D)`` [N/m]."""
-    return youngs_modulus_Pa * wire_diameter_m**4 / (64 * arm_length_m**2 * active_coils * coil_diameter_m)
+    return (
+        youngs_modulus_Pa
+        * wire_diameter_m**4
+        / (64 * arm_length_m**2 * active_coils * coil_diameter_m)
+    )
 
 
 def stress_correction_factor(coil_diameter_m, wire_diameter_m):
@@ -16,7 +23,8 @@ def stress_correction_factor(coil_diameter_m, wire_diameter_m):
 
 
 def torsion_spring_stress_Pa(force_N, arm_length_m, wire_diameter_m, coil_diameter_m=None):
-    """Eq. 11 bending stress ``32 F L_sp / (pi d^3)`` [Pa], times ``q`` when ``coil_diameter_m`` is given."""
+    """Eq. 11 bending stress ``32 F L_sp / (pi d^3)`` [Pa], times ``q`` when ``coil_diameter_m`` is
+    given."""
     sigma = 32 * force_N * arm_length_m / (math.pi * wire_diameter_m**3)
     if coil_diameter_m is None:
         return sigma
@@ -34,7 +42,8 @@ def coil_length_m(active_coils, wire_diameter_m, coil_gap_m=0.002):
 
 
 def spring_max_force_N(static_load_per_spring_N, stroke_m, rate_N_m):
-    """Largest arm force: static share plus half-stroke deflection, ``F_st + 0.5 dy k`` [N] (§3.2)."""
+    """Largest arm force: static share plus half-stroke deflection, ``F_st + 0.5 dy k`` [N]
+    (§3.2)."""
     return static_load_per_spring_N + 0.5 * stroke_m * rate_N_m
 
 

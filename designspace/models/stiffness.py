@@ -1,4 +1,5 @@
 """Drivetrain stiffness and the two-mass natural frequencies (paper §3.3.1, Eq. 12)."""
+
 from __future__ import annotations
 
 import math
@@ -12,7 +13,8 @@ def series_stiffness_N_m(*stiffnesses_N_m):
 
 
 def drivetrain_stiffness_N_m(bearing_N_m, nut_N_m, screw_N_m, extra_compliance_m_N=0.0):
-    """Support bearing, nut and screw in series, plus further compliance ``sum(1/k)`` (joints, levers) [N/m]."""
+    """Support bearing, nut and screw in series, plus further compliance ``sum(1/k)`` (joints,
+    levers) [N/m]."""
     return 1 / (1 / series_stiffness_N_m(bearing_N_m, nut_N_m, screw_N_m) + extra_compliance_m_N)
 
 

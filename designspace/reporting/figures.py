@@ -1,7 +1,10 @@
-"""Plotly figures shared by the CLI and the dashboard (no physics here: inputs are computed results)."""
+"""Plotly figures shared by the CLI and the dashboard (no physics here: inputs are computed
+results)."""
+
 from __future__ import annotations
 
 import numpy as np
+
 
 def tradeoff_figure(df, measure: str = "rms_seat_accel_m_s2"):
     """Plotly figure like the paper's Figure 3: RMS seat acceleration against RMS stroke."""
@@ -12,26 +15,50 @@ def tradeoff_figure(df, measure: str = "rms_seat_accel_m_s2"):
         d = df[df["controller"] == ctrl].sort_values("rms_stroke_m")
         if len(d):
             label = d["seat_damping_N_s_m"] if ctrl == "PAS" else d["q"]
-            fig.add_scatter(x=d["rms_stroke_m"] * 1e3, y=d[measure], mode="lines+markers", name=ctrl,
-                            line={"dash": style}, text=[f"{'b_ss' if ctrl == 'PAS' else 'q'} = {v:.3g}" for v in label])
-    fig.update_layout(xaxis_title="RMS seat stroke [mm]", yaxis_title=measure.replace("_", " "),
-                      title="Comfort against stroke (covariance analysis)")
+            fig.add_scatter(
+                x=d["rms_stroke_m"] * 1e3,
+                y=d[measure],
+                mode="lines+markers",
+                name=ctrl,
+                line={"dash": style},
+                text=[f"{'b_ss' if ctrl == 'PAS' else 'q'} = {v:.3g}" for v in label],
+            )
+    fig.update_layout(
+        xaxis_title="RMS seat stroke [mm]",
+        yaxis_title=measure.replace("_", " "),
+        title="Comfort against stroke (covariance analysis)",
+    )
     return fig
 
 
 def scenario_figure(sims: dict):
-    """The eight panels of the paper's Figures 4-5 for several controllers (``{name: DataFrame}``)."""
+    """The eight panels of the paper's Figures 4-5 for several controllers (``{name:
+    DataFrame}``)."""
     from plotly.subplots import make_subplots
 
-    panels = [("heave_accel_m_s2", "(a) heave acceleration [m/s^2]"), ("pitch_accel_rad_s2", "(b) pitch acceleration [rad/s^2]"),
-              ("seat_accel_m_s2", "(c) seat acceleration [m/s^2]"), ("stroke_m", "(d) suspension stroke [m]"),
-              ("actuator_force_N", "(e) actuator force [N]"), ("stroke_velocity_m_s", "(f) suspension velocity [m/s]"),
-              ("ground_velocity_front_m_s", "(g) ground velocity, front [m/s]"), ("road_front_m", "(h) road profile [m]")]
+    panels = [
+        ("heave_accel_m_s2", "(a) heave acceleration [m/s^2]"),
+        ("pitch_accel_rad_s2", "(b) pitch acceleration [rad/s^2]"),
+        ("seat_accel_m_s2", "(c) seat acceleration [m/s^2]"),
+        ("stroke_m", "(d) suspension stroke [m]"),
+        ("actuator_force_N", "(e) actuator force [N]"),
+        ("stroke_velocity_m_s", "(f) suspension velocity [m/s]"),
+        ("ground_velocity_front_m_s", "(g) ground velocity, front [m/s]"),
+        ("road_front_m", "(h) road profile [m]"),
+    ]
     fig = make_subplots(rows=4, cols=2, subplot_titles=[p[1] for p in panels])
     for j, (name, df) in enumerate(sims.items()):
         for i, (col, _) in enumerate(panels):
-            fig.add_scatter(x=df["time_s"], y=df[col], name=name, legendgroup=name, showlegend=(i == 0),
-                            row=i // 2 + 1, col=i % 2 + 1, line={"color": ["#444", "#1f77b4", "#d62728"][j % 3]})
+            fig.add_scatter(
+                x=df["time_s"],
+                y=df[col],
+                name=name,
+                legendgroup=name,
+                showlegend=(i == 0),
+                row=i // 2 + 1,
+                col=i % 2 + 1,
+                line={"color": ["#444", "#1f77b4", "#d62728"][j % 3]},
+            )
     fig.update_xaxes(title_text="time [s]", row=4)
     fig.update_layout(height=1000, title="Time responses")
     return fig
@@ -42,14 +69,23 @@ def residual_figure(diag):
     from plotly.subplots import make_subplots
 
     channels = list(diag.residuals_after)
-    fig = make_subplots(rows=max(1, len(channels)), cols=1, subplot_titles=[f"{ch} residual" for ch in channels])
+    fig = make_subplots(
+        rows=max(1, len(channels)), cols=1, subplot_titles=[f"{ch} residual" for ch in channels]
+    )
     for i, ch in enumerate(channels, start=1):
         prob, after = diag.residuals_after[ch]
         t = np.concatenate([c.t for c in prob.ctxs])
         step = max(1, len(t) // 20000)
         m = prob.mask
-        fig.add_scatter(x=t[m][::step], y=prob.y[m][::step], name=f"{ch} before", mode="lines", row=i, col=1)
-        fig.add_scatter(x=t[m][::step], y=after[m][::step], name=f"{ch} after", mode="lines", row=i, col=1)
+        fig.add_scatter(
+            x=t[m][::step], y=prob.y[m][::step], name=f"{ch} before", mode="lines", row=i, col=1
+        )
+        fig.add_scatter(
+            x=t[m][::step], y=after[m][::step], name=f"{ch} after", mode="lines", row=i, col=1
+        )
         fig.update_yaxes(title_text="N m" if ch == "torque" else "m", row=i, col=1)
-    fig.update_layout(height=380 * max(1, len(channels)), title="Residual (measured - model) before and after the added effects")
+    fig.update_layout(
+        height=380 * max(1, len(channels)),
+        title="Residual (measured - model) before and after the added effects",
+    )
     return fig

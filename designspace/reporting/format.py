@@ -1,4 +1,5 @@
 """Number formatting shared by the terminal tables and the generated reports."""
+
 from __future__ import annotations
 
 

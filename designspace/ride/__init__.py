@@ -1,4 +1,5 @@
-"""Ride model: half-car + seat, LQR control, covariance analysis, scenarios and the comfort trade-off.
+"""Ride model: half-car + seat, LQR control, covariance analysis, scenarios and the comfort
+trade-off.
 
 Owns: the state-space model (:mod:`.model`), the controllers FAS and FASr (:mod:`.control`), the
 stationary RMS responses to ISO 8608 roads (:mod:`.covariance`), bump and stochastic time

@@ -1,9 +1,12 @@
-"""Seat controllers (paper §2.3): full-state discrete LQR (FAS) and two-gain reduced-state feedback (FASr).
+"""Seat controllers (paper §2.3): full-state discrete LQR (FAS) and two-gain reduced-state feedback
+(FASr).
 
-The cost is ``sum(z_seat''^2 + q z_ss^2)``; FAS solves it exactly by the discrete Riccati equation with
+The cost is ``sum(z_seat''^2 + q z_ss^2)``; FAS solves it exactly by the discrete Riccati equation
+with
 the cross term, FASr minimises its continuous expected value over two static gains on the stroke and
 the seat velocity (analytic gradient from two Lyapunov equations).
 """
+
 from __future__ import annotations
 
 import math
@@ -19,12 +22,14 @@ from .model import I_VSEAT, I_ZSS, RideModel, RideParameters, discrete_plant, ri
 Controller = Literal["PAS", "FAS", "FASr"]
 
 PAPER_Q = {"FAS": 1e4, "FASr": 5e4}
-"""The paper's operating points (§2.3): q for the full-state and the reduced-state controller, as printed."""
+"""The paper's operating points (§2.3): q for the full-state and the reduced-state controller, as
+printed."""
 
 
 def _cost_matrices(model: RideModel, q: float):
     Ca, Da = model.C_acc[None, :], np.array([[model.D_acc]])
-    e = np.zeros((1, 10)); e[0, I_ZSS] = 1
+    e = np.zeros((1, 10))
+    e[0, I_ZSS] = 1
     Q = Ca.T @ Ca + q * e.T @ e
     N = Ca.T @ Da
     R = Da.T @ Da
@@ -37,7 +42,8 @@ def _feedback_cost(Q, N, R, K):
 
 
 def lqr_gain(model: RideModel, q: float) -> np.ndarray:
-    """FAS: discrete-time LQR for ``sum(z_seat''^2 + q z_ss^2)`` with the cross term, via the DARE."""
+    """FAS: discrete-time LQR for ``sum(z_seat''^2 + q z_ss^2)`` with the cross term, via the
+    DARE."""
     if not q > 0:
         raise ParameterError(f"q must be positive (got {q!r})")
     Ad, Bd = discrete_plant(model)
@@ -47,12 +53,15 @@ def lqr_gain(model: RideModel, q: float) -> np.ndarray:
 
 
 def _output_matrix_reduced() -> np.ndarray:
-    C = np.zeros((2, 10)); C[0, I_ZSS] = 1; C[1, I_VSEAT] = 1
+    C = np.zeros((2, 10))
+    C[0, I_ZSS] = 1
+    C[1, I_VSEAT] = 1
     return C
 
 
 def design_cost(model: RideModel, K: np.ndarray, q: float, W: float = 1.0) -> float:
-    """Expected cost rate ``E[z_seat''^2 + q z_ss^2]`` of the continuous closed loop under independent
+    """Expected cost rate ``E[z_seat''^2 + q z_ss^2]`` of the continuous closed loop under
+    independent
     white road velocities of intensity ``W`` (the design model: no delay). ``inf`` if unstable."""
     Acl = model.A - model.B @ K
     if np.max(np.linalg.eigvals(Acl).real) >= 0:
@@ -63,7 +72,8 @@ def design_cost(model: RideModel, K: np.ndarray, q: float, W: float = 1.0) -> fl
 
 
 def _projected_newton(fg, theta0, lo, hi, max_iter: int = 60, tol: float = 1e-8):
-    """Minimise a smooth 2-D function on a box: Newton steps with a Hessian from differenced analytic
+    """Minimise a smooth 2-D function on a box: Newton steps with a Hessian from differenced
+    analytic
     gradients, projected onto the bounds, with Armijo backtracking; gradient steps where the Hessian
     is not positive definite."""
     theta = np.clip(np.asarray(theta0, dtype=float), lo, hi)
@@ -105,14 +115,17 @@ def _projected_newton(fg, theta0, lo, hi, max_iter: int = 60, tol: float = 1e-8)
 
 def fasr_gain_bounds(params: RideParameters) -> tuple[float, float]:
     """Largest FASr stiffness and damping gains [N/m, N s/m] that stay stable when sampled at
-    ``sample_time_s``: damping below ``0.5 m_sd / Ts`` and stiffness below ``m_sd (0.25 / Ts)^2``."""
+    ``sample_time_s``: damping below ``0.5 m_sd / Ts`` and stiffness below ``m_sd (0.25 /
+    Ts)^2``."""
     m_sd, ts = params.seat_mass_kg, params.sample_time_s
     return m_sd * (0.25 / ts) ** 2, 0.5 * m_sd / ts
 
 
 def fasr_gain_box(params: RideParameters) -> tuple[tuple[float, float], tuple[float, float]]:
-    """The search box ``((net stiffness lo, hi), (damping lo, hi))`` [N/m, N s/m]: the net seat stiffness
-    ``k_ss + k1`` stays at least 2 % of ``k_ss``; the damping at least 1 N s/m; both within the sampling bounds."""
+    """The search box ``((net stiffness lo, hi), (damping lo, hi))`` [N/m, N s/m]: the net seat
+    stiffness
+    ``k_ss + k1`` stays at least 2 % of ``k_ss``; the damping at least 1 N s/m; both within the
+    sampling bounds."""
     k_max, c_max = fasr_gain_bounds(params)
     k_ss = params.seat_stiffness_N_m
     return (0.02 * max(k_ss, 1.0), k_ss + k_max), (1.0, c_max)
@@ -122,7 +135,12 @@ def fasr_bound_active(params: RideParameters, F) -> bool:
     """Whether FASr gains ``F = [k1, k2]`` sit on the search box (within a small tolerance)."""
     (n_lo, n_hi), (c_lo, c_hi) = fasr_gain_box(params)
     net = F[0] + params.seat_stiffness_N_m
-    return bool(net >= n_lo + 0.999 * (n_hi - n_lo) or net <= 1.005 * n_lo or F[1] >= 0.999 * c_hi or F[1] <= 1.0001 * c_lo)
+    return bool(
+        net >= n_lo + 0.999 * (n_hi - n_lo)
+        or net <= 1.005 * n_lo
+        or F[1] >= 0.999 * c_hi
+        or F[1] <= 1.0001 * c_lo
+    )
 
 
 def reduced_gain(model: RideModel, q: float, F0=None) -> np.ndarray:
@@ -140,9 +158,14 @@ def reduced_gain(model: RideModel, q: float, F0=None) -> np.ndarray:
     Ca, Da = model.C_acc[None, :], model.D_acc
     V = model.G @ model.G.T
     m_sd, k_ss = model.params.seat_mass_kg, model.params.seat_stiffness_N_m
-    # theta = [log(k_ss + k1), log(k2)]: net seat stiffness and skyhook damping, both positive, on log scales
-    to_F = lambda th: np.array([math.exp(th[0]) - k_ss, math.exp(th[1])])
-    dF_dth = lambda th: np.array([math.exp(th[0]), math.exp(th[1])])
+    # theta = [log(k_ss + k1), log(k2)]: net seat stiffness and skyhook damping, both positive,
+    # on log scales
+
+    def to_F(th):
+        return np.array([math.exp(th[0]) - k_ss, math.exp(th[1])])
+
+    def dF_dth(th):
+        return np.array([math.exp(th[0]), math.exp(th[1])])
 
     def fg(theta):
         F = to_F(theta)
@@ -157,16 +180,22 @@ def reduced_gain(model: RideModel, q: float, F0=None) -> np.ndarray:
         E = Ca - Da * K
         grad_F = -2 * (Da * (E @ P) + model.B.T @ L @ P) @ Cy.T
         J = float(np.trace(Qk @ P))
-        return math.log(J), grad_F.ravel() * dF_dth(theta) / J   # log J: the same minimiser, scale-free
+        # log J: the same minimiser, scale-free
+        return math.log(J), grad_F.ravel() * dF_dth(theta) / J
 
-    # At high q the reduced-state optimum lies at infinite gains (the seat locks to the body); bound the
-    # gains to values that stay stable when sampled. The net stiffness stays at least 2 % of k_ss.
+    # At high q the reduced-state optimum lies at infinite gains (the seat locks to the body):
+    # bound the gains to values that stay stable when sampled. The net stiffness stays at least
+    # 2 % of k_ss.
     (n_lo, n_hi), (c_lo, c_hi) = fasr_gain_box(model.params)
     lo, hi = np.log([n_lo, c_lo]), np.log([n_hi, c_hi])
-    # optimum for an isolated seat mass on a fixed base: stiffness m sqrt(q), damping sqrt(2) m q^(1/4)
+    # optimum for an isolated seat mass on a fixed base: stiffness m sqrt(q), damping
+    # sqrt(2) m q^(1/4)
     guess = np.array([m_sd * math.sqrt(q) - k_ss, math.sqrt(2) * m_sd * q**0.25])
     starts = [guess] + ([np.asarray(F0, dtype=float)] if F0 is not None else [])
-    to_theta = lambda F: np.clip(np.log(np.maximum([F[0] + k_ss, F[1]], 1e-12)), lo, hi)
+
+    def to_theta(F):
+        return np.clip(np.log(np.maximum([F[0] + k_ss, F[1]], 1e-12)), lo, hi)
+
     # the problem is not convex: run from each start and keep the best optimum
     results = [_projected_newton(fg, to_theta(s_), lo, hi) for s_ in starts]
     theta = min(results, key=lambda th: fg(th)[0])

@@ -1,5 +1,6 @@
 """Stationary responses of the closed loop to a white road velocity: frequency domain with the exact
 wheelbase delay, and the Lyapunov equation (no delay) as a cross-check."""
+
 from __future__ import annotations
 
 import math
@@ -11,7 +12,14 @@ import scipy.linalg as sla
 from ..errors import ParameterError
 from .model import I_ZSS, RideModel, discrete_plant
 
-OUTPUTS = ("seat_accel", "stroke", "stroke_velocity", "actuator_force", "heave_accel", "pitch_accel")
+OUTPUTS = (
+    "seat_accel",
+    "stroke",
+    "stroke_velocity",
+    "actuator_force",
+    "heave_accel",
+    "pitch_accel",
+)
 
 
 def _closed_loop(model: RideModel, K: np.ndarray):
@@ -30,7 +38,9 @@ def _closed_loop(model: RideModel, K: np.ndarray):
 
 
 def frequency_grid(omega_max: float = 2e4) -> np.ndarray:
-    lin = np.linspace(0.0, 400.0, 8001)[1:]       # 0.05 rad/s: resolves e^{-j w tau} (period 2 pi / tau ~ 34 rad/s)
+    lin = np.linspace(0.0, 400.0, 8001)[
+        1:
+    ]  # 0.05 rad/s: resolves e^{-j w tau} (period 2 pi / tau ~ 34 rad/s)
     log = np.geomspace(400.0, omega_max, 800)[1:]
     return np.concatenate([[1e-6], lin, log])
 
@@ -40,14 +50,21 @@ def _responses(Acl, C, Gm, omega):
     lam, Vec = np.linalg.eig(Acl)
     CV = C @ Vec
     ViG = np.linalg.solve(Vec, Gm)
-    inv = 1.0 / (1j * omega[None, :] - lam[:, None])   # modes x N
-    residues = CV[:, :, None] * ViG[None, :, :]        # outputs x modes x inputs
+    inv = 1.0 / (1j * omega[None, :] - lam[:, None])  # modes x N
+    residues = CV[:, :, None] * ViG[None, :, :]  # outputs x modes x inputs
     return np.tensordot(residues, inv, axes=([1], [0]))  # outputs x inputs x N
 
 
-def rms_frequency_domain(model: RideModel, K: np.ndarray, W: float, correlation: Literal["delay", "none", "same"] = "delay",
-                         omega=None, weighting: dict | None = None) -> dict:
-    """RMS of every output: ``(1/pi) int_0^inf |H_f + H_r e^{-j w tau}|^2 W dw`` (``correlation='delay'``),
+def rms_frequency_domain(
+    model: RideModel,
+    K: np.ndarray,
+    W: float,
+    correlation: Literal["delay", "none", "same"] = "delay",
+    omega=None,
+    weighting: dict | None = None,
+) -> dict:
+    """RMS of every output: ``(1/pi) int_0^inf |H_f + H_r e^{-j w tau}|^2 W dw``
+    (``correlation='delay'``),
     ``|H_f|^2 + |H_r|^2`` for uncorrelated axles, or ``|H_f + H_r|^2`` for the delay ignored.
     ``weighting`` maps an output name to a gain array over ``omega`` (ISO 2631 weighting)."""
     omega = frequency_grid() if omega is None else omega
@@ -67,11 +84,15 @@ def rms_frequency_domain(model: RideModel, K: np.ndarray, W: float, correlation:
     for i, name in enumerate(OUTPUTS):
         out[name] = math.sqrt(np.trapezoid(S[i], omega) * W / math.pi)
     for name, gain in (weighting or {}).items():
-        out[name] = math.sqrt(np.trapezoid(S[OUTPUTS.index("seat_accel")] * gain**2, omega) * W / math.pi)
+        out[name] = math.sqrt(
+            np.trapezoid(S[OUTPUTS.index("seat_accel")] * gain**2, omega) * W / math.pi
+        )
     return out
 
 
-def rms_lyapunov(model: RideModel, K: np.ndarray, W: float, correlation: Literal["none", "same"] = "none") -> dict:
+def rms_lyapunov(
+    model: RideModel, K: np.ndarray, W: float, correlation: Literal["none", "same"] = "none"
+) -> dict:
     """Stationary RMS from the continuous Lyapunov equation (no delay)."""
     Acl, C = _closed_loop(model, K)
     Gm = model.G if correlation == "none" else model.G.sum(axis=1, keepdims=True)

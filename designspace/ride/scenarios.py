@@ -1,5 +1,6 @@
 """Time simulations of the closed loop (paper Figures 4-5): cosine bump, ISO 8608 road with events,
 and the requirements that the peaks of a set of simulations give."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -8,8 +9,10 @@ from ..errors import ParameterError
 from ..models.road import add_events, cosine_bump_profile, stochastic_profile
 from .model import I_VSEAT, I_ZSS, RideParameters, discretise, ride_model
 
+
 def simulate(params: RideParameters, K: np.ndarray, time_s, road_front_m, road_rear_m, dt_s=None):
-    """Closed-loop response to given front and rear road profiles sampled on ``time_s`` (ZOH on the road
+    """Closed-loop response to given front and rear road profiles sampled on ``time_s`` (ZOH on the
+    road
     velocity). Returns a tidy DataFrame with the eight quantities of the paper's Figures 4-5."""
     import pandas as pd
 
@@ -27,24 +30,36 @@ def simulate(params: RideParameters, K: np.ndarray, time_s, road_front_m, road_r
         x = Phi @ x + Gam @ np.array([wf[k], wr[k]])
     u = -(X @ K[0])
     xdot = X @ Acl.T + np.column_stack([wf, wr]) @ model.G.T
-    return pd.DataFrame({
-        "time_s": t,
-        "heave_accel_m_s2": xdot[:, 6],
-        "pitch_accel_rad_s2": xdot[:, 7],
-        "seat_accel_m_s2": xdot[:, I_VSEAT],
-        "stroke_m": X[:, I_ZSS],
-        "actuator_force_N": u,
-        "stroke_velocity_m_s": xdot[:, I_ZSS],
-        "stroke_accel_m_s2": xdot[:, I_VSEAT] - xdot[:, 6] + params.seat_distance_m * xdot[:, 7],
-        "ground_velocity_front_m_s": wf,
-        "ground_velocity_rear_m_s": wr,
-        "road_front_m": np.asarray(road_front_m, float),
-    })
+    return pd.DataFrame(
+        {
+            "time_s": t,
+            "heave_accel_m_s2": xdot[:, 6],
+            "pitch_accel_rad_s2": xdot[:, 7],
+            "seat_accel_m_s2": xdot[:, I_VSEAT],
+            "stroke_m": X[:, I_ZSS],
+            "actuator_force_N": u,
+            "stroke_velocity_m_s": xdot[:, I_ZSS],
+            "stroke_accel_m_s2": xdot[:, I_VSEAT]
+            - xdot[:, 6]
+            + params.seat_distance_m * xdot[:, 7],
+            "ground_velocity_front_m_s": wf,
+            "ground_velocity_rear_m_s": wr,
+            "road_front_m": np.asarray(road_front_m, float),
+        }
+    )
 
 
-def bump_scenario(params: RideParameters, height_m: float = 0.10, length_m: float | None = None,
-                  frequency_Hz: float = 10.0, duration_s: float = 3.0, dt_s: float = 1e-3, lead_in_s: float = 0.2):
-    """Cosine bump (paper §2.2: 10 cm, 10 Hz at 15 m/s, i.e. 1.5 m long) for front and rear wheels."""
+def bump_scenario(
+    params: RideParameters,
+    height_m: float = 0.10,
+    length_m: float | None = None,
+    frequency_Hz: float = 10.0,
+    duration_s: float = 3.0,
+    dt_s: float = 1e-3,
+    lead_in_s: float = 0.2,
+):
+    """Cosine bump (paper §2.2: 10 cm, 10 Hz at 15 m/s, i.e. 1.5 m long) for front and rear
+    wheels."""
     if not height_m > 0:
         raise ParameterError(f"bump height must be positive (got {height_m!r})")
     length = params.speed_m_s / frequency_Hz if length_m is None else length_m
@@ -56,14 +71,24 @@ def bump_scenario(params: RideParameters, height_m: float = 0.10, length_m: floa
     return t, front, rear
 
 
-def stochastic_scenario(params: RideParameters, road_class: str = "C", duration_s: float = 20.0, dt_s: float = 1e-3,
-                        seed: int = 0, events=None):
+def stochastic_scenario(
+    params: RideParameters,
+    road_class: str = "C",
+    duration_s: float = 20.0,
+    dt_s: float = 1e-3,
+    seed: int = 0,
+    events=None,
+):
     """ISO 8608 road with added bumps and potholes (default: a 6 cm bump and a 5 cm pothole)."""
     v = params.speed_m_s
     length = v * duration_s + params.wheelbase_m + 5.0
     dx = v * dt_s
     xs, z = stochastic_profile(length, dx, road_class, seed)
-    events = events if events is not None else [(0.3 * v * duration_s, 0.5, 0.06), (0.65 * v * duration_s, 0.4, -0.05)]
+    events = (
+        events
+        if events is not None
+        else [(0.3 * v * duration_s, 0.5, 0.06), (0.65 * v * duration_s, 0.4, -0.05)]
+    )
     z = add_events(xs, z, events)
     t = np.arange(0.0, duration_s, dt_s)
     x_front = v * t + params.wheelbase_m
@@ -73,7 +98,8 @@ def stochastic_scenario(params: RideParameters, road_class: str = "C", duration_
 
 
 def requirements_from_simulations(sims, reserve: float = 1.25, source: str = "ride simulation"):
-    """Peak stroke, stroke velocity, relative acceleration and actuator force (and the RMS force) over a
+    """Peak stroke, stroke velocity, relative acceleration and actuator force (and the RMS force)
+    over a
     set of simulations, times ``reserve``, as a :class:`~designspace.design.Requirements` object."""
     from ..design.schema import Requirements
 
@@ -88,8 +114,17 @@ def requirements_from_simulations(sims, reserve: float = 1.25, source: str = "ri
     base = Requirements()
     return Requirements(
         source=f"{source} (reserve x{reserve:g})",
-        stroke_m=2 * stroke * reserve, seat_speed_m_s=vel * reserve, seat_accel_m_s2=acc * reserve,
-        seat_force_N=force * reserve, seat_force_rms_N=max(rms * reserve, 1e-9),
-        spring_static_load_N=base.spring_static_load_N, spring_stiffness_N_m=base.spring_stiffness_N_m,
-    ), {"peak_stroke_m": stroke, "peak_stroke_velocity_m_s": vel, "peak_relative_accel_m_s2": acc,
-        "peak_actuator_force_N": force, "rms_actuator_force_N": rms}
+        stroke_m=2 * stroke * reserve,
+        seat_speed_m_s=vel * reserve,
+        seat_accel_m_s2=acc * reserve,
+        seat_force_N=force * reserve,
+        seat_force_rms_N=max(rms * reserve, 1e-9),
+        spring_static_load_N=base.spring_static_load_N,
+        spring_stiffness_N_m=base.spring_stiffness_N_m,
+    ), {
+        "peak_stroke_m": stroke,
+        "peak_stroke_velocity_m_s": vel,
+        "peak_relative_accel_m_s2": acc,
+        "peak_actuator_force_N": force,
+        "rms_actuator_force_N": rms,
+    }

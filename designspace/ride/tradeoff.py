@@ -1,5 +1,6 @@
 """The comfort-stroke trade-off (paper Figure 3): PAS over the seat damping, FAS and FASr over q,
 and a summary of the paper's claims in this model's numbers."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -12,18 +13,29 @@ from .covariance import closed_loop_stable, frequency_grid, rms_frequency_domain
 from .model import I_VSEAT, I_ZSS, RideParameters, ride_model
 
 PAPER_SEAT_DAMPING_N_S_M = (1e3, 1e5)
-"""The passive seat damper of Appendix A: 1e3 N s/m (the likely value) and 1e5 N s/m (as printed)."""
+"""The passive seat damper of Appendix A: 1e3 N s/m (the likely value) and 1e5 N s/m (as
+printed)."""
+
 
 def default_q_grid(n: int = 60) -> np.ndarray:
-    """From a seat stiffer than the passive one (q = 1e5) down to q = 1e-2 (over 3x the passive stroke)."""
+    """From a seat stiffer than the passive one (q = 1e5) down to q = 1e-2 (over 3x the passive
+    stroke)."""
     return np.geomspace(1e5, 1e-2, n)
 
 
-def comfort_tradeoff(params: RideParameters | None = None, road_class: str = "C", q_values=None,
-                     passive_damping_N_s_m=None, correlation: str = "delay", controllers=("PAS", "FAS", "FASr"),
-                     progress=None):
-    """RMS seat acceleration (unweighted, Wk, Wf) and RMS stroke against q for FAS and FASr, and against
-    the seat damping for PAS. Returns a tidy pandas DataFrame; ``progress(i, n)`` is called per point."""
+def comfort_tradeoff(
+    params: RideParameters | None = None,
+    road_class: str = "C",
+    q_values=None,
+    passive_damping_N_s_m=None,
+    correlation: str = "delay",
+    controllers=("PAS", "FAS", "FASr"),
+    progress=None,
+):
+    """RMS seat acceleration (unweighted, Wk, Wf) and RMS stroke against q for FAS and FASr, and
+    against
+    the seat damping for PAS. Returns a tidy pandas DataFrame; ``progress(i, n)`` is called per
+    point."""
     import pandas as pd
 
     params = params or RideParameters()
@@ -31,23 +43,42 @@ def comfort_tradeoff(params: RideParameters | None = None, road_class: str = "C"
     q_values = default_q_grid() if q_values is None else np.asarray(q_values, dtype=float)
     if np.any(~(q_values > 0)):
         raise ParameterError("q values must be positive")
-    b_values = np.geomspace(1e2, 1e5, 31) if passive_damping_N_s_m is None else np.asarray(passive_damping_N_s_m, float)
+    b_values = (
+        np.geomspace(1e2, 1e5, 31)
+        if passive_damping_N_s_m is None
+        else np.asarray(passive_damping_N_s_m, float)
+    )
     omega = frequency_grid()
-    wts = {"rms_seat_accel_wk_m_s2": weighting_gain("Wk", omega), "rms_seat_accel_wf_m_s2": weighting_gain("Wf", omega)}
+    wts = {
+        "rms_seat_accel_wk_m_s2": weighting_gain("Wk", omega),
+        "rms_seat_accel_wf_m_s2": weighting_gain("Wf", omega),
+    }
     rows = []
-    total = (len(b_values) if "PAS" in controllers else 0) + len(q_values) * (("FAS" in controllers) + ("FASr" in controllers))
+    total = (len(b_values) if "PAS" in controllers else 0) + len(q_values) * (
+        ("FAS" in controllers) + ("FASr" in controllers)
+    )
     done = 0
 
     def record(ctrl, q, b, K, model, bound=False):
         nonlocal done
         r = rms_frequency_domain(model, K, W, correlation, omega, wts)
-        rows.append({"controller": ctrl, "q": q, "seat_damping_N_s_m": b, "rms_stroke_m": r["stroke"],
-                     "rms_seat_accel_m_s2": r["seat_accel"], "rms_seat_accel_wk_m_s2": r["rms_seat_accel_wk_m_s2"],
-                     "rms_seat_accel_wf_m_s2": r["rms_seat_accel_wf_m_s2"],
-                     "msdv_1h_m_s15": msdv_m_s15(r["rms_seat_accel_wf_m_s2"], 3600.0),
-                     "rms_stroke_velocity_m_s": r["stroke_velocity"],
-                     "rms_actuator_force_N": r["actuator_force"], "rms_heave_accel_m_s2": r["heave_accel"],
-                     "stable": closed_loop_stable(model, K) if ctrl != "PAS" else True, "gain_bound_active": bound})
+        rows.append(
+            {
+                "controller": ctrl,
+                "q": q,
+                "seat_damping_N_s_m": b,
+                "rms_stroke_m": r["stroke"],
+                "rms_seat_accel_m_s2": r["seat_accel"],
+                "rms_seat_accel_wk_m_s2": r["rms_seat_accel_wk_m_s2"],
+                "rms_seat_accel_wf_m_s2": r["rms_seat_accel_wf_m_s2"],
+                "msdv_1h_m_s15": msdv_m_s15(r["rms_seat_accel_wf_m_s2"], 3600.0),
+                "rms_stroke_velocity_m_s": r["stroke_velocity"],
+                "rms_actuator_force_N": r["actuator_force"],
+                "rms_heave_accel_m_s2": r["heave_accel"],
+                "stable": closed_loop_stable(model, K) if ctrl != "PAS" else True,
+                "gain_bound_active": bound,
+            }
+        )
         done += 1
         if progress:
             progress(done, total)
@@ -62,7 +93,7 @@ def comfort_tradeoff(params: RideParameters | None = None, road_class: str = "C"
             record("FAS", float(q), None, lqr_gain(model, float(q)), model)
     if "FASr" in controllers:
         F0 = None
-        for q in np.sort(q_values):           # soft to stiff, warm-started
+        for q in np.sort(q_values):  # soft to stiff, warm-started
             K = reduced_gain(model, float(q), F0)
             F0 = K[0, [I_ZSS, I_VSEAT]]
             record("FASr", float(q), None, K, model, fasr_bound_active(params, F0))
@@ -81,36 +112,61 @@ def tradeoff_summary(df, params: RideParameters, road_class: str) -> dict:
     out: dict = {"road_class": road_class, "speed_m_s": params.speed_m_s}
     if len(pas):
         best = pas.loc[pas["rms_seat_accel_m_s2"].idxmin()]
-        out["best_passive"] = {"seat_damping_N_s_m": float(best["seat_damping_N_s_m"]),
-                               "rms_seat_accel_m_s2": float(best["rms_seat_accel_m_s2"]), "rms_stroke_m": float(best["rms_stroke_m"])}
+        out["best_passive"] = {
+            "seat_damping_N_s_m": float(best["seat_damping_N_s_m"]),
+            "rms_seat_accel_m_s2": float(best["rms_seat_accel_m_s2"]),
+            "rms_stroke_m": float(best["rms_stroke_m"]),
+        }
         for b in PAPER_SEAT_DAMPING_N_S_M:
             mp = ride_model(params.with_(seat_damping_N_s_m=b))
-            r = rms_frequency_domain(mp, np.zeros((1, 10)), road_velocity_intensity(road_class, params.speed_m_s))
-            out[f"passive_b_{b:.0e}"] = {"rms_seat_accel_m_s2": r["seat_accel"], "rms_stroke_m": r["stroke"]}
+            r = rms_frequency_domain(
+                mp, np.zeros((1, 10)), road_velocity_intensity(road_class, params.speed_m_s)
+            )
+            out[f"passive_b_{b:.0e}"] = {
+                "rms_seat_accel_m_s2": r["seat_accel"],
+                "rms_stroke_m": r["stroke"],
+            }
     if len(fas) and len(pas):
         strokes = np.array([1.0, 2.0, 3.0]) * out["best_passive"]["rms_stroke_m"]
         acc = _interp_by_stroke(df, "FAS", strokes)
         out["fas_reduction_vs_best_passive"] = [
-            {"rms_stroke_m": float(s), "reduction": float(1 - a / out["best_passive"]["rms_seat_accel_m_s2"])}
-            for s, a in zip(strokes, acc) if np.isfinite(a)]
+            {
+                "rms_stroke_m": float(s),
+                "reduction": float(1 - a / out["best_passive"]["rms_seat_accel_m_s2"]),
+            }
+            for s, a in zip(strokes, acc)
+            if np.isfinite(a)
+        ]
         d = fas.sort_values("rms_stroke_m")
         red = 1 - d["rms_seat_accel_m_s2"].to_numpy() / out["best_passive"]["rms_seat_accel_m_s2"]
-        out["fas_rms_stroke_for_90pct_reduction_m"] = (float(np.interp(0.9, red, d["rms_stroke_m"].to_numpy()))
-                                                       if red.max() >= 0.9 else None)
+        out["fas_rms_stroke_for_90pct_reduction_m"] = (
+            float(np.interp(0.9, red, d["rms_stroke_m"].to_numpy())) if red.max() >= 0.9 else None
+        )
     if len(fas) and len(df[df["controller"] == "FASr"]):
         s = np.sort(fas["rms_stroke_m"].to_numpy())
         ratio = _interp_by_stroke(df, "FASr", s) / _interp_by_stroke(df, "FAS", s)
         ok = np.isfinite(ratio)
-        out["fasr_over_fas_at_equal_stroke"] = {"median": float(np.median(ratio[ok])), "max": float(np.max(ratio[ok])),
-                                                "max_at_rms_stroke_m": float(s[ok][np.argmax(ratio[ok])]),
-                                                "stroke_range_m": [float(s[ok].min()), float(s[ok].max())]}
+        out["fasr_over_fas_at_equal_stroke"] = {
+            "median": float(np.median(ratio[ok])),
+            "max": float(np.max(ratio[ok])),
+            "max_at_rms_stroke_m": float(s[ok][np.argmax(ratio[ok])]),
+            "stroke_range_m": [float(s[ok].min()), float(s[ok].max())],
+        }
     model = ride_model(params)
     W = road_velocity_intensity(road_class, params.speed_m_s)
     readings = {}
     for scaling in ("si", "per_g2"):
-        r_fas = rms_frequency_domain(model, lqr_gain(model, q_from_paper(PAPER_Q["FAS"], scaling)), W)
-        r_fasr = rms_frequency_domain(model, reduced_gain(model, q_from_paper(PAPER_Q["FASr"], scaling)), W)
-        readings[scaling] = {"FAS_q1e4_rms_stroke_m": r_fas["stroke"], "FASr_q5e4_rms_stroke_m": r_fasr["stroke"],
-                             "FAS_q1e4_rms_seat_accel_m_s2": r_fas["seat_accel"], "FASr_q5e4_rms_seat_accel_m_s2": r_fasr["seat_accel"]}
+        r_fas = rms_frequency_domain(
+            model, lqr_gain(model, q_from_paper(PAPER_Q["FAS"], scaling)), W
+        )
+        r_fasr = rms_frequency_domain(
+            model, reduced_gain(model, q_from_paper(PAPER_Q["FASr"], scaling)), W
+        )
+        readings[scaling] = {
+            "FAS_q1e4_rms_stroke_m": r_fas["stroke"],
+            "FASr_q5e4_rms_stroke_m": r_fasr["stroke"],
+            "FAS_q1e4_rms_seat_accel_m_s2": r_fas["seat_accel"],
+            "FASr_q5e4_rms_seat_accel_m_s2": r_fasr["seat_accel"],
+        }
     out["paper_q_readings"] = readings
     return out
