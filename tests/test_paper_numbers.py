@@ -11,7 +11,8 @@ import numpy as np
 import pytest
 
 from designspace.design.evaluate import evaluate
-from designspace.models import drive, loads, spring
+from designspace.models import drive, spring
+from designspace.models.mechanisms import KEMPE, SCOTT_RUSSELL
 from designspace.reporting.reproduction import reproduction_rows
 
 
@@ -69,13 +70,12 @@ def test_eq11_with_paper_spring_rate():
 
 
 def test_lever_loads_with_paper_inputs():
-    f1, f2, fs = loads.scott_russell_lever_loads_N(
-        1142.0, 3695.0, math.radians(18)
-    )  # §3.4.2 Eq. 14-16
+    # §3.4.2 Eq. 14-16
+    f1, f2, fs = SCOTT_RUSSELL.lever_loads_N(1142.0, 3695.0, math.radians(18)).values()
     assert (round(f1, -1), round(f2), round(fs)) == (540, 176, 967)
-    assert loads.kempe_lever_force_N(3695.0, math.radians(26)) == pytest.approx(
-        4214, abs=1
-    )  # §4.4 Eq. 17
+    # §4.4 Eq. 17
+    kempe = KEMPE.lever_loads_N(None, 3695.0, math.radians(26))["lever_force_N"]
+    assert kempe == pytest.approx(4214, abs=1)
 
 
 def test_friction_estimate_both_readings(ev1):

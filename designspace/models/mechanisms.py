@@ -22,7 +22,6 @@ import numpy as np
 
 from ..errors import ParameterError
 from . import _math as m
-from . import loads
 from .drive import nut_travel_per_motor_angle_m
 
 
@@ -154,10 +153,11 @@ class ScottRussell(Mechanism):
         return 2 * self.nut_position(seat_height_low_m, lever_length_m)
 
     def lever_loads_N(self, seat_force_max_N, actuator_force_max_N, lever_angle_min_rad) -> dict:
-        """Eq. 14-16: long-lever loads F1, F2 and the short-lever force [N]."""
-        f1, f2, f_short = loads.scott_russell_lever_loads_N(
-            seat_force_max_N, actuator_force_max_N, lever_angle_min_rad
-        )
+        """Eq. 14-16: long-lever loads ``F1 = 0.5 F cos(phi)``, ``F2 = 0.5 F sin(phi)`` and the
+        short-lever compression ``0.25 sqrt(F_act^2 + F_seat^2)`` [N]."""
+        f1 = 0.5 * seat_force_max_N * m.cos(lever_angle_min_rad)
+        f2 = 0.5 * seat_force_max_N * m.sin(lever_angle_min_rad)
+        f_short = 0.25 * m.sqrt(actuator_force_max_N**2 + seat_force_max_N**2)
         return {"lever_load_F1_N": f1, "lever_load_F2_N": f2, "short_lever_force_N": f_short}
 
     def seat_from_motor(
@@ -226,10 +226,8 @@ class Kempe(Mechanism):
         return 2 * lever_length_m * m.cos(self.angle(seat_height_low_m, lever_length_m))
 
     def lever_loads_N(self, seat_force_max_N, actuator_force_max_N, lever_angle_min_rad) -> dict:
-        """Eq. 17: the actuator-lever force [N]."""
-        return {
-            "lever_force_N": loads.kempe_lever_force_N(actuator_force_max_N, lever_angle_min_rad)
-        }
+        """Eq. 17: the actuator-lever force ``F_lev = F_act / (2 sin(phi_min))`` [N]."""
+        return {"lever_force_N": actuator_force_max_N / (2 * m.sin(lever_angle_min_rad))}
 
     def seat_from_motor(
         self,

@@ -19,7 +19,7 @@ from ..constants import GRAVITY_M_S2 as G
 from ..constants import RPM_PER_RAD_S as RPM
 from ..design.evaluate import envelope, evaluate, resolve
 from ..design.schema import Requirements, load_design
-from ..models import drive, loads, spring, stiffness
+from ..models import drive, spring, stiffness
 from ..models.mechanisms import KEMPE, SCOTT_RUSSELL
 
 TOLERANCE = 0.03
@@ -112,7 +112,7 @@ def reproduction_rows(catalogs: Catalogs | None = None) -> list[Row]:
     fric_one = drive.friction_torque_estimate_Nm(
         p1.max_torque_Nm, eta_sp, d1.efficiency.guide, d1.efficiency.bearing, 1
     )
-    lf_paper = loads.scott_russell_lever_loads_N(1142.0, 3695.0, math.radians(18.0))
+    lf_paper = list(SCOTT_RUSSELL.lever_loads_N(1142.0, 3695.0, math.radians(18.0)).values())
     dx, dx_net, f_lock, k_lock = drive.locked_stiffness(
         math.radians(64.0), 4.8, 1.27, p1.lead_m, 0.23e-3, math.radians(30.0)
     )
@@ -489,7 +489,7 @@ def reproduction_rows(catalogs: Catalogs | None = None) -> list[Row]:
         Row(
             "D2 lever force (paper inputs)",
             4214.0,
-            loads.kempe_lever_force_N(3695.0, math.radians(26.0)),
+            KEMPE.lever_loads_N(None, 3695.0, math.radians(26.0))["lever_force_N"],
             "N",
             "§4.4 Eq. 17",
             note="F_act,max = 3695 N, phi_min = 26 deg",
