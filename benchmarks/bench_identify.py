@@ -2,8 +2,8 @@
 diagnose.
 
 Run with ``python benchmarks/bench_identify.py``; prints the cold (first, including imports of
-pandas'
-parser) and warm times. The log has Coulomb and viscous friction added on a 0.1 Hz slow sine.
+pandas' parser) and warm times. The log has Coulomb and viscous friction added on a 0.1 Hz slow
+sine.
 """
 
 from __future__ import annotations

@@ -1,5 +1,6 @@
 """Dashboard: the first page renders the bundled designs, and `make run`'s command serves it."""
 
+import json
 import os
 import socket
 import subprocess
@@ -8,6 +9,7 @@ import time
 import urllib.request
 from pathlib import Path
 
+import pytest
 from streamlit.testing.v1 import AppTest
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -28,6 +30,7 @@ def _free_port():
         return s.getsockname()[1]
 
 
+@pytest.mark.slow
 def test_streamlit_serves_the_page():
     port = _free_port()
     exe = Path(sys.executable).parent / "streamlit"
@@ -77,14 +80,28 @@ def test_design_explorer_page():
     assert not at.exception, at.exception
     names = set(at.dataframe[0].value["name"])
     assert "spring stress at largest deflection (Eq. 11 with q)" in names
+
+    def footprint():
+        t = at.dataframe[0].value
+        return float(t.loc[t["name"] == "installation length (both mechanisms)", "value"].iloc[0])
+
+    before = footprint()
     at.sidebar.slider[0].set_value(300.0).run()  # a longer lever changes the evaluation
-    assert not at.exception
+    assert not at.exception, at.exception
+    assert footprint() > before
 
 
 def test_ride_page():
     at = AppTest.from_file(str(ROOT / "app" / "pages" / "2_Ride_comfort.py"), default_timeout=120)
     at.run()
     assert not at.exception, at.exception
+    summary = json.loads(at.json[0].value)
+    assert summary["road_class"] == "C"
+    at.sidebar.selectbox[0].set_value("D").run()  # a rougher road: larger RMS responses
+    assert not at.exception, at.exception
+    rougher = json.loads(at.json[0].value)
+    assert rougher["road_class"] == "D"
+    assert rougher["best_passive"]["rms_stroke_m"] > summary["best_passive"]["rms_stroke_m"]
 
 
 def test_identification_page_with_a_virtual_rig_log():

@@ -1,6 +1,5 @@
 """Measured-data loop: every effect of the log contract, clean logs, two effects, a disturbance
-outside the
-library, several logs at once, bad input, and the design update."""
+outside the library, several logs at once, bad input, and the design update."""
 
 import builtins
 import io
@@ -299,6 +298,7 @@ def test_update_writes_calibration_that_evaluate_uses(tmp_path, capsys):
         assert (tmp_path / "rep" / f).stat().st_size > 0
 
 
+@pytest.mark.slow
 def test_identification_doc_is_current():
     from designspace.reporting.identification_report import identification_markdown
 

@@ -114,15 +114,51 @@ def test_backlash_from_catalogue_clearances(ev1):
     assert ev1.figures["backlash_m"] == pytest.approx(4 * 17e-6 + 2 * 18e-6)
 
 
-def test_reproduction_table_contract(catalogs):
-    rows = [r.as_dict() for r in reproduction_rows(catalogs)]
-    assert len(rows) >= 25
-    for r in rows:
-        assert set(r) >= {"quantity", "paper", "model", "unit", "rel_error", "status", "note"}
-        assert r["status"] in ("reproduced", "differs")
-        assert (abs(r["rel_error"]) <= 0.03) == (r["status"] == "reproduced")
-        if r["status"] == "differs":
-            assert r["note"] and "no explanation" not in r["note"], r["quantity"]
+# Rows whose paper figure the models must reproduce within the paper's printed digits (3 %): the
+# figures that paper-notes.md lists without an inconsistency and that do not hinge on the motor's
+# rotor inertia, which the text does not give. Written from the notes, not from the code's rule.
+MUST_REPRODUCE = {
+    "D1 lever angle at y = 80 mm", "D1 lever angle at y = 160 mm", "D1 nut travel",
+    "D1 required actuator force (18 deg)", "D1 required actuator speed (38 deg)",
+    "D1 required motor speed (P_h = 10 mm)", "D1 required motor torque (eta = 0.8)",
+    "D1 motor speed with a 5 mm lead", "D1 max seat force at the lowest position (max torque)",
+    "D1 minimum threaded length (travel + nut)", "Spring max force F_st + 0.5 dy k_sp",
+    "Spring max stress, Eq. 11 with the EN 13906-3 factor q", "Spring wire length N pi D",
+    "Spring coil length N (d + 2 mm)", "D1 friction torque estimate, one bearing factor",
+    "D1 long-lever load F1 (paper inputs)", "D1 long-lever load F2 (paper inputs)",
+    "D1 short-lever force (paper inputs)", "Locked test: actuator travel for 64 deg",
+    "Locked test: net deformation", "Locked test: actuator force, peak to peak",
+    "Locked test: mechanism stiffness", "D2 lever angle at the highest seat position",
+    "D2 lever force (paper inputs)", "D2 sprung-mass mode",
+}  # fmt: skip
+# Rows that must differ: the paper contradicts itself or its arithmetic (paper-notes.md).
+MUST_DIFFER = {
+    "D1 required motor torque, figure printed in §3.1.2",  # 6.5 vs 6.15 Nm
+    "Spring rate k_sp, one spring",  # E = 210 GPa gives 2.42, not 2.31
+    "Spring max stress, Eq. 11 as printed (no correction)",  # 676-681 MPa, not 777
+    "D1 friction torque estimate, Eq. 13 as printed",  # 1.83 Nm, not 1.13
+    "Current loop equivalent bandwidth 1/(2 pi (T_d + T_t))",  # 106 Hz, not 80
+    "D1 nut acceleration at the top for a 1 g seat",  # 1.27 = 1 / tan(38 deg)
+}
+
+
+def test_reproduction_rows_against_the_paper_notes(catalogs):
+    rows = {r.quantity: r for r in reproduction_rows(catalogs)}
+    assert MUST_REPRODUCE <= set(rows) and MUST_DIFFER <= set(rows)
+    wrong = [q for q in MUST_REPRODUCE if rows[q].status != "reproduced"]
+    assert not wrong, [(q, rows[q].paper, rows[q].model) for q in wrong]
+    assert not [q for q in MUST_DIFFER if rows[q].status != "differs"]
+    for r in rows.values():  # every difference says why
+        note = r.as_dict()["note"]
+        assert r.status == "reproduced" or (note and "no explanation" not in note), r.quantity
+
+
+def test_reproduction_status_rule_is_three_percent():
+    from designspace.reporting.reproduction import Row
+
+    assert Row("q", 100.0, 102.9, "-", "").status == "reproduced"
+    assert Row("q", 100.0, 96.9, "-", "").status == "differs"
+    assert Row("q", 100.0, 103.1, "-", "", reason="because").as_dict()["note"] == "because"
 
 
 def test_reproduction_doc_is_current(catalogs):

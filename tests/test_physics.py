@@ -52,9 +52,8 @@ def test_motor_torque_and_force_are_inverse_and_conserve_power():
 def test_eq9_matches_newton_on_the_two_masses():
     """Eq. 9's closed form equals the rigid-drive equations of motion solved as a linear system.
 
-    Unknowns: seat acceleration a, nut acceleration a_n, link force F_l along the nut and seat
-    force F_s.
-    Drive side: M i eta - F_l = (m_mech + J i^2) a_n; kinematics a_n = r a; power: F_s = r F_l;
+    Unknowns: seat acceleration a, nut acceleration a_n, link force F_l along the nut and seat force
+    F_s. Drive side: M i eta - F_l = (m_mech + J i^2) a_n; kinematics a_n = r a; power: F_s = r F_l;
     seat: F_s = m_sd a.
     """
     rng = np.random.default_rng(5)

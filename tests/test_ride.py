@@ -243,6 +243,7 @@ def test_bad_ride_input_one_line(capsys, args, expect):
     assert len(err) == 1 and expect in err[0], err
 
 
+@pytest.mark.slow
 def test_ride_report_is_current():
     from pathlib import Path
 
@@ -251,4 +252,17 @@ def test_ride_report_is_current():
     doc = Path(__file__).resolve().parent.parent / "docs" / "ride.md"
     assert doc.read_text() == ride_report_markdown(), (
         "regenerate with: designspace ride-report --write-doc docs/ride.md"
+    )
+
+
+@pytest.mark.parametrize("q", [1e-1, 1e2, 1e4])
+def test_lqr_gain_matches_python_control_dlqr(model, q):
+    """FAS against an independent Riccati solver: python-control's dlqr with the cross term."""
+    import control as ct
+
+    Ad, Bd = ride.discrete_plant(model)
+    Q, N, R = control._cost_matrices(model, q)
+    K_ref, _, _ = ct.dlqr(Ad, Bd, Q, R, N)
+    np.testing.assert_allclose(
+        control.lqr_gain(model, q), K_ref, rtol=1e-6, atol=1e-9 * np.abs(K_ref).max()
     )

@@ -2,7 +2,6 @@
 
 Owns: the frozen design and requirements files (:mod:`.schema`), resolving a design against the
 catalogues and evaluating it over the stroke (:mod:`.evaluate`), and the YAML export
-(:mod:`.export`).
-May import: :mod:`designspace.models`, :mod:`designspace.catalogs`, :mod:`designspace.files`,
-:mod:`designspace.errors`, :mod:`designspace.constants`.
+(:mod:`.export`). May import: :mod:`designspace.models`, :mod:`designspace.catalogs`,
+:mod:`designspace.files`, :mod:`designspace.errors`, :mod:`designspace.constants`.
 """

@@ -68,7 +68,26 @@ def _part(catalogs: Catalogs, family: str, part_id: str, field_name: str):
 
 
 def resolve(design: Design, catalogs: Catalogs | None = None) -> DesignParameters:
-    """Look up the catalogue parts and compute the derived constants of a design."""
+    """Look up the catalogue parts and compute the derived constants of a design.
+
+    Parameters
+    ----------
+    design : Design
+        A validated design file (:func:`designspace.design.schema.load_design`).
+    catalogs : Catalogs, optional
+        The component catalogues; the bundled ``catalogs/`` when omitted.
+
+    Returns
+    -------
+    DesignParameters
+        Every number the models need, in SI (lengths [m], torques [N m], inertias [kg m^2],
+        stiffnesses [N/m], speeds [rad/s]); calibrated ``K_m`` and Coulomb friction included.
+
+    Raises
+    ------
+    DesignError
+        A part id is not in its catalogue (the message names the ``parts`` field).
+    """
     catalogs = catalogs or load_catalogs()
     p = design.parts
     motor = _part(catalogs, "servomotors", p.motor, "motor")
@@ -146,9 +165,34 @@ def envelope(
     req: Requirements | None = None,
     n_points: int = N_POINTS,
 ) -> dict[str, Any]:
-    """Every model over the stroke. Scalars give arrays of ``n_points``; arrays of shape (N, 1)
-    give (N, n_points).
+    """Every model over the stroke, at ``n_points`` seat heights from the lowest to the highest.
 
+    Scalars give arrays of ``n_points``; parameter arrays of shape (N, 1) give (N, n_points), so a
+    batch of designs runs in one call; CasADi symbols give CasADi expressions (the optimiser).
+
+    Parameters
+    ----------
+    p : DesignParameters or mapping
+        The design's SI parameters (:func:`resolve`), or a mapping with the same keys whose numeric
+        values may be arrays of shape (N, 1) or CasADi symbols.
+    req : Requirements, optional
+        Requirements for the required side (force [N], speed [m/s], acceleration [m/s^2]); the
+        paper's Table 1 when omitted.
+    n_points : int
+        Points over the stroke [-].
+
+    Returns
+    -------
+    dict
+        Arrays over the stroke: ``seat_height_m`` [m], ``seat_position_m`` [m], ``lever_angle_rad``
+        [rad], ``transmission_ratio`` [-], ``force_max_N`` and ``force_rated_N`` [N],
+        ``accel_max_m_s2`` and ``accel_rated_m_s2`` [m/s^2], the required actuator force [N],
+        speed [m/s], motor speed [rad/s] and torque [N m], nut acceleration [m/s^2], screw and
+        drivetrain stiffness [N/m], reflected mass [kg], motor-side inertia [kg m^2] and the two
+        natural frequencies ``frequency_low_Hz``, ``frequency_high_Hz`` [Hz].
+
+    Notes
+    -----
     Seat force and acceleration come from Eq. 9 with the delivered torque ``K_m M - M_fric``;
     the requirement side (actuator force, motor torque and speed, nut acceleration) from Eq. 5-8
     and the exact nut kinematics.
@@ -302,7 +346,26 @@ def evaluate(
     catalogs: Catalogs | None = None,
     n_points: int = N_POINTS,
 ) -> Evaluation:
-    """Evaluate a design against the requirements: envelope over the stroke plus every check."""
+    """Evaluate a design against the requirements: envelope over the stroke plus every check.
+
+    Parameters
+    ----------
+    design : Design
+        A validated design file.
+    requirements : Requirements, optional
+        Table 1 of the paper when omitted, or e.g. ``designspace requirements --from-ride``.
+    catalogs : Catalogs, optional
+        The bundled catalogues when omitted.
+    n_points : int
+        Points over the stroke for the envelope [-].
+
+    Returns
+    -------
+    Evaluation
+        The design, requirements, resolved SI parameters, the :func:`envelope`, every
+        :class:`Check` (value, limit, unit, pass/fail, required or advisory) and the summary
+        figures (lever angles [deg], forces [N], stiffnesses [N/m], frequencies [Hz], ...).
+    """
     catalogs = catalogs or load_catalogs()
     req = requirements or Requirements()
     p = resolve(design, catalogs)

@@ -2,8 +2,7 @@
 declared hardware.
 
 ``read_log`` validates both files and returns a frozen :class:`RigLog`; every problem is one line
-naming
-the file and the row, column or field. ``write_log`` writes both files atomically.
+naming the file and the row, column or field. ``write_log`` writes both files atomically.
 """
 
 from __future__ import annotations
@@ -208,7 +207,26 @@ def _read_sensors(meta: Mapping[str, Any], label: str) -> dict[str, float]:
 
 
 def read_log(csv_path: str | Path) -> RigLog:
-    """Read and validate ``NAME.csv`` and ``NAME.yaml``."""
+    """Read and validate a rig log: ``NAME.csv`` and its sidecar ``NAME.yaml``.
+
+    Parameters
+    ----------
+    csv_path : str or Path
+        The CSV of samples; the sidecar is the same path with the suffix ``.yaml``.
+
+    Returns
+    -------
+    RigLog
+        The experiment, the declared hardware (SI: lengths [m], masses [kg], inertia [kg m^2],
+        torques [N m], stiffness [N/m]), optional sensor resolutions, and the columns as float
+        arrays (``time_s`` [s], ``motor_angle_rad`` [rad], ``motor_speed_rad_s`` [rad/s],
+        ``torque_ref_Nm`` [N m], ``seat_position_m`` [m], ...).
+
+    Raises
+    ------
+    LogError
+        One line naming the file and the row, column or field that breaks the contract.
+    """
     csv_path = Path(csv_path)
     label = str(csv_path)
     if not csv_path.is_file():

@@ -1,13 +1,11 @@
 """Nominal prediction of a rig log from its measured motion with the declared model.
 
 The torque reference is predicted by inverse dynamics of the declared mechanism (exact kinematics
-from
-the mechanism object, with its velocity terms; position-dependent reflected inertia; gravity;
-declared
-springs and Coulomb friction; torque constant), the seat position from the motor angle. Every
-prediction and measured signal passes one identical smoothing filter, so linear model terms match
-whatever the filter does. Sensor resolutions come from the sidecar's ``sensors`` where it gives
-them.
+from the mechanism object, with its velocity terms; position-dependent reflected inertia; gravity;
+declared springs and Coulomb friction; torque constant), the seat position from the motor angle.
+Every prediction and measured signal passes one identical smoothing filter, so linear model terms
+match whatever the filter does. Sensor resolutions come from the sidecar's ``sensors`` where it
+gives them.
 """
 
 from __future__ import annotations
@@ -47,8 +45,7 @@ class Context:
 
     Model terms are built from central-difference kinematics; every prediction, every effect column
     and the measured signals then pass one identical smoothing filter (:func:`smooth`), so linear
-    terms
-    match exactly whatever the filter is.
+    terms match exactly whatever the filter is.
     """
 
     log: RigLog
@@ -162,9 +159,8 @@ def stick_speed_rad_s(dt: float, encoder_counts: float = DEFAULT_ENCODER_COUNTS)
 
 def valid_mask(c: Context, channel: str = "position"):
     """Drop the filter edges and the first second (ramp-in and start-up transients); on the torque
-    channel
-    also drop standstill, where friction is indeterminate (stiction) and no inverse-dynamics model
-    applies."""
+    channel also drop standstill, where friction is indeterminate (stiction) and no inverse-dynamics
+    model applies."""
     m = np.ones(len(c.t), dtype=bool)
     m[: max(SG_WINDOW, int(1.0 / c.dt))] = False
     m[-SG_WINDOW:] = False
@@ -188,9 +184,8 @@ def valid_mask(c: Context, channel: str = "position"):
 
 def noise_floor(c: Context, channel: str) -> float:
     """Residual RMS that sensor resolution alone leaves after the filters: encoder quantisation
-    through the
-    acceleration filter times the reflected inertia (torque), or linear-encoder quantisation
-    (position)."""
+    through the acceleration filter times the reflected inertia (torque), or linear-encoder
+    quantisation (position)."""
     if channel == "position":
         return (
             c.position_resolution_m

@@ -1,6 +1,5 @@
 """What identification reports: the contract JSON (``../shared/rig-log-format.md``) and the
-calibration
-that ``identify --update`` writes into a design file."""
+calibration that ``identify --update`` writes into a design file."""
 
 from __future__ import annotations
 

@@ -207,8 +207,7 @@ def _jackknife(prob: Problem, fit_fn):
 
 def _nl_jackknife(prob: Problem, effect: Effect, nl: float, others) -> float | None:
     """Jackknife spread of a fixed effect's nonlinear parameter: re-optimised with each time block
-    left out,
-    the other accepted effects refitted alongside."""
+    left out, the other accepted effects refitted alongside."""
     X_o, fixed_o = _assemble(prob, others)
     lo, hi = 0.8 * nl, 1.25 * nl
 
@@ -454,4 +453,21 @@ def _structure(prob: Problem, resid: np.ndarray, channel: str) -> str:
 
 
 def identify_logs(logs: Sequence[RigLog]) -> Diagnosis:
+    """Find the effects that the declared model lacks, from one or more logs of one rig.
+
+    Parameters
+    ----------
+    logs : sequence of RigLog
+        Logs read by :func:`designspace.identify.logs.read_log`; several logs share one set of
+        parameters.
+
+    Returns
+    -------
+    Diagnosis
+        The effects added with their parameters (under the contract's names, SI units: torques
+        [N m], stiffnesses [N/m], lengths [m], delays [s]), jackknife uncertainties and evidence;
+        every candidate's held-out score; the RMS error before and after per channel (torque
+        [N m], position [m]); and whether a residual is left that no effect explains.
+        :func:`designspace.identify.results.contract_json` turns it into the contract JSON.
+    """
     return diagnose(list(logs))

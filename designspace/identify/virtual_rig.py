@@ -10,14 +10,13 @@ a Dahl state (Coulomb level possibly speed- and position-dependent); the drive d
 sample
 time. Sensors: rotary encoder 131 072 counts/rev, linear encoder 2 um, noisy drive speed.
 
-Effect parameters (``effects`` mapping, names as in the log contract):
-coulomb {coulomb_Nm}, viscous {viscous_Nm_s_rad}, stribeck {static_extra_Nm, stribeck_speed_rad_s},
-presliding {sigma0_Nm_rad}, position_friction {seat_friction_N}, cogging {amplitude_Nm,
-periods_per_rev, phase_rad},
+Effect parameters (``effects`` mapping, names as in the log contract): coulomb {coulomb_Nm}, viscous
+{viscous_Nm_s_rad}, stribeck {static_extra_Nm, stribeck_speed_rad_s}, presliding {sigma0_Nm_rad},
+position_friction {seat_friction_N}, cogging {amplitude_Nm, periods_per_rev, phase_rad},
 torque_constant {K_m}, inertia {inertia_extra_kg_m2}, payload {seat_payload_kg}, spring
-{stiffness_N_m, preload_N},
-lever_length {lever_length_m}, backlash {backlash_m}, compliance {stiffness_N_m}, delay {delay_s};
-and, outside the library, pickup {frequency_Hz, amplitude_Nm} (added to the logged torque only).
+{stiffness_N_m, preload_N}, lever_length {lever_length_m}, backlash {backlash_m}, compliance
+{stiffness_N_m}, delay {delay_s}; and, outside the library, pickup {frequency_Hz, amplitude_Nm}
+(added to the logged torque only).
 """
 
 from __future__ import annotations

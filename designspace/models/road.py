@@ -50,15 +50,6 @@ def cosine_bump_profile(x_m, height_m: float, length_m: float, start_m: float = 
     return np.where(inside, 0.5 * height_m * (1 - np.cos(2 * np.pi * x / length_m)), 0.0)
 
 
-def cosine_bump_slope(x_m, height_m: float, length_m: float, start_m: float = 0.0):
-    """``dz/dx`` of :func:`cosine_bump_profile` [1]."""
-    x = np.asarray(x_m, dtype=float) - start_m
-    inside = (x >= 0) & (x <= length_m)
-    return np.where(
-        inside, 0.5 * height_m * (2 * np.pi / length_m) * np.sin(2 * np.pi * x / length_m), 0.0
-    )
-
-
 def stochastic_profile(
     length_m: float,
     dx_m: float,

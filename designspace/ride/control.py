@@ -2,9 +2,8 @@
 (FASr).
 
 The cost is ``sum(z_seat''^2 + q z_ss^2)``; FAS solves it exactly by the discrete Riccati equation
-with
-the cross term, FASr minimises its continuous expected value over two static gains on the stroke and
-the seat velocity (analytic gradient from two Lyapunov equations).
+with the cross term, FASr minimises its continuous expected value over two static gains on the
+stroke and the seat velocity (analytic gradient from two Lyapunov equations).
 """
 
 from __future__ import annotations
@@ -61,8 +60,8 @@ def _output_matrix_reduced() -> np.ndarray:
 
 def design_cost(model: RideModel, K: np.ndarray, q: float, W: float = 1.0) -> float:
     """Expected cost rate ``E[z_seat''^2 + q z_ss^2]`` of the continuous closed loop under
-    independent
-    white road velocities of intensity ``W`` (the design model: no delay). ``inf`` if unstable."""
+    independent white road velocities of intensity ``W`` (the design model: no delay). ``inf`` if
+    unstable."""
     Acl = model.A - model.B @ K
     if np.max(np.linalg.eigvals(Acl).real) >= 0:
         return math.inf
@@ -73,9 +72,8 @@ def design_cost(model: RideModel, K: np.ndarray, q: float, W: float = 1.0) -> fl
 
 def _projected_newton(fg, theta0, lo, hi, max_iter: int = 60, tol: float = 1e-8):
     """Minimise a smooth 2-D function on a box: Newton steps with a Hessian from differenced
-    analytic
-    gradients, projected onto the bounds, with Armijo backtracking; gradient steps where the Hessian
-    is not positive definite."""
+    analytic gradients, projected onto the bounds, with Armijo backtracking; gradient steps where
+    the Hessian is not positive definite."""
     theta = np.clip(np.asarray(theta0, dtype=float), lo, hi)
     f, g = fg(theta)
     for _ in range(max_iter):

@@ -1,11 +1,9 @@
 """Half-car + seat ride model (paper §2, Appendix A): parameters, state space, discretisation.
 
 States ``x`` (10): front tyre deflection, front unsprung velocity, rear tyre deflection, rear
-unsprung
-velocity, front and rear suspension deflections, body heave velocity, pitch rate, seat-suspension
-deflection ``z_ss`` and seat velocity. Inputs: actuator force ``u`` between seat and body at the
-seat
-position (positive pushes the seat up) and the road velocities ``w = [w_f, w_r]``.
+unsprung velocity, front and rear suspension deflections, body heave velocity, pitch rate,
+seat-suspension deflection ``z_ss`` and seat velocity. Inputs: actuator force ``u`` between seat and
+body at the seat position (positive pushes the seat up) and the road velocities ``w = [w_f, w_r]``.
 """
 
 from __future__ import annotations

@@ -12,8 +12,8 @@ from .model import I_VSEAT, I_ZSS, RideParameters, discretise, ride_model
 
 def simulate(params: RideParameters, K: np.ndarray, time_s, road_front_m, road_rear_m, dt_s=None):
     """Closed-loop response to given front and rear road profiles sampled on ``time_s`` (ZOH on the
-    road
-    velocity). Returns a tidy DataFrame with the eight quantities of the paper's Figures 4-5."""
+    road velocity). Returns a tidy DataFrame with the eight quantities of the paper's Figures
+    4-5."""
     import pandas as pd
 
     model = ride_model(params)
@@ -99,8 +99,8 @@ def stochastic_scenario(
 
 def requirements_from_simulations(sims, reserve: float = 1.25, source: str = "ride simulation"):
     """Peak stroke, stroke velocity, relative acceleration and actuator force (and the RMS force)
-    over a
-    set of simulations, times ``reserve``, as a :class:`~designspace.design.Requirements` object."""
+    over a set of simulations, times ``reserve``, as a :class:`~designspace.design.Requirements`
+    object."""
     from ..design.schema import Requirements
 
     if not reserve >= 1:

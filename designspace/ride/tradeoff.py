@@ -32,10 +32,35 @@ def comfort_tradeoff(
     controllers=("PAS", "FAS", "FASr"),
     progress=None,
 ):
-    """RMS seat acceleration (unweighted, Wk, Wf) and RMS stroke against q for FAS and FASr, and
-    against
-    the seat damping for PAS. Returns a tidy pandas DataFrame; ``progress(i, n)`` is called per
-    point."""
+    """The comfort-stroke trade-off: PAS over the seat damping, FAS and FASr over q (Figure 3).
+
+    Parameters
+    ----------
+    params : RideParameters, optional
+        Half-car + seat parameters; Appendix A when omitted.
+    road_class : str
+        ISO 8608 road class, ``"A"`` to ``"H"``.
+    q_values : array_like, optional
+        LQR weights on the stroke [1/s^4]; :func:`default_q_grid` when omitted.
+    passive_damping_N_s_m : array_like, optional
+        Passive seat dampings for PAS [N s/m]; 31 values from 1e2 to 1e5 when omitted.
+    correlation : {"delay", "none", "same"}
+        Rear road input: the front input delayed by the wheelbase (exact), uncorrelated, or the
+        same (delay ignored).
+    controllers : tuple of str
+        Which of ``"PAS"``, ``"FAS"``, ``"FASr"`` to sweep.
+    progress : callable, optional
+        ``progress(done, total)``, called after each point.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per point: ``controller``, ``q`` [1/s^4], ``seat_damping_N_s_m`` [N s/m],
+        ``rms_stroke_m`` [m], ``rms_seat_accel_m_s2`` and its ISO 2631 Wk and Wf weighted forms
+        [m/s^2], ``msdv_1h_m_s15`` [m/s^1.5], ``rms_stroke_velocity_m_s`` [m/s],
+        ``rms_actuator_force_N`` [N], ``rms_heave_accel_m_s2`` [m/s^2], ``stable`` and
+        ``gain_bound_active``.
+    """
     import pandas as pd
 
     params = params or RideParameters()
