@@ -9,12 +9,12 @@ from __future__ import annotations
 from pathlib import Path
 
 import pandas as pd
-import plotly.graph_objects as go
 import streamlit as st
 
 from designspace.catalogs import load_catalogs
 from designspace.design.evaluate import evaluate
 from designspace.design.schema import load_design, load_requirements
+from designspace.reporting.figures import envelope_figure
 
 ROOT = Path(__file__).resolve().parent.parent
 DESIGNS = sorted((ROOT / "designs").glob("*.yaml"))
@@ -64,25 +64,6 @@ checks = pd.DataFrame(res["checks"])[
 ]
 st.dataframe(checks, hide_index=True, use_container_width=True)
 
-env = res["envelope"]
-pos_mm = [1e3 * v for v in env["seat_position_m"]]
-fig = go.Figure()
-fig.add_scatter(x=pos_mm, y=env["force_max_N"], name="seat force at max torque")
-fig.add_scatter(x=pos_mm, y=env["force_rated_N"], name="seat force at rated torque")
-fig.add_hline(y=1000.0, line_dash="dash", annotation_text="requirement")
-fig.update_layout(
-    xaxis_title="seat position from centre [mm]",
-    yaxis_title="seat force [N]",
-    title="Force envelope (Eq. 9)",
-)
-st.plotly_chart(fig, use_container_width=True)
-fig2 = go.Figure()
-fig2.add_scatter(x=pos_mm, y=[a / 9.81 for a in env["accel_max_m_s2"]], name="at max torque")
-fig2.add_scatter(x=pos_mm, y=[a / 9.81 for a in env["accel_rated_m_s2"]], name="at rated torque")
-fig2.add_hline(y=1.0, line_dash="dash", annotation_text="1 g")
-fig2.update_layout(
-    xaxis_title="seat position from centre [mm]",
-    yaxis_title="seat acceleration [g]",
-    title="Acceleration envelope (Eq. 9)",
-)
-st.plotly_chart(fig2, use_container_width=True)
+req = load_requirements(None)
+for panel in ("force", "accel"):
+    st.plotly_chart(envelope_figure(panel, res["envelope"], req), use_container_width=True)

@@ -4,9 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import numpy as np
 import pandas as pd
-import plotly.graph_objects as go
 import streamlit as st
 import yaml
 
@@ -15,6 +13,7 @@ from designspace.design.evaluate import evaluate
 from designspace.design.export import export_dict
 from designspace.design.schema import design_from_dict, load_design
 from designspace.errors import DesignspaceError
+from designspace.reporting.figures import envelope_figure
 
 ROOT = Path(__file__).resolve().parents[2]
 st.set_page_config(page_title="Design explorer", layout="wide")
@@ -70,37 +69,8 @@ st.dataframe(
     hide_index=True,
     use_container_width=True,
 )
-env = ev.envelope
-pos = np.asarray(env["seat_position_m"]) * 1e3
-c1, c2, c3 = st.columns(3)
-f1 = go.Figure(
-    [
-        go.Scatter(x=pos, y=env["force_max_N"], name="max torque"),
-        go.Scatter(x=pos, y=env["force_rated_N"], name="rated torque"),
-    ]
-)
-f1.add_hline(y=ev.requirements.seat_force_N, line_dash="dash", annotation_text="requirement")
-f1.update_layout(title="Seat force (Eq. 9)", xaxis_title="seat position [mm]", yaxis_title="N")
-c1.plotly_chart(f1, use_container_width=True)
-f2 = go.Figure(
-    [
-        go.Scatter(x=pos, y=np.asarray(env["accel_max_m_s2"]) / 9.81, name="max torque"),
-        go.Scatter(x=pos, y=np.asarray(env["accel_rated_m_s2"]) / 9.81, name="rated torque"),
-    ]
-)
-f2.add_hline(
-    y=ev.requirements.seat_accel_m_s2 / 9.81, line_dash="dash", annotation_text="requirement"
-)
-f2.update_layout(
-    title="Seat acceleration (Eq. 9)", xaxis_title="seat position [mm]", yaxis_title="g"
-)
-c2.plotly_chart(f2, use_container_width=True)
-f3 = go.Figure([go.Scatter(x=pos, y=env["frequency_high_Hz"], name="drivetrain mode")])
-f3.add_hline(y=ev.requirements.bandwidth_Hz, line_dash="dash", annotation_text="bandwidth")
-f3.update_layout(
-    title="Drivetrain mode (Eq. 12)", xaxis_title="seat position [mm]", yaxis_title="Hz"
-)
-c3.plotly_chart(f3, use_container_width=True)
+for col, panel in zip(st.columns(3), ("force", "accel", "frequency")):
+    col.plotly_chart(envelope_figure(panel, ev.envelope, ev.requirements), use_container_width=True)
 st.download_button(
     "Download design (YAML, with provenance)",
     yaml.safe_dump(export_dict(design, None, cats), sort_keys=False),

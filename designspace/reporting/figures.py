@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..constants import GRAVITY_M_S2
+
 
 def tradeoff_figure(df, measure: str = "rms_seat_accel_m_s2"):
     """Plotly figure like the paper's Figure 3: RMS seat acceleration against RMS stroke."""
@@ -87,5 +89,41 @@ def residual_figure(diag):
     fig.update_layout(
         height=380 * max(1, len(channels)),
         title="Residual (measured - model) before and after the added effects",
+    )
+    return fig
+
+
+# ----------------------------------------------------------------------------- design envelopes
+_ENVELOPE_PANELS = {
+    # name: (title, y-axis title, [(envelope key, trace label)], requirement attribute, scale)
+    "force": ("Seat force (Eq. 9)", "seat force [N]",
+              [("force_max_N", "max torque"), ("force_rated_N", "rated torque")],
+              "seat_force_N", 1.0),
+    "accel": ("Seat acceleration (Eq. 9)", "seat acceleration [g]",
+              [("accel_max_m_s2", "max torque"), ("accel_rated_m_s2", "rated torque")],
+              "seat_accel_m_s2", 1 / GRAVITY_M_S2),
+    "frequency": ("Drivetrain mode (Eq. 12)", "frequency [Hz]",
+                  [("frequency_high_Hz", "drivetrain mode")], "bandwidth_Hz", 1.0),
+}  # fmt: skip
+
+
+def envelope_figure(panel: str, envelope: dict, requirements, name: str | None = None):
+    """One envelope over the stroke (force, acceleration or drivetrain mode) and its requirement.
+
+    ``envelope`` is :func:`designspace.design.evaluate.envelope` output (or its JSON form);
+    ``requirements`` a :class:`~designspace.design.schema.Requirements`.
+    """
+    import plotly.graph_objects as go
+
+    title, y_title, traces, req_attr, scale = _ENVELOPE_PANELS[panel]
+    pos_mm = np.asarray(envelope["seat_position_m"], dtype=float) * 1e3
+    fig = go.Figure()
+    for key, label in traces:
+        y = np.asarray(envelope[key], dtype=float) * scale
+        fig.add_scatter(x=pos_mm, y=y, name=label if name is None else f"{name}: {label}")
+    fig.add_hline(y=getattr(requirements, req_attr) * scale, line_dash="dash",
+                  annotation_text="requirement")  # fmt: skip
+    fig.update_layout(
+        title=title, xaxis_title="seat position from centre [mm]", yaxis_title=y_title
     )
     return fig
