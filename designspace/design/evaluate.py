@@ -20,6 +20,8 @@ from ..errors import CatalogError, DesignError
 from ..models import _math as _m
 from ..models import drive, loads, spindle, spring, stiffness
 from ..models.mechanisms import get_mechanism
+from .checks import check_specs, reduce_value
+from .duty import DutyCycle, duty_from_requirements
 from .schema import Design, Requirements
 
 N_POINTS = 41
@@ -55,6 +57,26 @@ class DesignParameters:
     near_bearing_at_low: bool
     torque_constant: float = 1.0  # K_m (calibration); delivered torque = K_m * reference
     coulomb_friction_Nm: float = 0.0  # identified Coulomb friction at the motor shaft (calibration)
+    # for the checks (design.checks) and the search
+    motor_max_speed_rad_s: float = math.inf
+    motor_flange_m: float = math.nan  # nan: not in the catalogue
+    motor_mass_kg: float = math.nan
+    screw_nominal_diameter_m: float = math.nan
+    screw_dynamic_load_N: float = math.nan
+    screw_nut_length_m: float = math.nan
+    screw_max_speed_rad_s: float = math.nan
+    screw_threaded_length_m: float = math.nan
+    screw_length_m: float = math.nan
+    screw_mounting: str = "fixed_supported"
+    thread_runout_m: float = 0.0
+    coupling_rated_torque_Nm: float = math.nan
+    spring_wire_diameter_m: float = math.nan
+    spring_coil_diameter_m: float = math.nan
+    spring_active_coils: float = math.nan
+    spring_arm_length_m: float = math.nan
+    spring_yield_Pa: float = math.nan
+    spring_density_kg_m3: float = math.nan
+    backlash_m: float = 0.0
 
     def as_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -143,8 +165,40 @@ def resolve(design: Design, catalogs: Catalogs | None = None) -> DesignParameter
         extra_compliance_m_N=extra,
         near_bearing_at_low=(st.nut_near_bearing_at == "low"),
         torque_constant=_calibrated(cal, "torque_constant", ("K_m",), 1.0),
+        motor_max_speed_rad_s=motor["max_speed_rad_s"],
+        motor_flange_m=motor.get("flange_m", math.nan),
+        motor_mass_kg=_first(
+            motor, ("mass_brake_kg", "mass_kg") if p.motor_brake else ("mass_kg",)
+        ),
+        screw_nominal_diameter_m=screw["nominal_diameter_m"],
+        screw_dynamic_load_N=screw["dynamic_load_N"],
+        screw_nut_length_m=screw["nut_length_m"],
+        screw_max_speed_rad_s=screw["max_speed_rad_s"],
+        screw_threaded_length_m=g.screw_threaded_length_m,
+        screw_length_m=g.screw_length_m,
+        screw_mounting=st.screw_mounting,
+        thread_runout_m=st.thread_runout_m,
+        coupling_rated_torque_Nm=coup["rated_torque_Nm"],
+        spring_wire_diameter_m=sp.wire_diameter_m,
+        spring_coil_diameter_m=sp.coil_diameter_m,
+        spring_active_coils=sp.active_coils,
+        spring_arm_length_m=sp.arm_length_m,
+        spring_yield_Pa=mat["yield_strength_Pa"],
+        spring_density_kg_m3=mat["density_kg_m3"],
+        backlash_m=loads.backlash_m(
+            [catalogs["bearings"][j.bearing]["clearance_max_m"] * j.count for j in design.joints]
+        ),
         coulomb_friction_Nm=_calibrated(cal, "coulomb", ("total_coulomb_Nm", "coulomb_Nm"), 0.0),
     )
+
+
+def _first(part, keys, default=math.nan):
+    """The first of ``keys`` that the catalogue row gives (optional columns may be empty)."""
+    for key in keys:
+        v = part.get(key)
+        if v is not None:
+            return v
+    return default
 
 
 def _calibrated(
@@ -345,6 +399,7 @@ def evaluate(
     requirements: Requirements | None = None,
     catalogs: Catalogs | None = None,
     n_points: int = N_POINTS,
+    duty: DutyCycle | None = None,
 ) -> Evaluation:
     """Evaluate a design against the requirements: envelope over the stroke plus every check.
 
@@ -358,6 +413,9 @@ def evaluate(
         The bundled catalogues when omitted.
     n_points : int
         Points over the stroke for the envelope [-].
+    duty : DutyCycle, optional
+        The duty cycle to size the drive against; the corner points of the requirements' peaks
+        (:func:`~designspace.design.duty.duty_from_requirements`) when omitted.
 
     Returns
     -------
@@ -370,10 +428,8 @@ def evaluate(
     req = requirements or Requirements()
     p = resolve(design, catalogs)
     env = envelope(p, req, n_points)
+    duty = duty if duty is not None else duty_from_requirements(req)
     screw = catalogs["ball_screws"][design.parts.ball_screw]
-    coup = catalogs["couplings"][design.parts.coupling]
-    motor = catalogs["servomotors"][design.parts.motor]
-    mat = catalogs["materials"][design.parts.spring_material]
     g, sp = design.geometry, design.spring
     mech = get_mechanism(design.mechanism)
 
@@ -393,147 +449,17 @@ def evaluate(
     sigma = spring.torsion_spring_stress_Pa(
         f_spring_max, sp.arm_length_m, sp.wire_diameter_m, sp.coil_diameter_m
     )
-    backlash = loads.backlash_m(
-        [catalogs["bearings"][j.bearing]["clearance_max_m"] * j.count for j in design.joints]
-    )
-    screw_max_speed = screw["max_speed_rad_s"]
     crit = spindle.critical_speed_rad_s(
         screw["core_diameter_m"], g.screw_length_m, design.stiffness.screw_mounting
     )
     footprint = float(mech.footprint(g.seat_height_low_m, g.lever_length_m))
     a_max = np.asarray(env["accel_max_m_s2"])
     covered = float(np.mean(a_max >= req.seat_accel_m_s2))
-    threaded_needed = nut_travel + screw["nut_length_m"] + 2 * design.stiffness.thread_runout_m
-
     checks = [
-        _check("suspension stroke", stroke, req.stroke_m, "m", ">="),
-        _check(
-            "seat force at max torque, lowest over stroke (Eq. 9)",
-            np.min(env["force_max_N"]),
-            req.seat_force_N,
-            "N",
-            ">=",
-        ),
-        _check(
-            "seat acceleration at max torque, lowest over stroke (Eq. 9)",
-            np.min(a_max),
-            req.seat_accel_m_s2,
-            "m/s^2",
-            ">=",
-            note=f"required acceleration reached over {covered:.0%} of the stroke",
-        ),
-        _check(
-            "required motor torque (Eq. 8, no inertia)", torque_req, p.max_torque_Nm, "N m", "<="
-        ),
-        _check("required motor speed (Eq. 7)", omega_req, p.rated_speed_rad_s, "rad/s", "<="),
-        _check(
-            "spindle speed against its permissible speed",
-            omega_req,
-            req.spindle_speed_fraction * screw_max_speed,
-            "rad/s",
-            "<=",
-            note=f"{req.spindle_speed_fraction:.0%} of the catalogue maximum",
-        ),
-        _check(
-            "spindle critical speed margin",
-            omega_req,
-            req.critical_speed_fraction * crit,
-            "rad/s",
-            "<=",
-            note=f"critical speed {crit:.0f} rad/s ({design.stiffness.screw_mounting})",
-        ),
-        _check(
-            "spindle load factor C_dyn / F_act,req",
-            spindle.load_factor(screw["dynamic_load_N"], f_act_req),
-            req.spindle_load_factor_min,
-            "1",
-            ">=",
-        ),
-        _check(
-            "spindle threaded length",
-            threaded_needed,
-            g.screw_threaded_length_m,
-            "m",
-            "<=",
-            note="nut travel + nut length + thread run-out",
-        ),
-        _check(
-            "nut acceleration at required seat motion",
-            np.max(env["nut_accel_required_m_s2"]),
-            req.nut_accel_max_m_s2,
-            "m/s^2",
-            "<=",
-            severity="advisory",
-            note="preferably below 1 g (§3.1.2, Zou et al.)",
-        ),
-        _check(
-            "coupling rated torque against motor max torque",
-            coup["rated_torque_Nm"],
-            p.max_torque_Nm,
-            "N m",
-            ">=",
-        ),
-        _check(
-            "spring total stiffness",
-            k_total,
-            [
-                req.spring_stiffness_N_m * (1 - req.spring_stiffness_tolerance),
-                req.spring_stiffness_N_m * (1 + req.spring_stiffness_tolerance),
-            ],
-            "N/m",
-            "within",
-        ),
-        _check(
-            "spring stress at largest deflection (Eq. 11 with q)",
-            sigma,
-            req.spring_stress_fraction * mat["yield_strength_Pa"],
-            "Pa",
-            "<=",
-        ),
-        _check(
-            "drivetrain mode, lowest over stroke (Eq. 12)",
-            np.min(env["frequency_high_Hz"]),
-            req.bandwidth_Hz,
-            "Hz",
-            ">=",
-        ),
-        _check("backlash estimate (joint clearances)", backlash, req.backlash_max_m, "m", "<="),
-        _check(
-            "installation height",
-            g.seat_height_high_m + req.joint_allowance_m,
-            req.installation_height_m,
-            "m",
-            "<=",
-        ),
-        _check(
-            "installation length (both mechanisms)", footprint, req.installation_length_m, "m", "<="
-        ),
+        _check(c.name, reduce_value(c), c.limit, c.unit, c.comparison, c.severity, c.note)
+        for c in check_specs(p.as_dict(), env, req, duty)
     ]
-    flange = motor.get("flange_m")  # None where the catalogue does not give it
-    if flange is not None:
-        checks.append(
-            _check(
-                "motor flange within installation height",
-                flange,
-                req.installation_height_m,
-                "m",
-                "<=",
-            )
-        )
-    if req.seat_force_rms_N is not None:
-        rms_torque = drive.motor_torque_Nm(
-            req.seat_force_rms_N / float(np.min(env["transmission_ratio"])), p.lead_m, p.efficiency
-        )
-        checks.append(
-            _check(
-                "RMS motor torque (thermal)",
-                rms_torque,
-                p.rated_torque_Nm,
-                "N m",
-                "<=",
-                note="RMS seat force at the lowest transmission ratio",
-            )
-        )
+    backlash = p.backlash_m
 
     lever = mech.lever_loads_N(f_seat_max, f_act_max, phi_min)
     figures = {

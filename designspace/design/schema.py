@@ -167,6 +167,21 @@ class Design(_Frozen):
         return hash(self.model_dump_json())
 
 
+class DutyCycleSpec(_Frozen):
+    """How to regenerate the duty cycle from the ride model (deterministic and seeded)."""
+
+    source: Literal["ride"] = "ride"
+    controller: Literal["PAS", "FAS", "FASr"] = "FAS"
+    q: float = Field(1e4, gt=0, description="the paper's q as printed [1/s^4 or per g^2]")
+    q_scaling: Literal["si", "per_g2"] = "per_g2"
+    road_class: str = Field("C", pattern="^[A-Ha-h]$")
+    speed_m_s: float = Field(15.0, gt=0, le=100)
+    duration_s: float = Field(20.0, gt=0, le=3600)
+    seed: int = 0
+    bump_height_m: float = Field(0.10, gt=0, le=1)
+    bump_frequencies_Hz: tuple[float, ...] = (10.0,)
+
+
 class Requirements(_Frozen):
     """Table 1 (paper §2.2-2.3) and the extra checks; the defaults are the paper's values."""
 
@@ -217,6 +232,28 @@ class Requirements(_Frozen):
     )
     critical_speed_fraction: float = Field(
         0.8, gt=0, le=1, description="allowed fraction of the critical speed [1]"
+    )
+    # drive sizing the way servo vendors' tools do it (catalog-facts.md §8) and the spindle life
+    torque_speed_margin: float = Field(
+        0.10, ge=0, lt=1, description="margin under the motor's torque-speed limit [1]"
+    )
+    inertia_ratio_max: float = Field(
+        10.0, gt=0, le=1000, description="load-to-rotor inertia ratio, advisory limit [1]"
+    )
+    screw_dn_max_mm_rpm: float = Field(
+        90000.0, gt=0, le=1e6, description="DN limit, ground screws (HIWIN §3.7.6) [mm rpm]"
+    )
+    buckling_fraction: float = Field(
+        0.5, gt=0, le=1, description="allowed fraction of the buckling load (HIWIN §3.7.4) [1]"
+    )
+    screw_life_min_h: float = Field(
+        6000.0,
+        gt=0,
+        le=1e6,
+        description="spindle L10 life in operating hours (assumed: 300 000 km at 50 km/h) [h]",
+    )
+    duty_cycle: DutyCycleSpec | None = Field(
+        None, description="ride simulation that gives the duty cycle (requirements --from-ride)"
     )
 
 

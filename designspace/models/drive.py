@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import math
 
+from . import _math as m
+
 
 def spindle_ratio_rad_m(lead_m):
     """``i = 2 pi / P_h`` [rad/m] (paper: ``i = 1/P_h`` in revolutions)."""
@@ -109,3 +111,34 @@ def locked_stiffness(
     dx_net = dx - lock_deflection_m / r
     force = 2 * torque_constant * torque_ref_amplitude_Nm * spindle_ratio_rad_m(lead_m)
     return dx, dx_net, force, force / dx_net
+
+
+def motor_torque_limit_Nm(
+    speed_rad_s, max_torque_Nm, rated_torque_Nm, rated_speed_rad_s, max_speed_rad_s
+):
+    """Intermittent torque-speed limit of a servomotor [N m].
+
+    The peak torque up to the rated speed, then a straight line down to the rated torque at the
+    maximum speed (and on below it past the maximum speed). An approximation: the catalogues give
+    the four corner values, not the curves (``catalog-facts.md`` §1, §8).
+    """
+    slope = (max_torque_Nm - rated_torque_Nm) / (max_speed_rad_s - rated_speed_rad_s)
+    return m.fmin(
+        max_torque_Nm + 0 * speed_rad_s,
+        max_torque_Nm - slope * (m.fabs(speed_rad_s) - rated_speed_rad_s),
+    )
+
+
+def motor_torque_for_seat_load_Nm(
+    seat_force_N, ratio, nut_accel_m_s2, lead_m, efficiency, carrier_mass_kg, drive_inertia_kg_m2
+):
+    """Eq. 9 solved for the torque: ``M = (F_seat / r + (m_mech + J_tot i^2) x'') / (i eta)`` [N m].
+
+    ``x''`` is the nut acceleration along the direction in which the nut moves when the seat
+    rises; the efficiency divides in both power directions (conservative).
+    """
+    i = spindle_ratio_rad_m(lead_m)
+    return (
+        seat_force_N / ratio
+        + actuator_side_mass_kg(carrier_mass_kg, drive_inertia_kg_m2, lead_m) * nut_accel_m_s2
+    ) / (i * efficiency)

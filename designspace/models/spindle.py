@@ -43,3 +43,8 @@ def load_factor(dynamic_load_N, axial_force_N):
 def dn_value(nominal_diameter_m, speed_rad_s):
     """``DN = d[mm] n[rpm]`` [mm rpm]."""
     return nominal_diameter_m * 1e3 * speed_rad_s * 60 / (2 * math.pi)
+
+
+def l10_life_revolutions(dynamic_load_N, mean_axial_force_N):
+    """ISO 3408-5 nominal life ``L10 = (C_a / F_m)^3 10^6`` [revolutions]."""
+    return (dynamic_load_N / mean_axial_force_N) ** 3 * 1e6
