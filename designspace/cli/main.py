@@ -11,6 +11,7 @@ from ..errors import DesignspaceError
 from ..reporting.format import fmt as _fmt
 from . import identify as _identify_cli
 from . import ride as _ride_cli
+from . import search as _search_cli
 
 
 def _print_table(headers: list[str], rows: list[list], title: str | None = None) -> None:
@@ -38,7 +39,7 @@ def cmd_evaluate(args) -> int:
     catalogs = load_catalogs(args.catalogs)
     design = load_design(args.design)
     req = load_requirements(args.requirements)
-    ev = evaluate(design, req, catalogs)
+    ev = evaluate(design, req, catalogs, duty=_duty(req))
     if args.json:
         json.dump(ev.to_json_dict(), sys.stdout, indent=1)
         sys.stdout.write("\n")
@@ -84,14 +85,51 @@ def cmd_reproduce(args) -> int:
 
 
 def cmd_export(args) -> int:
+    from ..catalogs import load_catalogs
     from ..design.export import export_yaml
     from ..design.schema import load_design, load_requirements
+    from ..errors import DesignError
+    from ..files import atomic_write_text, dump_yaml
 
+    if args.study is not None or args.trial is not None:
+        from ..reporting.search_report import trial_export
+        from ..search import jobs
+
+        if args.design is not None:
+            raise DesignError("export: give a design file or --study/--trial, not both")
+        if args.study is None or args.trial is None:
+            raise DesignError("export: --study and --trial go together")
+        study = jobs.load_study(jobs.open_storage(args.storage), args.study)
+        data = trial_export(
+            study, jobs.trial_by_number(study, args.trial), load_catalogs(args.catalogs)
+        )
+        path = atomic_write_text(
+            args.output, "# designspace design export (SI units)\n" + dump_yaml(data)
+        )
+        print(path)
+        return 0
+    if args.design is None:
+        raise DesignError("export: give a design file, or --study and --trial")
+    req = load_requirements(args.requirements)
     path = export_yaml(
-        load_design(args.design), args.output, load_requirements(args.requirements), seed=args.seed
+        load_design(args.design),
+        args.output,
+        req,
+        load_catalogs(args.catalogs),
+        seed=args.seed,
+        duty=_duty(req),
     )
     print(path)
     return 0
+
+
+def _duty(req):
+    """The ride duty cycle of requirements that carry one (``requirements --from-ride``)."""
+    if req.duty_cycle is None:
+        return None
+    from ..ride.scenarios import duty_cycle
+
+    return duty_cycle(req.duty_cycle)
 
 
 def cmd_catalog(args) -> int:
@@ -149,7 +187,10 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser(
         "export", help="export a design with its evaluation summary and provenance (YAML)"
     )
-    p.add_argument("design")
+    p.add_argument("design", nargs="?", default=None, help="a design file (or --study and --trial)")
+    p.add_argument("--storage", default=None, help="study storage URL (default: the local store)")
+    p.add_argument("--study", default=None, help="export a trial of this study")
+    p.add_argument("--trial", type=int, default=None, help="the trial number (designspace pareto)")
     p.add_argument("-o", "--output", required=True)
     p.add_argument("--requirements", default=None)
     p.add_argument("--seed", type=int, default=None, help="search seed to record")
@@ -162,6 +203,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     _ride_cli.register(sub)
     _identify_cli.register(sub)
+    _search_cli.register(sub)
     return ap
 
 

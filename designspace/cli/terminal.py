@@ -13,12 +13,23 @@ def progress(label: str):
     if not sys.stderr.isatty():
         yield None
         return
-    from rich.progress import Progress
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
-    bar = Progress(transient=True)
+    bar = Progress(
+        TextColumn("{task.description}"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TimeElapsedColumn(),
+        TextColumn("{task.fields[info]}"),
+        transient=True,
+    )
     bar.start()
-    task = bar.add_task(label, total=1)
+    task = bar.add_task(label, total=1, info="")
+
+    def update(done, total, info=""):
+        bar.update(task, completed=done, total=total, info=info)
+
     try:
-        yield lambda done, total: bar.update(task, completed=done, total=total)
+        yield update
     finally:
         bar.stop()

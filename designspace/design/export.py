@@ -15,6 +15,7 @@ from typing import Any
 from .. import __version__
 from ..catalogs import Catalogs, load_catalogs
 from ..files import atomic_write_text, dump_yaml
+from .duty import DutyCycle
 from .evaluate import evaluate
 from .schema import Design, Requirements
 
@@ -23,10 +24,12 @@ def export_dict(
     design: Design,
     requirements: Requirements | None = None,
     catalogs: Catalogs | None = None,
+    duty: DutyCycle | None = None,
     **search_info: Any,
 ) -> dict:
+    """The design file with its evaluation summary and provenance (a valid design file)."""
     catalogs = catalogs or load_catalogs()
-    ev = evaluate(design, requirements, catalogs)
+    ev = evaluate(design, requirements, catalogs, duty=duty)
     data = design.model_dump(mode="json")
     data["provenance"] = {
         **(design.provenance or {}),
@@ -37,6 +40,15 @@ def export_dict(
         "requirements": ev.requirements.model_dump(mode="json"),
         "checks_passed": ev.passed,
         "failed_checks": [c.name for c in ev.checks if not c.passed and c.severity == "required"],
+        "evaluation": {
+            c.name: {
+                "value": c.as_dict()["value"],
+                "limit": c.as_dict()["limit"],
+                "unit": c.unit,
+                "passed": bool(c.passed),
+            }
+            for c in ev.checks
+        },
         **{k: v for k, v in search_info.items() if v is not None},
     }
     return data

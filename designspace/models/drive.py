@@ -122,7 +122,9 @@ def motor_torque_limit_Nm(
     maximum speed (and on below it past the maximum speed). An approximation: the catalogues give
     the four corner values, not the curves (``catalog-facts.md`` §1, §8).
     """
-    slope = (max_torque_Nm - rated_torque_Nm) / (max_speed_rad_s - rated_speed_rad_s)
+    # a motor whose max speed is its rated speed: a vertical drop there
+    span = m.fmax(max_speed_rad_s - rated_speed_rad_s, 1e-3 + 0 * max_speed_rad_s)
+    slope = (max_torque_Nm - rated_torque_Nm) / span
     return m.fmin(
         max_torque_Nm + 0 * speed_rad_s,
         max_torque_Nm - slope * (m.fabs(speed_rad_s) - rated_speed_rad_s),

@@ -18,16 +18,13 @@ from ..catalogs import Catalogs, load_catalogs
 from ..constants import GRAVITY_M_S2 as G
 from ..constants import RPM_PER_RAD_S as RPM
 from ..design.evaluate import envelope, evaluate, resolve
+from ..design.paper import DESIGN1, DESIGN2
 from ..design.schema import Requirements, load_design
 from ..models import drive, spring, stiffness
 from ..models.mechanisms import KEMPE, SCOTT_RUSSELL
 
 TOLERANCE = 0.03
 ROOT = Path(__file__).resolve().parents[2]
-DESIGNS_DIR = ROOT / "designs"
-# the paper's two designs, one file per mechanism: designs/design<N>_<mechanism name>.yaml
-DESIGN1 = DESIGNS_DIR / f"design1_{SCOTT_RUSSELL.name}.yaml"
-DESIGN2 = DESIGNS_DIR / f"design2_{KEMPE.name}.yaml"
 
 
 @dataclass(frozen=True)

@@ -128,3 +128,38 @@ def requirements_from_simulations(sims, reserve: float = 1.25, source: str = "ri
         "peak_actuator_force_N": force,
         "rms_actuator_force_N": rms,
     }
+
+
+def duty_cycle(spec, params: RideParameters | None = None):
+    """The duty cycle a requirements file's ``duty_cycle`` block stands for (deterministic, seeded).
+
+    The bump(s) and the ISO 8608 road of ``spec`` (a :class:`~designspace.design.schema.DutyCycleSpec`)
+    simulated with its controller; the samples are the seat-suspension stroke, its velocity and
+    acceleration and the actuator force, one after the other in time.
+    """
+    from ..design.duty import duty_from_series
+    from .control import controller_gain, q_from_paper
+
+    params = (params or RideParameters()).with_(speed_m_s=spec.speed_m_s)
+    K = controller_gain(params, spec.controller, q_from_paper(spec.q, spec.q_scaling))
+    frames = []
+    for f in spec.bump_frequencies_Hz:
+        t, fr, rr = bump_scenario(params, spec.bump_height_m, frequency_Hz=f)
+        frames.append(simulate(params, K, t, fr, rr))
+    t, fr, rr = stochastic_scenario(
+        params, spec.road_class.upper(), spec.duration_s, seed=spec.seed
+    )
+    frames.append(simulate(params, K, t, fr, rr))
+    offset, cols = 0.0, {k: [] for k in ("t", "z", "v", "a", "f")}
+    for d in frames:
+        tt = d["time_s"].to_numpy()
+        cols["t"].append(tt + offset)
+        offset += tt[-1] + (tt[1] - tt[0])
+        cols["z"].append(d["stroke_m"].to_numpy())
+        cols["v"].append(d["stroke_velocity_m_s"].to_numpy())
+        cols["a"].append(d["stroke_accel_m_s2"].to_numpy())
+        cols["f"].append(d["actuator_force_N"].to_numpy())
+    c = {k: np.concatenate(v) for k, v in cols.items()}
+    src = (f"ride: {spec.controller} q={spec.q:g} ({spec.q_scaling}), {spec.speed_m_s:g} m/s, class "
+           f"{spec.road_class}, bumps {spec.bump_height_m:g} m")  # fmt: skip
+    return duty_from_series(c["t"], c["z"], c["v"], c["a"], c["f"], src)

@@ -1,0 +1,175 @@
+"""CLI: ``optimize`` (run or resume a study), ``worker`` (join one), ``pareto`` (its front)."""
+
+from __future__ import annotations
+
+import json
+import sys
+
+from .terminal import progress
+
+
+def _bar_update(update):
+    def show(s: dict):
+        if update is not None and s.get("target"):
+            update(
+                s["trials_complete"],
+                s["target"],
+                f"{s['feasible']} feasible, HV {s['hypervolume']:.4g}",
+            )
+
+    return show
+
+
+def cmd_optimize(args) -> int:
+    from ..catalogs import load_catalogs
+    from ..design.schema import load_requirements
+    from ..reporting.search_report import front_rows, infeasible_report, print_front
+    from ..search import jobs
+
+    mechanisms = None if args.mechanism == "both" else (args.mechanism,)
+    if mechanisms:
+        from ..models.mechanisms import get_mechanism
+
+        try:
+            get_mechanism(args.mechanism)
+        except Exception as exc:
+            raise jobs.SearchError(f"--mechanism: {exc}") from None
+    req = load_requirements(args.requirements)
+    cats = load_catalogs(args.catalogs)
+    name = args.study or f"designspace-{args.method}-seed{args.seed}"
+    with progress("trials") as update:
+        summary = jobs.run(
+            args.storage,
+            name,
+            args.trials,
+            method=args.method,
+            seed=args.seed,
+            workers=args.workers,
+            requirements=req,
+            mechanisms=mechanisms,
+            catalogs=cats,
+            heartbeat_s=args.heartbeat_s,
+            progress=_bar_update(update),
+        )
+    study = jobs.load_study(jobs.open_storage(args.storage), name)
+    rows = front_rows(study, cats)
+    if args.json:
+        json.dump(
+            {"summary": summary, "front": rows}
+            if rows
+            else {"summary": summary, **infeasible_report(study)},
+            sys.stdout,
+            indent=1,
+        )
+        sys.stdout.write("\n")
+    else:
+        print(
+            f"study {name}: {summary['trials_complete']} trials, {summary['feasible']} feasible, "
+            f"hypervolume {summary['hypervolume']:.4g} (storage {jobs._safe(jobs.storage_url(args.storage))})"
+        )
+        if rows:
+            print_front(rows)
+        else:
+            rep = infeasible_report(study)
+            print("no feasible design: " + rep["message"])
+            for d in rep["least_violation"]:
+                print(
+                    f"  trial {d['trial']} ({d['mechanism']}): violation {d['violation']:.3g}; "
+                    f"binding: {', '.join(d['binding'])}"
+                )
+    return 0 if rows else 1
+
+
+def cmd_worker(args) -> int:
+    from ..search import jobs
+
+    jobs.worker(args.storage, args.study, args.trials, args.seed, args.heartbeat_s)
+    return 0
+
+
+def cmd_pareto(args) -> int:
+    from ..catalogs import load_catalogs
+    from ..reporting.search_report import front_rows, infeasible_report, print_front
+    from ..search import jobs
+
+    study = jobs.load_study(jobs.open_storage(args.storage), args.study)
+    rows = front_rows(study, load_catalogs(args.catalogs), with_design=args.json)
+    if args.json:
+        json.dump(rows, sys.stdout, indent=1)
+        sys.stdout.write("\n")
+    elif rows:
+        print_front(rows)
+    else:
+        print("no feasible design: " + infeasible_report(study)["message"])
+    return 0 if rows else 1
+
+
+def _positive(text: str) -> int:
+    import argparse
+
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+    if v <= 0:
+        raise argparse.ArgumentTypeError(f"{v} must be at least 1")
+    return v
+
+
+def register(sub) -> None:
+    from ..search.optuna_search import METHODS
+
+    def storage(p):
+        p.add_argument(
+            "--storage",
+            default=None,
+            help="sqlite:///FILE (default .designspace/studies.db) or postgresql://USER@HOST/DB",
+        )
+
+    p = sub.add_parser(
+        "optimize", help="search the catalogues for the best designs (an Optuna study)"
+    )
+    p.add_argument(
+        "--requirements", default=None, help="requirements YAML (default: the paper's Table 1)"
+    )
+    p.add_argument(
+        "--mechanism", default="both", help="both, or one mechanism (scott_russell, kempe, ...)"
+    )
+    p.add_argument(
+        "--trials", type=_positive, required=True, help="complete trials the study should have"
+    )
+    p.add_argument("--seed", type=int, default=0)
+    storage(p)
+    p.add_argument("--study", default=None, help="study name (default: from method and seed)")
+    p.add_argument("--workers", type=_positive, default=1, help="worker processes on this machine")
+    p.add_argument(
+        "--method",
+        choices=METHODS,
+        default="nlp",
+        help="nlp: Optuna + CasADi/IPOPT geometry (default); plain: Optuna alone; random",
+    )
+    p.add_argument(
+        "--heartbeat-s", type=_positive, default=None, help="worker heartbeat interval [s]"
+    )
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=cmd_optimize)
+
+    p = sub.add_parser(
+        "worker", help="join a study as one more worker (any machine that reaches the storage)"
+    )
+    storage(p)
+    p.add_argument("--study", required=True)
+    p.add_argument("--trials", type=_positive, required=True)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--heartbeat-s", type=_positive, default=None)
+    p.set_defaults(func=cmd_worker)
+
+    p = sub.add_parser("pareto", help="print a study's Pareto front")
+    storage(p)
+    p.add_argument("--study", required=True)
+    p.add_argument(
+        "--json",
+        action="store_true",
+        help="objects with trial, mechanism, objectives, feasible, design",
+    )
+    p.set_defaults(func=cmd_pareto)

@@ -1,0 +1,144 @@
+"""Search results for people: the front as rows and tables, the no-feasible-design report, figures,
+and ``docs/search.md`` (the paper's designs against the front)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from ..catalogs import Catalogs
+from ..design.export import export_dict
+from ..search import jobs
+from ..search.problem import LABELS, OBJECTIVES
+from ..search.space import DesignSpace, Point
+from .format import fmt
+
+
+def _space(study, catalogs: Catalogs) -> DesignSpace:
+    return jobs.problem_for(study, catalogs).space
+
+
+def trial_design(study, trial, catalogs: Catalogs):
+    """The design file of a trial (the point it evaluated, through the study's space)."""
+    space = _space(study, catalogs)
+    pt = Point(**trial.user_attrs["point"])
+    return space, space.design(pt, name=f"{study.study_name}_trial{trial.number}")
+
+
+def trial_export(study, trial, catalogs: Catalogs) -> dict[str, Any]:
+    """A trial's design as ``export`` writes it, with the study, trial and seed in its provenance."""
+    space, design = trial_design(study, trial, catalogs)
+    s = study.user_attrs["settings"]
+    return export_dict(
+        design,
+        space.requirements,
+        catalogs,
+        study=study.study_name,
+        trial=trial.number,
+        seed=s["seed"],
+        method=s["method"],
+        duty=jobs.duty_for(space.requirements),
+    )
+
+
+def front_rows(study, catalogs: Catalogs, with_design: bool = False) -> list[dict[str, Any]]:
+    """The feasible non-dominated trials: trial, mechanism, objectives, feasible, binding, design."""
+    rows = []
+    for t in sorted(
+        jobs.feasible_front(study),
+        key=lambda t: (
+            t.user_attrs["point"]["mechanism"],
+            t.user_attrs["objectives"]["cost_index"],
+        ),
+    ):
+        row = {
+            "trial": t.number,
+            "mechanism": t.user_attrs["point"]["mechanism"],
+            "objectives": t.user_attrs["objectives"],
+            "feasible": True,
+            "binding": t.user_attrs.get("binding", []),
+            "point": t.user_attrs["point"],
+        }
+        if with_design:
+            row["design"] = trial_export(study, t, catalogs)
+        rows.append(row)
+    return rows
+
+
+def infeasible_report(study, n: int = 5) -> dict[str, Any]:
+    """When nothing is feasible: the least-violation trials and the constraints that bind them."""
+    worst = jobs.least_violation(study, n)
+    counts: dict[str, int] = {}
+    for t in worst:
+        for b in t.user_attrs.get("binding", [])[:3]:
+            counts[b] = counts.get(b, 0) + 1
+    binding = [k for k, _ in sorted(counts.items(), key=lambda kv: -kv[1])]
+    msg = f"none of {len(study.trials)} trials meets every required check; binding: " + (
+        "; ".join(binding[:4]) if binding else "no complete trial"
+    )
+    return {
+        "feasible": False,
+        "message": msg,
+        "binding_constraints": binding,
+        "least_violation": [
+            {
+                "trial": t.number,
+                "mechanism": t.user_attrs["point"]["mechanism"],
+                "violation": t.user_attrs["violation"],
+                "binding": t.user_attrs.get("binding", [])[:3],
+                "objectives": t.user_attrs["objectives"],
+                "point": t.user_attrs["point"],
+            }
+            for t in worst
+        ],
+    }
+
+
+def print_front(rows: list[dict[str, Any]]) -> None:
+    from rich.console import Console
+    from rich.table import Table
+
+    table = Table(title=f"Pareto front ({len(rows)} designs)")
+    for h in ("trial", "mechanism", "motor", "ball screw", *OBJECTIVES):
+        table.add_column(h)
+    for r in rows:
+        p = r["point"]
+        table.add_row(
+            str(r["trial"]),
+            r["mechanism"],
+            p["motor"],
+            p["ball_screw"],
+            *[fmt(r["objectives"][k]) for k in OBJECTIVES],
+        )
+    Console(width=160).print(table)
+
+
+def front_figure(
+    points: dict[str, np.ndarray],
+    x: str = "cost_index",
+    y: str = "accel_margin",
+    marks: dict[str, dict[str, float]] | None = None,
+    title: str = "Pareto front",
+):
+    """Scatter of fronts (``{label: array of objective rows in OBJECTIVES order}``), paper designs marked."""
+    import plotly.graph_objects as go
+
+    ix, iy = OBJECTIVES.index(x), OBJECTIVES.index(y)
+    fig = go.Figure()
+    for label, F in points.items():
+        F = np.asarray(F)
+        if F.size:
+            fig.add_scatter(x=F[:, ix], y=F[:, iy], mode="markers", name=label)
+    for label, obj in (marks or {}).items():
+        fig.add_scatter(
+            x=[obj[x]],
+            y=[obj[y]],
+            mode="markers+text",
+            text=[label],
+            textposition="top center",
+            marker={"symbol": "x", "size": 14, "color": "black"},
+            name=label,
+        )
+    fig.update_layout(title=title, xaxis_title=LABELS[x], yaxis_title=LABELS[y])
+    return fig

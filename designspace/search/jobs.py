@@ -1,0 +1,323 @@
+"""Headless optimisation jobs: studies in a local SQLite file or on a PostgreSQL server.
+
+A study keeps its settings (method, seed, mechanisms, requirements) as study attributes, so any
+number of worker processes, on one machine or many, can join it with only the storage URL and the
+study name, and a rerun resumes it. Both storages are Optuna's RDB storage with heartbeats: a
+worker that dies mid-trial stops beating, the next worker that starts a trial marks it failed, and
+the failed trial is queued again with the same parameters (``RetryFailedTrialCallback``).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import subprocess
+import sys
+import time
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import optuna
+
+from .. import __version__
+from ..catalogs import Catalogs, load_catalogs
+from ..design.duty import DutyCycle
+from ..design.schema import Requirements, requirements_from_dict
+from ..errors import DesignspaceError
+from .optuna_search import METHODS, TrialObjective, directions, make_sampler
+from .pareto import hypervolume, nondominated_mask
+from .problem import OBJECTIVES, Problem, reference_vector, to_minimization
+from .space import DesignSpace
+
+DEFAULT_STORAGE = "sqlite:///.designspace/studies.db"
+HEARTBEAT_S = 2
+
+
+class SearchError(DesignspaceError):
+    """A study or storage problem: unreachable server, unknown study, inconsistent settings."""
+
+
+def quiet_optuna() -> None:
+    """Optuna's experimental-feature notices and per-trial log lines are not for our users."""
+    import warnings
+
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    warnings.filterwarnings("ignore", category=optuna.exceptions.ExperimentalWarning)
+    warnings.filterwarnings("ignore", category=FutureWarning, module="optuna")
+
+
+def storage_url(url: str | None) -> str:
+    return url or os.environ.get("DESIGNSPACE_STORAGE") or DEFAULT_STORAGE
+
+
+def open_storage(
+    url: str | None = None, heartbeat_s: int | None = None
+) -> optuna.storages.RDBStorage:
+    """The RDB storage at ``url`` (a local SQLite file by default), with heartbeats and retries."""
+    url = storage_url(url)
+    hb = heartbeat_s or HEARTBEAT_S
+    kwargs: dict[str, Any] = {}
+    if url.startswith("sqlite:///"):
+        path = Path(url.removeprefix("sqlite:///"))
+        if path.parent and not path.parent.exists():
+            path.parent.mkdir(parents=True, exist_ok=True)
+        kwargs["engine_kwargs"] = {"connect_args": {"timeout": 60}}
+    elif not url.startswith(("postgresql://", "postgresql+psycopg2://", "mysql://")):
+        raise SearchError(f"--storage {url!r}: not a sqlite:/// or postgresql:// URL")
+    quiet_optuna()
+    try:
+        return optuna.storages.RDBStorage(
+            url,
+            heartbeat_interval=hb,
+            grace_period=3 * hb,
+            heartbeat_stale_trial_callback=optuna.storages.RetryHeartbeatStaleTrialCallback(
+                max_retry=3
+            ),
+            **kwargs,
+        )
+    except Exception as exc:  # sqlalchemy's OperationalError and friends: one line
+        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise SearchError(
+            f"--storage {_safe(url)}: cannot open the storage ({first[:200]})"
+        ) from None
+
+
+def _safe(url: str) -> str:
+    """The URL without its password."""
+    if "@" in url and "://" in url:
+        scheme, rest = url.split("://", 1)
+        creds, host = rest.rsplit("@", 1)
+        return f"{scheme}://{creds.split(':')[0]}:***@{host}"
+    return url
+
+
+def create_study(
+    storage,
+    name: str,
+    method: str,
+    seed: int,
+    requirements: Requirements,
+    mechanisms: tuple[str, ...],
+    catalogs: Catalogs,
+) -> optuna.Study:
+    """Create the study, or load it and check that its settings are the same (a resume)."""
+    if method not in METHODS:
+        raise SearchError(f"--method {method!r}: not one of {', '.join(METHODS)}")
+    settings = {
+        "method": method,
+        "seed": seed,
+        "mechanisms": list(mechanisms),
+        "requirements": requirements.model_dump(mode="json"),
+        "catalog_sha256": catalogs.hashes(),
+        "objectives": list(OBJECTIVES),
+        "designspace": __version__,
+    }
+    study = optuna.create_study(
+        storage=storage, study_name=name, directions=directions(), load_if_exists=True
+    )
+    old = study.user_attrs.get("settings")
+    if old is None:
+        study.set_user_attr("settings", settings)
+        return study
+    for key in ("method", "seed", "mechanisms", "requirements", "objectives"):
+        if old.get(key) != settings[key]:
+            raise SearchError(
+                f"study {name!r} exists with another {key} ({old.get(key)!r}); "
+                "use another --study name"
+            )
+    return study
+
+
+def load_study(storage, name: str) -> optuna.Study:
+    try:
+        return optuna.load_study(study_name=name, storage=storage)
+    except KeyError:
+        names = [s.study_name for s in optuna.get_all_study_summaries(storage)]
+        raise SearchError(
+            f"--study {name!r}: no such study (have: {', '.join(names) or 'none'})"
+        ) from None
+
+
+def problem_for(study: optuna.Study, catalogs: Catalogs | None = None) -> Problem:
+    """The problem a study was created for (its stored requirements and mechanisms)."""
+    s = study.user_attrs["settings"]
+    req = requirements_from_dict(s["requirements"], f"study {study.study_name}")
+    cats = catalogs or load_catalogs()
+    space = DesignSpace(cats, req, tuple(s["mechanisms"]))
+    return Problem(space, duty_for(req))
+
+
+def duty_for(req: Requirements) -> DutyCycle | None:
+    """The ride duty cycle when the requirements carry one, else None (the Table 1 corners)."""
+    if req.duty_cycle is None:
+        return None
+    from ..ride.scenarios import duty_cycle
+
+    return duty_cycle(req.duty_cycle)
+
+
+def _n_complete(study: optuna.Study) -> int:
+    return len(study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.COMPLETE,)))
+
+
+def worker(url: str, name: str, n_trials: int, seed: int, heartbeat_s: int | None = None) -> int:
+    """One worker process: join the study and run ``n_trials`` trials; returns the trials it ran."""
+    storage = open_storage(url, heartbeat_s)
+    study = load_study(storage, name)
+    method = study.user_attrs["settings"]["method"]
+    problem = problem_for(study)
+    objective = TrialObjective(problem, method)
+    study.sampler = make_sampler(method, seed)
+    study.optimize(objective, n_trials=n_trials, catch=(DesignspaceError,))
+    return n_trials
+
+
+def worker_command(
+    url: str, name: str, n_trials: int, seed: int, heartbeat_s: int | None
+) -> list[str]:
+    """The command line of one worker (``designspace worker``), which any machine can also run."""
+    cmd = [
+        sys.executable,
+        "-m",
+        "designspace.cli",
+        "worker",
+        "--storage",
+        url,
+        "--study",
+        name,
+        "--trials",
+        str(n_trials),
+        "--seed",
+        str(seed),
+    ]
+    if heartbeat_s:
+        cmd += ["--heartbeat-s", str(heartbeat_s)]
+    return cmd
+
+
+def run(
+    url: str | None,
+    name: str,
+    total_trials: int,
+    *,
+    method: str = "nlp",
+    seed: int = 0,
+    workers: int = 1,
+    requirements: Requirements | None = None,
+    mechanisms: tuple[str, ...] | None = None,
+    catalogs: Catalogs | None = None,
+    heartbeat_s: int | None = None,
+    progress: Callable[[dict], None] | None = None,
+) -> dict:
+    """Run (or resume) a study until it has ``total_trials`` complete trials, with ``workers`` processes."""
+    if total_trials <= 0:
+        raise SearchError(f"--trials {total_trials}: must be a positive number of trials")
+    if workers <= 0:
+        raise SearchError(f"--workers {workers}: must be at least 1")
+    url = storage_url(url)
+    cats = catalogs or load_catalogs()
+    req = requirements or Requirements()
+    space = DesignSpace(cats, req, mechanisms)
+    storage = open_storage(url, heartbeat_s)
+    study = create_study(storage, name, method, seed, req, space.mechanisms, cats)
+    optuna.storages.fail_stale_trials(study)
+    remaining = max(total_trials - _n_complete(study), 0)
+    shares = [remaining // workers + (1 if k < remaining % workers else 0) for k in range(workers)]
+    shares = [s for s in shares if s > 0]
+    n_before = len(study.trials)
+    base_seed = seed + 1000 * n_before  # a resumed run draws new samples, reproducibly
+    jobs = [(url, name, s, base_seed + k, heartbeat_s) for k, s in enumerate(shares)]
+    if not jobs:
+        return summary(study)
+    procs = [
+        subprocess.Popen(worker_command(*j), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+        for j in jobs
+    ]
+    try:
+        while any(p.poll() is None for p in procs):
+            if progress:
+                progress(summary(study, total_trials))
+            time.sleep(0.5)
+    finally:
+        for p in procs:
+            if p.poll() is None:
+                p.terminate()
+            p.wait()
+    bad = []
+    for p in procs:
+        err = p.stderr.read().decode(errors="replace").strip().splitlines()
+        p.stderr.close()
+        if p.returncode != 0:
+            bad.append((p.returncode, err[-1] if err else ""))
+    if bad:
+        raise SearchError(
+            f"study {name!r}: a worker ended with exit status {bad[0][0]}: {bad[0][1][:300]}"
+        )
+    out = summary(study, total_trials)
+    if progress:
+        progress(out)
+    return out
+
+
+def feasible_front(study: optuna.Study) -> list[optuna.trial.FrozenTrial]:
+    """The feasible, non-dominated complete trials of a study (all mechanisms together)."""
+    trials = [
+        t
+        for t in study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.COMPLETE,))
+        if t.user_attrs.get("feasible")
+    ]
+    if not trials:
+        return []
+    F = np.array([to_minimization(t.user_attrs["objectives"]) for t in trials])
+    keep = nondominated_mask(F)
+    return [t for t, k in zip(trials, keep) if k]
+
+
+def summary(study: optuna.Study, target: int | None = None) -> dict:
+    trials = study.get_trials(deepcopy=False)
+    states = optuna.trial.TrialState
+    done = [t for t in trials if t.state == states.COMPLETE]
+    feas = [t for t in done if t.user_attrs.get("feasible")]
+    F = (
+        np.array([to_minimization(t.user_attrs["objectives"]) for t in feas])
+        if feas
+        else np.zeros((0, 3))
+    )
+    return {
+        "study": study.study_name,
+        "trials_complete": len(done),
+        "target": target,
+        "trials_failed": sum(t.state == states.FAIL for t in trials),
+        "trials_running": sum(t.state == states.RUNNING for t in trials),
+        "feasible": len(feas),
+        "hypervolume": hypervolume(F, reference_vector()),
+        "model_evaluations": int(sum(t.user_attrs.get("model_evaluations", 0) for t in done)),
+    }
+
+
+def least_violation(study: optuna.Study, n: int = 5) -> list[optuna.trial.FrozenTrial]:
+    done = [
+        t
+        for t in study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.COMPLETE,))
+        if t.user_attrs.get("violation") is not None
+    ]
+    return sorted(done, key=lambda t: t.user_attrs["violation"])[:n]
+
+
+def trial_by_number(study: optuna.Study, number: int) -> optuna.trial.FrozenTrial:
+    for t in study.get_trials(deepcopy=False):
+        if t.number == number:
+            if t.state != optuna.trial.TrialState.COMPLETE or "point" not in t.user_attrs:
+                raise SearchError(
+                    f"--trial {number}: trial is {t.state.name.lower()}, not complete"
+                )
+            return t
+    raise SearchError(
+        f"--trial {number}: no such trial in study {study.study_name!r} ({len(study.trials)} trials)"
+    )
+
+
+def finite_or_none(v):
+    return v if isinstance(v, (int, float)) and math.isfinite(v) else None

@@ -1,0 +1,142 @@
+"""Optuna adapters: the three ways a trial picks a point, all scored by :class:`~.problem.Problem`.
+
+- ``nlp`` (the product's search): Optuna chooses the discrete parts (mechanism, motor, screw,
+  coupling, spring wire and count) and a weight ``theta``; the spring geometry is the exact
+  lightest set of that wire and count (:mod:`.springs`, warm-started by the cvxpy bound) and the
+  lever geometry comes from the CasADi/IPOPT NLP (:mod:`.geometry_nlp`) at that weight.
+- ``plain``: Optuna chooses every variable itself (no inner NLP).
+- ``random``: the same variables drawn by Optuna's random sampler.
+
+Trials are multi-objective (the directions of :data:`~.problem.DIRECTIONS`) with one constraint
+value, the worst normalized check (feasible when ``<= 0``), and record the point, the objectives,
+the feasibility, the binding constraints and the number of model evaluations as user attributes.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import optuna
+
+from .geometry_nlp import GeometryNLP
+from .problem import DIRECTIONS, OBJECTIVES, REFERENCE_POINT, Outcome, Problem
+from .space import ARM_RANGE_M, COILS_RANGE, SPRING_INDEX_RANGE, Point
+from .springs import SpringSolution, exact_spring
+
+METHODS = ("nlp", "plain", "random")
+
+
+def constraints_func(trial: optuna.trial.FrozenTrial) -> list[float]:
+    return list(trial.user_attrs.get("constraints", [1e3]))
+
+
+def make_sampler(method: str, seed: int) -> optuna.samplers.BaseSampler:
+    if method == "random":
+        return optuna.samplers.RandomSampler(seed=seed)
+    return optuna.samplers.TPESampler(
+        seed=seed, multivariate=True, constraints_func=constraints_func, n_startup_trials=20
+    )
+
+
+class TrialObjective:
+    """The Optuna objective of one method; counts the model evaluations it spends."""
+
+    def __init__(self, problem: Problem, method: str):
+        if method not in METHODS:
+            raise ValueError(f"unknown method {method!r} (valid: {', '.join(METHODS)})")
+        self.problem, self.method = problem, method
+        self.space = problem.space
+        self._nlps: dict[str, GeometryNLP] = {}
+        self._springs: dict[tuple[str, int], SpringSolution] = {}
+        self.n_model_evaluations = 0
+
+    def spring(self, wire: str, count: int) -> SpringSolution:
+        key = (wire, count)
+        if key not in self._springs:
+            self._springs[key] = exact_spring(self.space, wire, count)
+        return self._springs[key]
+
+    def nlp(self, mechanism: str) -> GeometryNLP:
+        if mechanism not in self._nlps:
+            self._nlps[mechanism] = GeometryNLP(self.space, mechanism, self.problem.duty.reduced())
+        return self._nlps[mechanism]
+
+    def suggest(self, trial: optuna.Trial) -> Point:
+        sp = self.space
+        mech = trial.suggest_categorical("mechanism", list(sp.mechanisms))
+        motor = trial.suggest_categorical("motor", list(sp.motors))
+        screw = trial.suggest_categorical("ball_screw", list(sp.screws))
+        coupling = trial.suggest_categorical("coupling", list(sp.couplings))
+        wire = trial.suggest_categorical("spring_wire", list(sp.wires))
+        count = trial.suggest_categorical("spring_count", list(sp.spring_counts))
+        tpl = sp.templates[mech].geometry
+        if self.method == "nlp":
+            s = self.spring(wire, count)
+            if not s.feasible:  # no spring of this wire meets the checks: evaluate a nominal one
+                d = sp.wire_diameter_m(wire)
+                s = SpringSolution(wire, count, d, 10.0, 8 * d, 0.1, math.inf, False)
+            theta = trial.suggest_float("theta", 0.0, 1.0)
+            pt = Point(
+                mech,
+                motor,
+                screw,
+                coupling,
+                wire,
+                count,
+                tpl.lever_length_m,
+                tpl.seat_height_low_m,
+                s.active_coils,
+                s.coil_diameter_m,
+                s.arm_length_m,
+            )
+            nlp = self.nlp(mech)
+            n0 = nlp.n_evaluations
+            geo = nlp.solve(pt, theta)
+            self.n_model_evaluations += nlp.n_evaluations - n0
+            return pt.with_(
+                lever_length_m=geo.lever_length_m, seat_height_low_m=geo.seat_height_low_m
+            )
+        lo, hi = sp.lever_bounds_m(mech)
+        L = trial.suggest_float(f"{mech}.lever_length_m", lo, hi)
+        y_lo, y_hi = sp.seat_height_low_bounds_m()
+        y = trial.suggest_float("seat_height_low_m", y_lo, y_hi)
+        d = sp.wire_diameter_m(wire)
+        coils = trial.suggest_float("active_coils", *COILS_RANGE)
+        index = trial.suggest_float("spring_index", *SPRING_INDEX_RANGE)
+        arm = trial.suggest_float("arm_length_m", *ARM_RANGE_M)
+        return Point(mech, motor, screw, coupling, wire, count, L, y, coils, index * d, arm)
+
+    def __call__(self, trial: optuna.Trial):
+        n0 = self.n_model_evaluations
+        pt = self.suggest(trial)
+        out = self.problem.evaluate(pt)
+        self.n_model_evaluations += 1
+        record(trial, out, self.n_model_evaluations - n0)
+        if out.error:
+            return tuple(REFERENCE_POINT[k] for k in OBJECTIVES)
+        return tuple(out.objectives[k] for k in OBJECTIVES)
+
+
+def record(trial: optuna.Trial, out: Outcome, n_evaluations: int) -> None:
+    """Store what a front needs on the trial: point, objectives, feasibility, violation, and the
+    model evaluations the trial spent (inner NLP included)."""
+    worst = max(out.constraints.values()) if out.constraints else 1e3
+    trial.set_user_attr("constraints", [float(worst if math.isfinite(worst) else 1e3)])
+    trial.set_user_attr("point", out.point.as_dict())
+    trial.set_user_attr("objectives", {k: _finite(v) for k, v in out.objectives.items()})
+    trial.set_user_attr("feasible", bool(out.feasible))
+    trial.set_user_attr("violation", _finite(out.violation))
+    trial.set_user_attr("binding", out.binding()[:5])
+    trial.set_user_attr("margins", {k: _finite(-v) for k, v in out.constraints.items()})
+    trial.set_user_attr("error", out.error)
+    trial.set_user_attr("model_evaluations", int(n_evaluations))
+
+
+def _finite(v: Any):
+    v = float(v)
+    return v if math.isfinite(v) else None
+
+
+def directions() -> list[str]:
+    return [DIRECTIONS[k] for k in OBJECTIVES]

@@ -1,0 +1,233 @@
+"""The design space: which choices a search makes and how a choice becomes a design file.
+
+Discrete choices: mechanism, servomotor, ball screw (diameter and lead), coupling, spring wire
+(catalogue sizes) and spring count. Continuous choices: lever length, lowest seat height (the
+highest follows from the required stroke), active coils, mean coil diameter and spring arm.
+Everything else comes from the mechanism's template (the paper's design of that mechanism):
+masses, efficiencies, stiffness assumptions, joints and materials. The spindle's threaded length
+follows from the nut travel (rounded up to 5 mm), its total length adds the template's journals.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import asdict, dataclass, replace
+from pathlib import Path
+from typing import Any
+
+from ..catalogs import DEFAULT_DIR, Catalogs
+from ..design.paper import PAPER_DESIGNS
+from ..design.schema import Design, Requirements, design_from_dict, load_design
+from ..errors import DesignError, ParameterError
+from ..files import read_yaml
+from ..models.mechanisms import get_mechanism, mechanism_names
+from ..models.spring import wire_length_m
+
+SPRING_COUNTS = (2, 4, 6, 8)
+SPRING_INDEX_RANGE = (4.0, 16.0)  # D/d, EN 13906-3 usual range
+COILS_RANGE = (3.0, 40.0)
+ARM_RANGE_M = (0.05, 0.25)
+SEAT_HEIGHT_MIN_M = 0.02
+THREAD_STEP_M = 0.005
+LEVER_RANGE_M = {"default": (0.08, 0.40)}
+
+
+@dataclass(frozen=True)
+class Point:
+    """One point of the design space (SI); ``mechanism`` names a registered mechanism."""
+
+    mechanism: str
+    motor: str
+    ball_screw: str
+    coupling: str
+    spring_wire: str
+    spring_count: int
+    lever_length_m: float
+    seat_height_low_m: float
+    active_coils: float
+    coil_diameter_m: float
+    arm_length_m: float
+
+    def as_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+    def with_(self, **kw) -> Point:
+        return replace(self, **kw)
+
+
+def load_cost_index(directory: Path | None = None) -> dict[str, Any]:
+    """The cost-index coefficients (``catalogs/cost_index.yaml``, every value estimated)."""
+    path = Path(directory or DEFAULT_DIR) / "cost_index.yaml"
+    data = read_yaml(path)
+    if not isinstance(data, dict) or "motor" not in data:
+        raise DesignError(
+            f"{path}: not a cost-index file (needs motor, screw, coupling, spring, mechanism)"
+        )
+    return data
+
+
+class DesignSpace:
+    """Choices and bounds of a search over the catalogues, for one or more mechanisms."""
+
+    def __init__(
+        self,
+        catalogs: Catalogs,
+        requirements: Requirements,
+        mechanisms: Sequence[str] | None = None,
+        templates: Mapping[str, Design] | None = None,
+    ):
+        self.catalogs = catalogs
+        self.requirements = requirements
+        names = tuple(mechanisms or [n for n in mechanism_names() if n in PAPER_DESIGNS])
+        for n in names:
+            get_mechanism(n)
+        self.mechanisms = names
+        self.templates = dict(templates or {})
+        for n in names:
+            if n not in self.templates:
+                if n not in PAPER_DESIGNS:
+                    raise ParameterError(f"mechanism {n!r} has no template design; pass one")
+                self.templates[n] = load_design(PAPER_DESIGNS[n])
+        self.motors = tuple(catalogs["servomotors"].parts)
+        self.screws = tuple(catalogs["ball_screws"].parts)
+        self.couplings = tuple(catalogs["couplings"].parts)
+        self.wires = tuple(catalogs["spring_wire"].parts)
+        self.spring_counts = SPRING_COUNTS
+        self.cost = load_cost_index(catalogs.directory)
+
+    # ------------------------------------------------------------------ bounds
+    def seat_height_low_bounds_m(self) -> tuple[float, float]:
+        r = self.requirements
+        hi = r.installation_height_m - r.joint_allowance_m - r.stroke_m
+        return SEAT_HEIGHT_MIN_M, max(hi, SEAT_HEIGHT_MIN_M)
+
+    def lever_bounds_m(self, mechanism: str) -> tuple[float, float]:
+        lo, hi = LEVER_RANGE_M.get(mechanism, LEVER_RANGE_M["default"])
+        y_hi_min = SEAT_HEIGHT_MIN_M + self.requirements.stroke_m
+        return max(lo, 1.02 * y_hi_min), hi
+
+    def wire_diameter_m(self, wire: str) -> float:
+        return self.catalogs["spring_wire"][wire]["diameter_m"]
+
+    def spring_material(self, wire: str, template: Design) -> str:
+        """The material of a catalogue wire (``EN 10270-1`` grade ``SM`` -> ``en10270_1_sm``)."""
+        w = self.catalogs["spring_wire"][wire]
+        mid = f"{w['standard']}_{w['grade']}".lower().replace(" ", "").replace("-", "_")
+        return mid if mid in self.catalogs["materials"].parts else template.parts.spring_material
+
+    # ------------------------------------------------------------------ geometry that follows
+    def screw_lengths_m(self, mechanism: str, lever_length_m, seat_height_low_m, ball_screw: str):
+        """Threaded length (nut travel + nut + run-outs, rounded up to 5 mm) and total length [m]."""
+        mech = get_mechanism(mechanism)
+        tpl = self.templates[mechanism]
+        y_hi = seat_height_low_m + self.requirements.stroke_m
+        travel = abs(
+            float(
+                mech.nut_position(y_hi, lever_length_m)
+                - mech.nut_position(seat_height_low_m, lever_length_m)
+            )
+        )
+        nut = self.catalogs["ball_screws"][ball_screw]["nut_length_m"]
+        need = travel + nut + 2 * tpl.stiffness.thread_runout_m
+        threaded = math.ceil(need / THREAD_STEP_M - 1e-9) * THREAD_STEP_M
+        journals = tpl.geometry.screw_length_m - tpl.geometry.screw_threaded_length_m
+        return threaded, threaded + journals
+
+    # ------------------------------------------------------------------ point -> design
+    def design_dict(self, pt: Point, name: str | None = None) -> dict[str, Any]:
+        """The design file (as a mapping) that a point stands for."""
+        tpl = self.templates[pt.mechanism]
+        data = tpl.model_dump(mode="json")
+        threaded, total = self.screw_lengths_m(
+            pt.mechanism, pt.lever_length_m, pt.seat_height_low_m, pt.ball_screw
+        )
+        data.update(
+            name=name or f"search_{pt.mechanism}",
+            description=f"search result from the template {tpl.name}",
+            mechanism=pt.mechanism,
+            calibration={},
+            provenance={},
+        )
+        data["parts"].update(
+            motor=pt.motor,
+            ball_screw=pt.ball_screw,
+            coupling=pt.coupling,
+            spring_material=self.spring_material(pt.spring_wire, tpl),
+        )
+        data["geometry"].update(
+            lever_length_m=float(pt.lever_length_m),
+            seat_height_low_m=float(pt.seat_height_low_m),
+            seat_height_high_m=float(pt.seat_height_low_m + self.requirements.stroke_m),
+            screw_threaded_length_m=float(threaded),
+            screw_length_m=float(total),
+        )
+        data["spring"].update(
+            wire_diameter_m=self.wire_diameter_m(pt.spring_wire),
+            coil_diameter_m=float(pt.coil_diameter_m),
+            active_coils=float(pt.active_coils),
+            arm_length_m=float(pt.arm_length_m),
+            count=int(pt.spring_count),
+        )
+        data["provenance"] = {"search_point": {**pt.as_dict(), "spring_wire": pt.spring_wire}}
+        return data
+
+    def design(self, pt: Point, name: str | None = None) -> Design:
+        return design_from_dict(self.design_dict(pt, name), "search point")
+
+    # ------------------------------------------------------------------ cost index
+    def cost_index(self, pt: Point, screw_length_m: float | None = None) -> float:
+        """The documented cost proxy of a point (``catalogs/cost_index.yaml``; estimated) [1]."""
+        c = self.cost
+        tpl = self.templates[pt.mechanism]
+        motor = self.catalogs["servomotors"][pt.motor]
+        screw = self.catalogs["ball_screws"][pt.ball_screw]
+        coup = self.catalogs["couplings"][pt.coupling]
+        mat = self.catalogs["materials"][self.spring_material(pt.spring_wire, tpl)]
+        if screw_length_m is None:
+            screw_length_m = self.screw_lengths_m(
+                pt.mechanism, pt.lever_length_m, pt.seat_height_low_m, pt.ball_screw
+            )[1]
+        d = self.wire_diameter_m(pt.spring_wire)
+        wire_kg = (
+            mat["density_kg_m3"]
+            * math.pi
+            * d**2
+            / 4
+            * wire_length_m(pt.active_coils, pt.coil_diameter_m)
+            * pt.spring_count
+        )
+        joints = sum(j.count for j in tpl.joints)
+        return (
+            c["motor"]["per_rated_power_W"] * motor["rated_power_W"]
+            + (c["motor"]["brake"] if tpl.parts.motor_brake else 0.0)
+            + c["screw"]["base"]
+            + c["screw"]["per_diameter2_length_m3"]
+            * screw["nominal_diameter_m"] ** 2
+            * screw_length_m
+            + c["coupling"]["base"]
+            + c["coupling"]["per_rated_torque_Nm"] * coup["rated_torque_Nm"]
+            + c["spring"]["per_spring"] * pt.spring_count
+            + c["spring"]["per_wire_kg"] * wire_kg
+            + c["mechanism"]["per_joint_bearing"] * joints
+            + (c["mechanism"]["linear_guide"] if tpl.parts.linear_guide else 0.0)
+        )
+
+    def paper_point(self, mechanism: str) -> Point:
+        """The template (paper) design of a mechanism as a point (its wire: the nearest catalogue size)."""
+        tpl = self.templates[mechanism]
+        d = tpl.spring.wire_diameter_m
+        wire = min(self.wires, key=lambda w: abs(self.wire_diameter_m(w) - d))
+        return Point(
+            mechanism,
+            tpl.parts.motor,
+            tpl.parts.ball_screw,
+            tpl.parts.coupling,
+            wire,
+            tpl.spring.count,
+            tpl.geometry.lever_length_m,
+            tpl.geometry.seat_height_low_m,
+            tpl.spring.active_coils,
+            tpl.spring.coil_diameter_m,
+            tpl.spring.arm_length_m,
+        )
