@@ -62,41 +62,43 @@ class TrialObjective:
             self._nlps[mechanism] = GeometryNLP(self.space, mechanism, self.problem.duty.reduced())
         return self._nlps[mechanism]
 
+    def coupling_for(self, motor: str) -> str:
+        """The coupling a motor needs: the lowest inertia (then torque) that carries its max torque."""
+        cats = self.space.catalogs
+        m_max = cats["servomotors"][motor]["max_torque_Nm"]
+        ok = [c for c in self.space.couplings if cats["couplings"][c]["rated_torque_Nm"] >= m_max]
+        pool = ok or list(self.space.couplings)
+        return min(pool, key=lambda c: (cats["couplings"][c]["inertia_kg_m2"], cats["couplings"][c]["rated_torque_Nm"]))
+
+    def cheapest_spring(self) -> SpringSolution:
+        if "cheapest" not in self._springs:
+            from .exhaustive import cheapest_spring
+
+            self._springs["cheapest"] = cheapest_spring(self.problem)
+        return self._springs["cheapest"]
+
     def suggest(self, trial: optuna.Trial) -> Point:
         sp = self.space
         mech = trial.suggest_categorical("mechanism", list(sp.mechanisms))
         motor = trial.suggest_categorical("motor", list(sp.motors))
         screw = trial.suggest_categorical("ball_screw", list(sp.screws))
-        coupling = trial.suggest_categorical("coupling", list(sp.couplings))
-        wire = trial.suggest_categorical("spring_wire", list(sp.wires))
-        count = trial.suggest_categorical("spring_count", list(sp.spring_counts))
         tpl = sp.templates[mech].geometry
         if self.method == "nlp":
-            s = self.spring(wire, count)
-            if not s.feasible:  # no spring of this wire meets the checks: evaluate a nominal one
-                d = sp.wire_diameter_m(wire)
-                s = SpringSolution(wire, count, d, 10.0, 8 * d, 0.1, math.inf, False)
+            # the structure the NLP method exploits: the coupling follows from the motor, and the
+            # spring set is separable (its cheapest feasible set, solved once)
+            coupling = self.coupling_for(motor)
+            s = self.cheapest_spring()
             theta = trial.suggest_float("theta", 0.0, 1.0)
-            pt = Point(
-                mech,
-                motor,
-                screw,
-                coupling,
-                wire,
-                count,
-                tpl.lever_length_m,
-                tpl.seat_height_low_m,
-                s.active_coils,
-                s.coil_diameter_m,
-                s.arm_length_m,
-            )
+            pt = Point(mech, motor, screw, coupling, s.wire, s.count, tpl.lever_length_m, tpl.seat_height_low_m,
+                       s.active_coils, s.coil_diameter_m, s.arm_length_m)
             nlp = self.nlp(mech)
             n0 = nlp.n_evaluations
             geo = nlp.solve(pt, theta)
             self.n_model_evaluations += nlp.n_evaluations - n0
-            return pt.with_(
-                lever_length_m=geo.lever_length_m, seat_height_low_m=geo.seat_height_low_m
-            )
+            return pt.with_(lever_length_m=geo.lever_length_m, seat_height_low_m=geo.seat_height_low_m)
+        coupling = trial.suggest_categorical("coupling", list(sp.couplings))
+        wire = trial.suggest_categorical("spring_wire", list(sp.wires))
+        count = trial.suggest_categorical("spring_count", list(sp.spring_counts))
         lo, hi = sp.lever_bounds_m(mech)
         L = trial.suggest_float(f"{mech}.lever_length_m", lo, hi)
         y_lo, y_hi = sp.seat_height_low_bounds_m()

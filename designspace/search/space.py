@@ -16,6 +16,8 @@ from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from ..catalogs import DEFAULT_DIR, Catalogs
 from ..design.paper import PAPER_DESIGNS
 from ..design.schema import Design, Requirements, design_from_dict, load_design
@@ -122,15 +124,14 @@ class DesignSpace:
         mech = get_mechanism(mechanism)
         tpl = self.templates[mechanism]
         y_hi = seat_height_low_m + self.requirements.stroke_m
-        travel = abs(
-            float(
-                mech.nut_position(y_hi, lever_length_m)
-                - mech.nut_position(seat_height_low_m, lever_length_m)
-            )
+        travel = np.abs(
+            mech.nut_position(y_hi, lever_length_m) - mech.nut_position(seat_height_low_m, lever_length_m)
         )
         nut = self.catalogs["ball_screws"][ball_screw]["nut_length_m"]
         need = travel + nut + 2 * tpl.stiffness.thread_runout_m
-        threaded = math.ceil(need / THREAD_STEP_M - 1e-9) * THREAD_STEP_M
+        threaded = np.ceil(need / THREAD_STEP_M - 1e-9) * THREAD_STEP_M
+        if np.ndim(threaded) == 0:
+            threaded = float(threaded)
         journals = tpl.geometry.screw_length_m - tpl.geometry.screw_threaded_length_m
         return threaded, threaded + journals
 

@@ -1,0 +1,208 @@
+"""The design-space search: Pareto tools against brute force, the spring bound against the exact
+solution, NLP gradients against finite differences, the batch path against the scalar evaluation,
+and the headless jobs (local store): feasible fronts, export round trip, infeasible requirements
+and bad input."""
+
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from designspace.catalogs import load_catalogs
+from designspace.design.checks import check_specs, normalized
+from designspace.design.evaluate import envelope, resolve
+from designspace.design.schema import Requirements
+from designspace.search import springs
+from designspace.search.exhaustive import enumerate_designs
+from designspace.search.pareto import hypervolume, nondominated_mask
+from designspace.search.problem import Problem
+from designspace.search.space import DesignSpace
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+@pytest.fixture(scope="module")
+def problem():
+    return Problem(DesignSpace(load_catalogs(), Requirements()))
+
+
+def run(*args, cwd, timeout=600):
+    return subprocess.run([sys.executable, "-m", "designspace.cli", *args], cwd=cwd, capture_output=True,
+                          text=True, timeout=timeout)  # fmt: skip
+
+
+# ----------------------------------------------------------------------------- Pareto tools
+def test_nondominated_mask_against_brute_force():
+    rng = np.random.default_rng(3)
+    F = rng.random((300, 3))
+    brute = np.array([not any(np.all(g <= f) and np.any(g < f) for g in F) for f in F])
+    np.testing.assert_array_equal(nondominated_mask(F), brute)
+
+
+@pytest.mark.parametrize("m", [2, 3])
+def test_hypervolume_against_monte_carlo(m):
+    rng = np.random.default_rng(m)
+    F, ref = rng.random((25, m)), np.full(m, 1.2)
+    S = rng.random((400_000, m)) * 1.2
+    dominated = np.zeros(len(S), bool)
+    for f in F:
+        dominated |= np.all(S >= f, axis=1)
+    mc = dominated.mean() * 1.2**m
+    assert hypervolume(F, ref) == pytest.approx(mc, rel=0.01)  # MC standard error ~0.1 %
+
+
+def test_hypervolume_of_one_point_is_its_box():
+    assert hypervolume(np.array([[1.0, 2.0, 3.0]]), np.array([2.0, 4.0, 7.0])) == pytest.approx(1 * 2 * 4)
+
+
+# ----------------------------------------------------------------------------- springs
+@pytest.mark.parametrize("count", [2, 4, 8])
+def test_geometric_program_bounds_the_exact_spring_mass(problem, count):
+    space = problem.space
+    mat = space.catalogs["materials"]["en10270_1_sm"]
+    wires = [space.wire_diameter_m(w) for w in space.wires]
+    gp = springs.spring_relaxation(space.requirements, count, mat["youngs_modulus_Pa"], mat["yield_strength_Pa"],
+                                   mat["density_kg_m3"], (min(wires), max(wires)))  # fmt: skip
+    exact = [springs.exact_spring(space, w, count) for w in space.wires]
+    best = min(s.wire_mass_kg for s in exact if s.feasible)
+    assert gp.feasible and gp.wire_mass_kg <= best * (1 + 1e-6)
+    assert best / gp.wire_mass_kg < 1.5  # the relaxation (q = 1, continuous wire) is tight-ish
+
+
+def test_exact_spring_meets_the_evaluators_checks(problem):
+    s = springs.exact_spring(problem.space, "en10270_1_sm_10", 4)
+    assert s.feasible
+    pt = problem.space.paper_point(problem.space.mechanisms[0]).with_(
+        spring_wire=s.wire, spring_count=4, active_coils=s.active_coils, coil_diameter_m=s.coil_diameter_m,
+        arm_length_m=s.arm_length_m)  # fmt: skip
+    out = problem.evaluate(pt)
+    assert out.constraints["spring total stiffness"] <= 0
+    assert out.constraints["spring stress at largest deflection (Eq. 11 with q)"] <= 0
+
+
+# ----------------------------------------------------------------------------- one model, three paths
+def test_casadi_constraint_gradients_match_finite_differences(problem):
+    """The NLP's exact gradients (CasADi on the check functions) against central differences."""
+    import casadi as ca
+
+    space = problem.space
+    mech = space.mechanisms[0]
+    p0 = resolve(space.design(space.paper_point(mech)), space.catalogs).as_dict()
+    x = ca.SX.sym("x", 2)
+    p = dict(p0, lever_length_m=x[0], seat_height_low_m=x[1], seat_height_high_m=x[1] + 0.08)
+    specs = [s for s in check_specs(p, envelope(p), problem.requirements, problem.duty) if s.severity == "required"]
+    g = ca.vertcat(*[ca.reshape(ca.SX(v), -1, 1) for s in specs for v in normalized(s)])
+    f = ca.Function("g", [x], [g, ca.jacobian(g, x)])
+    x0 = np.array([0.26, 0.08])
+    _, J = f(x0)
+    J = np.asarray(J)
+    h = 1e-7
+    for i in range(2):
+        e = np.zeros(2)
+        e[i] = h
+        fd = (np.asarray(f(x0 + e)[0]) - np.asarray(f(x0 - e)[0])).ravel() / (2 * h)
+        ok = np.isfinite(fd)
+        np.testing.assert_allclose(J[ok, i], fd[ok], rtol=1e-4, atol=1e-6)
+
+
+def test_batch_enumeration_matches_the_scalar_evaluation(problem):
+    res = enumerate_designs(problem, n_lever=6, n_height=4)
+    assert res.n_feasible > 0
+    rng = np.random.default_rng(0)
+    for i in rng.choice(res.n_feasible, size=5, replace=False):
+        out = problem.evaluate(res.points[i])
+        assert out.feasible
+        np.testing.assert_allclose([out.objectives[k] for k in ("moving_mass_kg", "cost_index", "accel_margin")],
+                                   res.F[i], rtol=1e-10)  # fmt: skip
+
+
+def test_the_paper_designs_miss_what_the_paper_says(problem):
+    sr, kempe = (problem.evaluate(problem.space.paper_point(m)) for m in problem.space.mechanisms)
+    assert not sr.feasible and sr.constraints["seat acceleration at max torque, lowest over stroke (Eq. 9)"] > 0
+    assert not kempe.feasible and kempe.constraints["spindle speed against its permissible speed"] > 0
+
+
+# ----------------------------------------------------------------------------- headless jobs
+@pytest.fixture(scope="module")
+def study_dir(tmp_path_factory):
+    d = tmp_path_factory.mktemp("study")
+    res = run("optimize", "--trials", "60", "--seed", "2", "--workers", "2", "--study", "s", "--json", cwd=d)
+    assert res.returncode == 0, res.stderr
+    return d, json.loads(res.stdout)
+
+
+def test_search_finds_feasible_designs_of_both_mechanisms(study_dir):
+    d, out = study_dir
+    assert out["summary"]["trials_complete"] == 60
+    assert out["summary"]["feasible"] > 0 and out["summary"]["hypervolume"] > 0
+    mechs = {r["mechanism"] for r in out["front"]}
+    for m in ("scott_russell", "kempe"):
+        if m not in mechs:  # not on the joint front: it must still have feasible designs of its own
+            res = run("optimize", "--trials", "40", "--seed", "3", "--mechanism", m, "--study", m, "--json", cwd=d)
+            assert res.returncode == 0, res.stderr
+            assert json.loads(res.stdout)["summary"]["feasible"] > 0
+
+
+def test_pareto_json_and_export_round_trip(study_dir):
+    d, _ = study_dir
+    res = run("pareto", "--study", "s", "--json", cwd=d)
+    assert res.returncode == 0, res.stderr
+    front = json.loads(res.stdout)
+    assert front and set(front[0]) >= {"trial", "mechanism", "objectives", "feasible", "design"}
+    k = front[0]["trial"]
+    res = run("export", "--study", "s", "--trial", str(k), "-o", "best.yaml", cwd=d)
+    assert res.returncode == 0, res.stderr
+    data = yaml.safe_load((d / "best.yaml").read_text())
+    prov = data["provenance"]
+    assert prov["study"] == "s" and prov["trial"] == k and prov["seed"] == 2 and prov["catalog_sha256"]
+    res = run("evaluate", "best.yaml", "--json", cwd=d)
+    assert res.returncode == 0, res.stderr
+    ev = json.loads(res.stdout)
+    assert ev["passed"]
+    for c in ev["checks"]:
+        assert c["value"] == pytest.approx(prov["evaluation"][c["name"]]["value"], rel=1e-12)
+    mass = max(ev["envelope"]["reflected_mass_kg"])
+    assert mass == pytest.approx(front[0]["objectives"]["moving_mass_kg"], rel=1e-12)
+    data["spring"]["count"] = "four"
+    (d / "edited.yaml").write_text(yaml.safe_dump(data))
+    res = run("evaluate", "edited.yaml", cwd=d)
+    assert res.returncode == 2 and "spring.count" in res.stderr and len(res.stderr.strip().splitlines()) == 1
+
+
+def test_requirements_no_design_meets_give_a_report_and_exit_1(tmp_path):
+    (tmp_path / "r.yaml").write_text("seat_accel_m_s2: 49.05\n")  # 5 g
+    res = run("optimize", "--trials", "25", "--requirements", "r.yaml", "--study", "g5", "--json", cwd=tmp_path)
+    assert res.returncode == 1, res.stderr
+    out = json.loads(res.stdout)
+    assert out["feasible"] is False and out["least_violation"]
+    assert "seat acceleration at max torque, lowest over stroke (Eq. 9)" in out["binding_constraints"]
+    res = run("optimize", "--trials", "25", "--requirements", "r.yaml", "--study", "g5", cwd=tmp_path)
+    assert res.returncode == 1 and "no feasible design" in res.stdout
+
+
+@pytest.mark.parametrize("args,expect", [
+    (["optimize", "--trials", "5", "--mechanism", "scissor"], "--mechanism"),
+    (["optimize", "--trials", "0"], "--trials"),
+    (["optimize", "--trials", "-3"], "--trials"),
+    (["optimize", "--trials", "5", "--storage", "postgresql://nobody@127.0.0.1:9/none"], "--storage"),
+    (["optimize", "--trials", "5", "--storage", "redis://x"], "--storage"),
+    (["pareto", "--study", "no-such-study"], "no such study"),
+    (["export", "--study", "no-such-study", "--trial", "0", "-o", "x.yaml"], "no such study"),
+])  # fmt: skip
+def test_bad_search_input_one_line_exit_2(tmp_path, args, expect):
+    res = run(*args, cwd=tmp_path, timeout=120)
+    assert res.returncode == 2, (res.returncode, res.stderr)
+    lines = res.stderr.strip().splitlines()
+    assert len(lines) == 1 and expect in lines[0], res.stderr
+    assert not (tmp_path / "x.yaml").exists()
+
+
+def test_isfinite_reference_point():
+    from designspace.search.problem import REFERENCE_POINT
+
+    assert all(math.isfinite(v) for v in REFERENCE_POINT.values())
