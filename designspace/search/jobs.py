@@ -67,6 +67,8 @@ def open_storage(
     elif not url.startswith(("postgresql://", "postgresql+psycopg2://", "mysql://")):
         raise SearchError(f"--storage {url!r}: not a sqlite:/// or postgresql:// URL")
     quiet_optuna()
+    if url.startswith("postgresql://"):  # SQLAlchemy's default driver is psycopg 3; ours is psycopg2
+        url = "postgresql+psycopg2://" + url.removeprefix("postgresql://")
     try:
         return optuna.storages.RDBStorage(
             url,
@@ -89,7 +91,9 @@ def _safe(url: str) -> str:
     if "@" in url and "://" in url:
         scheme, rest = url.split("://", 1)
         creds, host = rest.rsplit("@", 1)
-        return f"{scheme}://{creds.split(':')[0]}:***@{host}"
+        if ":" in creds:
+            creds = creds.split(":")[0] + ":***"
+        return f"{scheme}://{creds}@{host}"
     return url
 
 

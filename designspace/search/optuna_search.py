@@ -15,6 +15,7 @@ the feasibility, the binding constraints and the number of model evaluations as 
 from __future__ import annotations
 
 import math
+import os
 from typing import Any
 
 import optuna
@@ -133,6 +134,7 @@ def record(trial: optuna.Trial, out: Outcome, n_evaluations: int) -> None:
     trial.set_user_attr("margins", {k: _finite(-v) for k, v in out.constraints.items()})
     trial.set_user_attr("error", out.error)
     trial.set_user_attr("model_evaluations", int(n_evaluations))
+    trial.set_user_attr("worker", os.getpid())
 
 
 def _finite(v: Any):
