@@ -45,8 +45,13 @@ def run_method(problem: Problem, method: str, n_trials: int, seed: int):
     def cb(study, trial):
         if trial.user_attrs.get("feasible"):
             feas.append(to_minimization(trial.user_attrs["objectives"]))
-        curve.append((obj.n_model_evaluations, time.perf_counter() - t0,
-                      hypervolume(np.array(feas), ref) if feas else 0.0))
+        curve.append(
+            (
+                obj.n_model_evaluations,
+                time.perf_counter() - t0,
+                hypervolume(np.array(feas), ref) if feas else 0.0,
+            )
+        )
 
     study.optimize(obj, n_trials=n_trials, callbacks=[cb])
     return np.array(curve)
@@ -69,11 +74,29 @@ def scaled_catalogue(factor_motor: int, factor_screw: int) -> Path:
     for f in DEFAULT_DIR.iterdir():
         if f.is_file():
             shutil.copy(f, d / f.name)
-    plan = {"servomotors.csv": (factor_motor, ["rated_torque_Nm", "max_torque_Nm", "rotor_inertia_kg_m2",
-                                              "rotor_inertia_brake_kg_m2", "mass_kg", "mass_brake_kg",
-                                              "rated_power_W"]),
-            "ball_screws.csv": (factor_screw, ["dynamic_load_N", "static_load_N", "nut_stiffness_N_m",
-                                              "inertia_per_length_kg_m2_per_m"])}
+    plan = {
+        "servomotors.csv": (
+            factor_motor,
+            [
+                "rated_torque_Nm",
+                "max_torque_Nm",
+                "rotor_inertia_kg_m2",
+                "rotor_inertia_brake_kg_m2",
+                "mass_kg",
+                "mass_brake_kg",
+                "rated_power_W",
+            ],
+        ),
+        "ball_screws.csv": (
+            factor_screw,
+            [
+                "dynamic_load_N",
+                "static_load_N",
+                "nut_stiffness_N_m",
+                "inertia_per_length_kg_m2_per_m",
+            ],
+        ),
+    }
     for name, (k, cols) in plan.items():
         rows = list(csv.DictReader(open(DEFAULT_DIR / name)))
         out = []
@@ -86,7 +109,10 @@ def scaled_catalogue(factor_motor: int, factor_screw: int) -> Path:
                 for c in cols:
                     if q.get(c):
                         q[c] = f"{float(q[c]) * s:.6g}"
-                q["kind"], q["estimated_fields"] = "estimated", ";".join(c for c in cols if r.get(c))
+                q["kind"], q["estimated_fields"] = (
+                    "estimated",
+                    ";".join(c for c in cols if r.get(c)),
+                )
                 q["note"] = f"synthetic variant {v} of {r['id']} (x{s:.3f}); never a real part"
                 out.append(q)
         with open(d / name, "w", newline="") as fh:
@@ -98,8 +124,9 @@ def scaled_catalogue(factor_motor: int, factor_screw: int) -> Path:
 
 def main() -> None:
     ap = argparse.ArgumentParser()
-    ap.add_argument("--trials-nlp", type=int, default=300)
-    ap.add_argument("--trials-baseline", type=int, default=1500)
+    ap.add_argument("--trials-nlp", type=int, default=800)
+    ap.add_argument("--trials-plain", type=int, default=3000)
+    ap.add_argument("--trials-random", type=int, default=25000)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--skip-scaled", action="store_true")
     args = ap.parse_args()
@@ -110,33 +137,61 @@ def main() -> None:
     ex = enumerate_designs(problem)
     Fm = np.column_stack([ex.F[:, 0], ex.F[:, 1], -ex.F[:, 2]])
     hv_ex = hypervolume(Fm, reference_vector())
-    lines = ["# Search benchmark", "", f"Exhaustive (bundled catalogues, 24 x 12 geometry grid): "
-             f"{ex.n_evaluations} evaluations, {ex.n_feasible} feasible, HV {hv_ex:.1f}, {ex.wall_s:.1f} s.", ""]
+    lines = [
+        "# Search benchmark",
+        "",
+        f"Exhaustive (bundled catalogues, 24 x 12 geometry grid): "
+        f"{ex.n_evaluations} evaluations, {ex.n_feasible} feasible, HV {hv_ex:.1f}, {ex.wall_s:.1f} s.",
+        "",
+    ]
     curves = {}
-    for method, n in (("nlp", args.trials_nlp), ("plain", args.trials_baseline), ("random", args.trials_baseline)):
-        curves[method] = run_method(Problem(DesignSpace(load_catalogs(), req)), method, n, args.seed)
-    budget = curves["nlp"][-1, 0]
-    lines += ["| method | trials | model evaluations | wall [s] | HV / exhaustive | HV / exhaustive at the nlp budget "
-              f"({budget:.0f} evaluations) |", "|---|---:|---:|---:|---:|---:|"]
+    plan = (("nlp", args.trials_nlp), ("plain", args.trials_plain), ("random", args.trials_random))
+    for method, n in plan:
+        curves[method] = run_method(
+            Problem(DesignSpace(load_catalogs(), req)), method, n, args.seed
+        )
+    nlp = curves["nlp"]
+    lines += [
+        "| method | trials | model evaluations | wall [s] | HV / exhaustive | nlp at the same evaluations | "
+        "nlp at the same wall time |",
+        "|---|---:|---:|---:|---:|---:|---:|",
+    ]
     for method, c in curves.items():
-        lines.append(f"| {method} | {len(c)} | {c[-1, 0]:.0f} | {c[-1, 1]:.1f} | {c[-1, 2] / hv_ex:.3f} | "
-                     f"{at_budget(c, budget) / hv_ex:.3f} |")
+        same_t = nlp[nlp[:, 1] <= c[-1, 1], 2].max() if np.any(nlp[:, 1] <= c[-1, 1]) else 0.0
+        lines.append(
+            f"| {method} | {len(c)} | {c[-1, 0]:.0f} | {c[-1, 1]:.1f} | {c[-1, 2] / hv_ex:.3f} | "
+            f"{at_budget(nlp, c[-1, 0]) / hv_ex:.3f} | {same_t / hv_ex:.3f} |"
+        )
+    for frac in (0.99, 1.0):
+        hit = np.flatnonzero(nlp[:, 2] >= frac * hv_ex)
+        if hit.size:
+            k = hit[0]
+            lines.append(
+                f"\nnlp reaches {frac:.0%} of the exhaustive hypervolume after {k + 1} trials, "
+                f"{nlp[k, 0]:.0f} model evaluations ({ex.n_evaluations / nlp[k, 0]:.0f} times fewer than "
+                f"exhaustive), {nlp[k, 1]:.1f} s."
+            )
     lines.append(f"| exhaustive | - | {ex.n_evaluations} | {ex.wall_s:.1f} | 1.000 | - |")
     if not args.skip_scaled:
         cat_dir = scaled_catalogue(10, 10)
         try:
             big = Problem(DesignSpace(load_catalogs(cat_dir), req))
             n_combo = len(big.space.motors) * len(big.space.screws) * len(big.space.couplings) * 2
-            lines += ["", f"Scaled catalogue (synthetic variants: {len(big.space.motors)} motors, "
-                      f"{len(big.space.screws)} screws; {n_combo} part combinations, 100x the bundled): "
-                      "hypervolume against the model evaluations (no exhaustive reference).", "",
-                      "| method | after 25 % of its trials | 50 % | 100 % | model evaluations | wall [s] |",
-                      "|---|---:|---:|---:|---:|---:|"]
-            for method, n in (("nlp", args.trials_nlp), ("plain", args.trials_baseline),
-                              ("random", args.trials_baseline)):
+            lines += [
+                "",
+                f"Scaled catalogue (synthetic variants: {len(big.space.motors)} motors, "
+                f"{len(big.space.screws)} screws; {n_combo} part combinations, 100x the bundled): "
+                "hypervolume against the model evaluations (no exhaustive reference).",
+                "",
+                "| method | after 25 % of its trials | 50 % | 100 % | model evaluations | wall [s] |",
+                "|---|---:|---:|---:|---:|---:|",
+            ]
+            for method, n in plan:
                 c = run_method(big, method, n, args.seed)
                 q = [c[max(int(len(c) * f) - 1, 0), 2] for f in (0.25, 0.5, 1.0)]
-                lines.append(f"| {method} | {q[0]:.1f} | {q[1]:.1f} | {q[2]:.1f} | {c[-1, 0]:.0f} | {c[-1, 1]:.1f} |")
+                lines.append(
+                    f"| {method} | {q[0]:.1f} | {q[1]:.1f} | {q[2]:.1f} | {c[-1, 0]:.0f} | {c[-1, 1]:.1f} |"
+                )
                 curves[f"{method} (scaled)"] = c
         finally:
             shutil.rmtree(cat_dir, ignore_errors=True)
@@ -147,8 +202,12 @@ def main() -> None:
     fig = go.Figure()
     for name, c in curves.items():
         fig.add_scatter(x=c[:, 0], y=c[:, 2] / hv_ex, name=name, mode="lines")
-    fig.update_layout(xaxis_type="log", xaxis_title="model evaluations", yaxis_title="hypervolume / exhaustive",
-                      title="Search methods against the exhaustive front")
+    fig.update_layout(
+        xaxis_type="log",
+        xaxis_title="model evaluations",
+        yaxis_title="hypervolume / exhaustive",
+        title="Search methods against the exhaustive front",
+    )
     fig.write_html(OUT / "search.html", include_plotlyjs="cdn")
     print(text)
 

@@ -57,7 +57,9 @@ def test_hypervolume_against_monte_carlo(m):
 
 
 def test_hypervolume_of_one_point_is_its_box():
-    assert hypervolume(np.array([[1.0, 2.0, 3.0]]), np.array([2.0, 4.0, 7.0])) == pytest.approx(1 * 2 * 4)
+    assert hypervolume(np.array([[1.0, 2.0, 3.0]]), np.array([2.0, 4.0, 7.0])) == pytest.approx(
+        1 * 2 * 4
+    )
 
 
 # ----------------------------------------------------------------------------- springs
@@ -95,7 +97,11 @@ def test_casadi_constraint_gradients_match_finite_differences(problem):
     p0 = resolve(space.design(space.paper_point(mech)), space.catalogs).as_dict()
     x = ca.SX.sym("x", 2)
     p = dict(p0, lever_length_m=x[0], seat_height_low_m=x[1], seat_height_high_m=x[1] + 0.08)
-    specs = [s for s in check_specs(p, envelope(p), problem.requirements, problem.duty) if s.severity == "required"]
+    specs = [
+        s
+        for s in check_specs(p, envelope(p), problem.requirements, problem.duty)
+        if s.severity == "required"
+    ]
     g = ca.vertcat(*[ca.reshape(ca.SX(v), -1, 1) for s in specs for v in normalized(s)])
     f = ca.Function("g", [x], [g, ca.jacobian(g, x)])
     x0 = np.array([0.26, 0.08])
@@ -123,15 +129,32 @@ def test_batch_enumeration_matches_the_scalar_evaluation(problem):
 
 def test_the_paper_designs_miss_what_the_paper_says(problem):
     sr, kempe = (problem.evaluate(problem.space.paper_point(m)) for m in problem.space.mechanisms)
-    assert not sr.feasible and sr.constraints["seat acceleration at max torque, lowest over stroke (Eq. 9)"] > 0
-    assert not kempe.feasible and kempe.constraints["spindle speed against its permissible speed"] > 0
+    assert (
+        not sr.feasible
+        and sr.constraints["seat acceleration at max torque, lowest over stroke (Eq. 9)"] > 0
+    )
+    assert (
+        not kempe.feasible and kempe.constraints["spindle speed against its permissible speed"] > 0
+    )
 
 
 # ----------------------------------------------------------------------------- headless jobs
 @pytest.fixture(scope="module")
 def study_dir(tmp_path_factory):
     d = tmp_path_factory.mktemp("study")
-    res = run("optimize", "--trials", "60", "--seed", "2", "--workers", "2", "--study", "s", "--json", cwd=d)
+    res = run(
+        "optimize",
+        "--trials",
+        "60",
+        "--seed",
+        "2",
+        "--workers",
+        "2",
+        "--study",
+        "s",
+        "--json",
+        cwd=d,
+    )
     assert res.returncode == 0, res.stderr
     return d, json.loads(res.stdout)
 
@@ -143,7 +166,19 @@ def test_search_finds_feasible_designs_of_both_mechanisms(study_dir):
     mechs = {r["mechanism"] for r in out["front"]}
     for m in ("scott_russell", "kempe"):
         if m not in mechs:  # not on the joint front: it must still have feasible designs of its own
-            res = run("optimize", "--trials", "40", "--seed", "3", "--mechanism", m, "--study", m, "--json", cwd=d)
+            res = run(
+                "optimize",
+                "--trials",
+                "40",
+                "--seed",
+                "3",
+                "--mechanism",
+                m,
+                "--study",
+                m,
+                "--json",
+                cwd=d,
+            )
             assert res.returncode == 0, res.stderr
             assert json.loads(res.stdout)["summary"]["feasible"] > 0
 
@@ -159,7 +194,9 @@ def test_pareto_json_and_export_round_trip(study_dir):
     assert res.returncode == 0, res.stderr
     data = yaml.safe_load((d / "best.yaml").read_text())
     prov = data["provenance"]
-    assert prov["study"] == "s" and prov["trial"] == k and prov["seed"] == 2 and prov["catalog_sha256"]
+    assert (
+        prov["study"] == "s" and prov["trial"] == k and prov["seed"] == 2 and prov["catalog_sha256"]
+    )
     res = run("evaluate", "best.yaml", "--json", cwd=d)
     assert res.returncode == 0, res.stderr
     ev = json.loads(res.stdout)
@@ -171,17 +208,35 @@ def test_pareto_json_and_export_round_trip(study_dir):
     data["spring"]["count"] = "four"
     (d / "edited.yaml").write_text(yaml.safe_dump(data))
     res = run("evaluate", "edited.yaml", cwd=d)
-    assert res.returncode == 2 and "spring.count" in res.stderr and len(res.stderr.strip().splitlines()) == 1
+    assert (
+        res.returncode == 2
+        and "spring.count" in res.stderr
+        and len(res.stderr.strip().splitlines()) == 1
+    )
 
 
 def test_requirements_no_design_meets_give_a_report_and_exit_1(tmp_path):
     (tmp_path / "r.yaml").write_text("seat_accel_m_s2: 49.05\n")  # 5 g
-    res = run("optimize", "--trials", "25", "--requirements", "r.yaml", "--study", "g5", "--json", cwd=tmp_path)
+    res = run(
+        "optimize",
+        "--trials",
+        "25",
+        "--requirements",
+        "r.yaml",
+        "--study",
+        "g5",
+        "--json",
+        cwd=tmp_path,
+    )
     assert res.returncode == 1, res.stderr
     out = json.loads(res.stdout)
     assert out["feasible"] is False and out["least_violation"]
-    assert "seat acceleration at max torque, lowest over stroke (Eq. 9)" in out["binding_constraints"]
-    res = run("optimize", "--trials", "25", "--requirements", "r.yaml", "--study", "g5", cwd=tmp_path)
+    assert (
+        "seat acceleration at max torque, lowest over stroke (Eq. 9)" in out["binding_constraints"]
+    )
+    res = run(
+        "optimize", "--trials", "25", "--requirements", "r.yaml", "--study", "g5", cwd=tmp_path
+    )
     assert res.returncode == 1 and "no feasible design" in res.stdout
 
 

@@ -164,9 +164,7 @@ class OneLineParser(argparse.ArgumentParser):
 
 
 def build_parser() -> argparse.ArgumentParser:
-    ap = OneLineParser(
-        prog="designspace", description="Active car-seat suspension design tool"
-    )
+    ap = OneLineParser(prog="designspace", description="Active car-seat suspension design tool")
     ap.add_argument(
         "--catalogs", default=None, help="catalogue folder (default: the bundled catalogs/)"
     )

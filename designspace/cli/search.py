@@ -104,6 +104,16 @@ def cmd_pareto(args) -> int:
     return 0 if rows else 1
 
 
+def cmd_search_report(args) -> int:
+    from ..files import write_doc_or_print
+    from ..reporting.search_report import search_report_markdown
+
+    with progress("search trials") as update:
+        text = search_report_markdown(args.trials, args.seed, update)
+    write_doc_or_print(text, args.write_doc)
+    return 0
+
+
 def _positive(text: str) -> int:
     import argparse
 
@@ -173,3 +183,11 @@ def register(sub) -> None:
         help="objects with trial, mechanism, objectives, feasible, design",
     )
     p.set_defaults(func=cmd_pareto)
+
+    p = sub.add_parser(
+        "search-report", help="the fronts and the paper's designs against them (docs/search.md)"
+    )
+    p.add_argument("--trials", type=_positive, default=300)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--write-doc", default=None, metavar="PATH")
+    p.set_defaults(func=cmd_search_report)

@@ -44,14 +44,23 @@ def cheapest_spring(problem: Problem) -> SpringSolution:
     return min(feas, key=lambda s: c["per_spring"] * s.count + c["per_wire_kg"] * s.wire_mass_kg)
 
 
-def enumerate_designs(problem: Problem, n_lever: int = 24, n_height: int = 12,
-                      progress: Callable[[int, int], None] | None = None) -> ExhaustiveResult:
+def enumerate_designs(
+    problem: Problem,
+    n_lever: int = 24,
+    n_height: int = 12,
+    progress: Callable[[int, int], None] | None = None,
+) -> ExhaustiveResult:
     """All combinations on an ``n_lever`` x ``n_height`` geometry grid; returns the feasible points."""
     t0 = time.perf_counter()
     space, req = problem.space, problem.requirements
     spring = cheapest_spring(problem)
-    combos = [(m, mo, s, c) for m in space.mechanisms for s in space.screws for c in space.couplings
-              for mo in space.motors]
+    combos = [
+        (m, mo, s, c)
+        for m in space.mechanisms
+        for s in space.screws
+        for c in space.couplings
+        for mo in space.motors
+    ]
     y_lo, y_hi = space.seat_height_low_bounds_m()
     ys = np.linspace(y_lo, y_hi, n_height)
     F_all, pts, n_eval = [], [], 0
@@ -64,19 +73,41 @@ def enumerate_designs(problem: Problem, n_lever: int = 24, n_height: int = 12,
         LL, YY = LL[ok], YY[ok]
         if LL.size == 0:
             continue
-        base_pt = Point(mech, motor, screw, coupling, spring.wire, spring.count, float(LL[0]), float(YY[0]),
-                        spring.active_coils, spring.coil_diameter_m, spring.arm_length_m)
+        base_pt = Point(
+            mech,
+            motor,
+            screw,
+            coupling,
+            spring.wire,
+            spring.count,
+            float(LL[0]),
+            float(YY[0]),
+            spring.active_coils,
+            spring.coil_diameter_m,
+            spring.arm_length_m,
+        )
         p = resolve(space.design(base_pt), space.catalogs).as_dict()
         threaded, total = space.screw_lengths_m(mech, LL, YY, screw)
         j_per_len = space.catalogs["ball_screws"][screw]["inertia_per_length_kg_m2_per_m"]
         col = lambda a: np.asarray(a, dtype=float)[:, None]  # noqa: E731 - local reshaping helper
-        p.update(lever_length_m=col(LL), seat_height_low_m=col(YY), seat_height_high_m=col(YY + req.stroke_m),
-                 screw_threaded_length_m=col(threaded), screw_length_m=col(total),
-                 screw_inertia_kg_m2=col(j_per_len * total))
+        p.update(
+            lever_length_m=col(LL),
+            seat_height_low_m=col(YY),
+            seat_height_high_m=col(YY + req.stroke_m),
+            screw_threaded_length_m=col(threaded),
+            screw_length_m=col(total),
+            screw_inertia_kg_m2=col(j_per_len * total),
+        )
         env = envelope(p, req)
-        G = np.column_stack([np.broadcast_to(np.ravel(spec_constraint(s)), LL.shape) if np.size(spec_constraint(s)) > 1
-                             else np.full(LL.shape, float(np.ravel(spec_constraint(s))[0]))
-                             for s in check_specs(p, env, req, problem.duty) if s.severity == "required"])
+        G = np.column_stack(
+            [
+                np.broadcast_to(np.ravel(spec_constraint(s)), LL.shape)
+                if np.size(spec_constraint(s)) > 1
+                else np.full(LL.shape, float(np.ravel(spec_constraint(s))[0]))
+                for s in check_specs(p, env, req, problem.duty)
+                if s.severity == "required"
+            ]
+        )
         n_eval += LL.size
         feas = np.all(np.nan_to_num(G, nan=-1.0) <= 1e-9, axis=1)
         if feas.any():
@@ -84,8 +115,10 @@ def enumerate_designs(problem: Problem, n_lever: int = 24, n_height: int = 12,
             margin = (np.min(env["accel_max_m_s2"], axis=-1) / req.seat_accel_m_s2)[feas]
             cost = np.array([space.cost_index(base_pt, float(t)) for t in np.asarray(total)[feas]])
             F_all.append(np.column_stack([mass, cost, margin]))
-            pts += [base_pt.with_(lever_length_m=float(a), seat_height_low_m=float(b))
-                    for a, b in zip(LL[feas], YY[feas])]
+            pts += [
+                base_pt.with_(lever_length_m=float(a), seat_height_low_m=float(b))
+                for a, b in zip(LL[feas], YY[feas])
+            ]
         if progress:
             progress(k + 1, len(combos))
     F = np.vstack(F_all) if F_all else np.zeros((0, 3))

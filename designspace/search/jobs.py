@@ -67,7 +67,9 @@ def open_storage(
     elif not url.startswith(("postgresql://", "postgresql+psycopg2://", "mysql://")):
         raise SearchError(f"--storage {url!r}: not a sqlite:/// or postgresql:// URL")
     quiet_optuna()
-    if url.startswith("postgresql://"):  # SQLAlchemy's default driver is psycopg 3; ours is psycopg2
+    if url.startswith(
+        "postgresql://"
+    ):  # SQLAlchemy's default driver is psycopg 3; ours is psycopg2
         url = "postgresql+psycopg2://" + url.removeprefix("postgresql://")
     try:
         return optuna.storages.RDBStorage(

@@ -69,7 +69,13 @@ class TrialObjective:
         m_max = cats["servomotors"][motor]["max_torque_Nm"]
         ok = [c for c in self.space.couplings if cats["couplings"][c]["rated_torque_Nm"] >= m_max]
         pool = ok or list(self.space.couplings)
-        return min(pool, key=lambda c: (cats["couplings"][c]["inertia_kg_m2"], cats["couplings"][c]["rated_torque_Nm"]))
+        return min(
+            pool,
+            key=lambda c: (
+                cats["couplings"][c]["inertia_kg_m2"],
+                cats["couplings"][c]["rated_torque_Nm"],
+            ),
+        )
 
     def cheapest_spring(self) -> SpringSolution:
         if "cheapest" not in self._springs:
@@ -90,13 +96,26 @@ class TrialObjective:
             coupling = self.coupling_for(motor)
             s = self.cheapest_spring()
             theta = trial.suggest_float("theta", 0.0, 1.0)
-            pt = Point(mech, motor, screw, coupling, s.wire, s.count, tpl.lever_length_m, tpl.seat_height_low_m,
-                       s.active_coils, s.coil_diameter_m, s.arm_length_m)
+            pt = Point(
+                mech,
+                motor,
+                screw,
+                coupling,
+                s.wire,
+                s.count,
+                tpl.lever_length_m,
+                tpl.seat_height_low_m,
+                s.active_coils,
+                s.coil_diameter_m,
+                s.arm_length_m,
+            )
             nlp = self.nlp(mech)
             n0 = nlp.n_evaluations
             geo = nlp.solve(pt, theta)
             self.n_model_evaluations += nlp.n_evaluations - n0
-            return pt.with_(lever_length_m=geo.lever_length_m, seat_height_low_m=geo.seat_height_low_m)
+            return pt.with_(
+                lever_length_m=geo.lever_length_m, seat_height_low_m=geo.seat_height_low_m
+            )
         coupling = trial.suggest_categorical("coupling", list(sp.couplings))
         wire = trial.suggest_categorical("spring_wire", list(sp.wires))
         count = trial.suggest_categorical("spring_count", list(sp.spring_counts))

@@ -125,7 +125,8 @@ class DesignSpace:
         tpl = self.templates[mechanism]
         y_hi = seat_height_low_m + self.requirements.stroke_m
         travel = np.abs(
-            mech.nut_position(y_hi, lever_length_m) - mech.nut_position(seat_height_low_m, lever_length_m)
+            mech.nut_position(y_hi, lever_length_m)
+            - mech.nut_position(seat_height_low_m, lever_length_m)
         )
         nut = self.catalogs["ball_screws"][ball_screw]["nut_length_m"]
         need = travel + nut + 2 * tpl.stiffness.thread_runout_m
