@@ -35,7 +35,8 @@ OUT = Path(__file__).resolve().parent / "results"
 
 
 def run_method(problem: Problem, method: str, n_trials: int, seed: int):
-    """One in-memory study; returns per-trial (evaluations so far, wall so far, hypervolume so far)."""
+    """One in-memory study; returns per-trial (evaluations so far, wall so far, hypervolume so
+    far)."""
     obj = TrialObjective(problem, method)
     study = optuna.create_study(directions=directions(), sampler=make_sampler(method, seed))
     ref = reference_vector()
@@ -141,7 +142,8 @@ def main() -> None:
         "# Search benchmark",
         "",
         f"Exhaustive (bundled catalogues, 24 x 12 geometry grid): "
-        f"{ex.n_evaluations} evaluations, {ex.n_feasible} feasible, HV {hv_ex:.1f}, {ex.wall_s:.1f} s.",
+        f"{ex.n_evaluations} evaluations, {ex.n_feasible} feasible, HV {hv_ex:.1f}, "
+        f"{ex.wall_s:.1f} s.",
         "",
     ]
     curves = {}
@@ -152,7 +154,8 @@ def main() -> None:
         )
     nlp = curves["nlp"]
     lines += [
-        "| method | trials | model evaluations | wall [s] | HV / exhaustive | nlp at the same evaluations | "
+        "| method | trials | model evaluations | wall [s] | HV / exhaustive | nlp at the same "
+        "evaluations | "
         "nlp at the same wall time |",
         "|---|---:|---:|---:|---:|---:|---:|",
     ]
@@ -168,7 +171,8 @@ def main() -> None:
             k = hit[0]
             lines.append(
                 f"\nnlp reaches {frac:.0%} of the exhaustive hypervolume after {k + 1} trials, "
-                f"{nlp[k, 0]:.0f} model evaluations ({ex.n_evaluations / nlp[k, 0]:.0f} times fewer than "
+                f"{nlp[k, 0]:.0f} model evaluations ({ex.n_evaluations / nlp[k, 0]:.0f} times "
+                "fewer than "
                 f"exhaustive), {nlp[k, 1]:.1f} s."
             )
     lines.append(f"| exhaustive | - | {ex.n_evaluations} | {ex.wall_s:.1f} | 1.000 | - |")
@@ -183,14 +187,16 @@ def main() -> None:
                 f"{len(big.space.screws)} screws; {n_combo} part combinations, 100x the bundled): "
                 "hypervolume against the model evaluations (no exhaustive reference).",
                 "",
-                "| method | after 25 % of its trials | 50 % | 100 % | model evaluations | wall [s] |",
+                "| method | after 25 % of its trials | 50 % | 100 % | model evaluations | wall [s] "
+                "|",
                 "|---|---:|---:|---:|---:|---:|",
             ]
             for method, n in plan:
                 c = run_method(big, method, n, args.seed)
                 q = [c[max(int(len(c) * f) - 1, 0), 2] for f in (0.25, 0.5, 1.0)]
                 lines.append(
-                    f"| {method} | {q[0]:.1f} | {q[1]:.1f} | {q[2]:.1f} | {c[-1, 0]:.0f} | {c[-1, 1]:.1f} |"
+                    f"| {method} | {q[0]:.1f} | {q[1]:.1f} | {q[2]:.1f} | {c[-1, 0]:.0f} | "
+                    f"{c[-1, 1]:.1f} |"
                 )
                 curves[f"{method} (scaled)"] = c
         finally:

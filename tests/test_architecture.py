@@ -24,15 +24,19 @@ PKG = ROOT / "designspace"
 
 # lower number = lower layer; a module may import its own layer only inside its own subpackage
 LAYERS = {
-    "errors": 0, "constants": 0, "files": 0, "": 0,
+    "errors": 0,
+    "constants": 0,
+    "files": 0,
+    "": 0,
     "models": 1,
     "catalogs": 2,
     "design": 3,
-    "ride": 4, "identify": 4,
+    "ride": 4,
+    "identify": 4,
     "search": 5,
     "reporting": 6,
     "cli": 7,
-}  # fmt: skip
+}
 
 
 def _unit(module: str) -> str:
@@ -88,8 +92,10 @@ def test_imports_only_look_down():
 
 def test_the_layer_check_catches_an_upward_and_a_sideways_import(tmp_path):
     """The checker fails on a model that imports the evaluation, or ride importing identify."""
-    for sub, text in (("models", "from ..design.evaluate import evaluate\n"),
-                      ("ride", "from designspace.identify import selection\n")):  # fmt: skip
+    for sub, text in (
+        ("models", "from ..design.evaluate import evaluate\n"),
+        ("ride", "from designspace.identify import selection\n"),
+    ):
         pkg = tmp_path / sub / "designspace" / sub
         pkg.mkdir(parents=True)
         (pkg / "bad.py").write_text(text)
@@ -180,8 +186,15 @@ def test_a_toy_mechanism_runs_through_evaluate(toy, design2, catalogs):
 
 def test_a_toy_mechanism_runs_through_the_virtual_rig_and_identification(toy, tmp_path):
     declared = {**PAPER_DESIGN1_RIG, "mechanism": toy.name, "lever_length_m": 0.3}
-    path = write_experiment(tmp_path / "toy.csv", declared, {}, experiment="slow_sine", seed=2,
-                            duration_s=6.0, frequency_Hz=0.5)  # fmt: skip
+    path = write_experiment(
+        tmp_path / "toy.csv",
+        declared,
+        {},
+        experiment="slow_sine",
+        seed=2,
+        duration_s=6.0,
+        frequency_Hz=0.5,
+    )
     log = read_log(path)
     assert log.declared.mechanism == toy.name
     th = log.data["motor_angle_rad"]

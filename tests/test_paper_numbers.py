@@ -118,19 +118,32 @@ def test_backlash_from_catalogue_clearances(ev1):
 # figures that paper-notes.md lists without an inconsistency and that do not hinge on the motor's
 # rotor inertia, which the text does not give. Written from the notes, not from the code's rule.
 MUST_REPRODUCE = {
-    "D1 lever angle at y = 80 mm", "D1 lever angle at y = 160 mm", "D1 nut travel",
-    "D1 required actuator force (18 deg)", "D1 required actuator speed (38 deg)",
-    "D1 required motor speed (P_h = 10 mm)", "D1 required motor torque (eta = 0.8)",
-    "D1 motor speed with a 5 mm lead", "D1 max seat force at the lowest position (max torque)",
-    "D1 minimum threaded length (travel + nut)", "Spring max force F_st + 0.5 dy k_sp",
-    "Spring max stress, Eq. 11 with the EN 13906-3 factor q", "Spring wire length N pi D",
-    "Spring coil length N (d + 2 mm)", "D1 friction torque estimate, one bearing factor",
-    "D1 long-lever load F1 (paper inputs)", "D1 long-lever load F2 (paper inputs)",
-    "D1 short-lever force (paper inputs)", "Locked test: actuator travel for 64 deg",
-    "Locked test: net deformation", "Locked test: actuator force, peak to peak",
-    "Locked test: mechanism stiffness", "D2 lever angle at the highest seat position",
-    "D2 lever force (paper inputs)", "D2 sprung-mass mode",
-}  # fmt: skip
+    "D1 lever angle at y = 80 mm",
+    "D1 lever angle at y = 160 mm",
+    "D1 nut travel",
+    "D1 required actuator force (18 deg)",
+    "D1 required actuator speed (38 deg)",
+    "D1 required motor speed (P_h = 10 mm)",
+    "D1 required motor torque (eta = 0.8)",
+    "D1 motor speed with a 5 mm lead",
+    "D1 max seat force at the lowest position (max torque)",
+    "D1 minimum threaded length (travel + nut)",
+    "Spring max force F_st + 0.5 dy k_sp",
+    "Spring max stress, Eq. 11 with the EN 13906-3 factor q",
+    "Spring wire length N pi D",
+    "Spring coil length N (d + 2 mm)",
+    "D1 friction torque estimate, one bearing factor",
+    "D1 long-lever load F1 (paper inputs)",
+    "D1 long-lever load F2 (paper inputs)",
+    "D1 short-lever force (paper inputs)",
+    "Locked test: actuator travel for 64 deg",
+    "Locked test: net deformation",
+    "Locked test: actuator force, peak to peak",
+    "Locked test: mechanism stiffness",
+    "D2 lever angle at the highest seat position",
+    "D2 lever force (paper inputs)",
+    "D2 sprung-mass mode",
+}
 # Rows that must differ: the paper contradicts itself or its arithmetic (paper-notes.md).
 MUST_DIFFER = {
     "D1 required motor torque, figure printed in §3.1.2",  # 6.5 vs 6.15 Nm

@@ -32,8 +32,13 @@ def problem():
 
 
 def run(*args, cwd, timeout=600):
-    return subprocess.run([sys.executable, "-m", "designspace.cli", *args], cwd=cwd, capture_output=True,
-                          text=True, timeout=timeout)  # fmt: skip
+    return subprocess.run(
+        [sys.executable, "-m", "designspace.cli", *args],
+        cwd=cwd,
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+    )
 
 
 # ----------------------------------------------------------------------------- Pareto tools
@@ -68,8 +73,14 @@ def test_geometric_program_bounds_the_exact_spring_mass(problem, count):
     space = problem.space
     mat = space.catalogs["materials"]["en10270_1_sm"]
     wires = [space.wire_diameter_m(w) for w in space.wires]
-    gp = springs.spring_relaxation(space.requirements, count, mat["youngs_modulus_Pa"], mat["yield_strength_Pa"],
-                                   mat["density_kg_m3"], (min(wires), max(wires)))  # fmt: skip
+    gp = springs.spring_relaxation(
+        space.requirements,
+        count,
+        mat["youngs_modulus_Pa"],
+        mat["yield_strength_Pa"],
+        mat["density_kg_m3"],
+        (min(wires), max(wires)),
+    )
     exact = [springs.exact_spring(space, w, count) for w in space.wires]
     best = min(s.wire_mass_kg for s in exact if s.feasible)
     assert gp.feasible and gp.wire_mass_kg <= best * (1 + 1e-6)
@@ -80,14 +91,19 @@ def test_exact_spring_meets_the_evaluators_checks(problem):
     s = springs.exact_spring(problem.space, "en10270_1_sm_10", 4)
     assert s.feasible
     pt = problem.space.paper_point(problem.space.mechanisms[0]).with_(
-        spring_wire=s.wire, spring_count=4, active_coils=s.active_coils, coil_diameter_m=s.coil_diameter_m,
-        arm_length_m=s.arm_length_m)  # fmt: skip
+        spring_wire=s.wire,
+        spring_count=4,
+        active_coils=s.active_coils,
+        coil_diameter_m=s.coil_diameter_m,
+        arm_length_m=s.arm_length_m,
+    )
     out = problem.evaluate(pt)
     assert out.constraints["spring total stiffness"] <= 0
     assert out.constraints["spring stress at largest deflection (Eq. 11 with q)"] <= 0
 
 
-# ----------------------------------------------------------------------------- one model, three paths
+# ----------------------------------------------------------------------------- one model, three
+# paths
 def test_casadi_constraint_gradients_match_finite_differences(problem):
     """The NLP's exact gradients (CasADi on the check functions) against central differences."""
     import casadi as ca
@@ -123,8 +139,11 @@ def test_batch_enumeration_matches_the_scalar_evaluation(problem):
     for i in rng.choice(res.n_feasible, size=5, replace=False):
         out = problem.evaluate(res.points[i])
         assert out.feasible
-        np.testing.assert_allclose([out.objectives[k] for k in ("moving_mass_kg", "cost_index", "accel_margin")],
-                                   res.F[i], rtol=1e-10)  # fmt: skip
+        np.testing.assert_allclose(
+            [out.objectives[k] for k in ("moving_mass_kg", "cost_index", "accel_margin")],
+            res.F[i],
+            rtol=1e-10,
+        )
 
 
 def test_the_paper_designs_miss_what_the_paper_says(problem):
@@ -240,15 +259,21 @@ def test_requirements_no_design_meets_give_a_report_and_exit_1(tmp_path):
     assert res.returncode == 1 and "no feasible design" in res.stdout
 
 
-@pytest.mark.parametrize("args,expect", [
-    (["optimize", "--trials", "5", "--mechanism", "scissor"], "--mechanism"),
-    (["optimize", "--trials", "0"], "--trials"),
-    (["optimize", "--trials", "-3"], "--trials"),
-    (["optimize", "--trials", "5", "--storage", "postgresql://nobody@127.0.0.1:9/none"], "--storage"),
-    (["optimize", "--trials", "5", "--storage", "redis://x"], "--storage"),
-    (["pareto", "--study", "no-such-study"], "no such study"),
-    (["export", "--study", "no-such-study", "--trial", "0", "-o", "x.yaml"], "no such study"),
-])  # fmt: skip
+@pytest.mark.parametrize(
+    "args,expect",
+    [
+        (["optimize", "--trials", "5", "--mechanism", "scissor"], "--mechanism"),
+        (["optimize", "--trials", "0"], "--trials"),
+        (["optimize", "--trials", "-3"], "--trials"),
+        (
+            ["optimize", "--trials", "5", "--storage", "postgresql://nobody@127.0.0.1:9/none"],
+            "--storage",
+        ),
+        (["optimize", "--trials", "5", "--storage", "redis://x"], "--storage"),
+        (["pareto", "--study", "no-such-study"], "no such study"),
+        (["export", "--study", "no-such-study", "--trial", "0", "-o", "x.yaml"], "no such study"),
+    ],
+)
 def test_bad_search_input_one_line_exit_2(tmp_path, args, expect):
     res = run(*args, cwd=tmp_path, timeout=120)
     assert res.returncode == 2, (res.returncode, res.stderr)

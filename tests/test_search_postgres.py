@@ -1,6 +1,6 @@
-"""Many workers on one study through a real PostgreSQL server (Debian's ``postgresql``), started here
-on loopback as an unprivileged user in a temporary directory: the trial counts add up, and a worker
-killed with SIGKILL leaves no trial running once the study resumes."""
+"""Many workers on one study through a real PostgreSQL server (Debian's ``postgresql``), started
+here on loopback as an unprivileged user in a temporary directory: the trial counts add up, and a
+worker killed with SIGKILL leaves no trial running once the study resumes."""
 
 import glob
 import json
@@ -50,24 +50,79 @@ def postgres_url():
         kw = {"user": pw.pw_uid, "group": pw.pw_gid}
     data, port = root / "data", _free_port()
     env = {**os.environ, "LC_ALL": "C.UTF-8"}
-    subprocess.run([str(bindir / "initdb"), "-D", str(data), "-U", "designspace", "--auth=trust", "-E", "UTF8"],
-                   check=True, capture_output=True, env=env, cwd=root, **kw)  # fmt: skip
-    subprocess.run([str(bindir / "pg_ctl"), "-D", str(data), "-l", str(root / "log"), "-w", "-t", "60", "-o",
-                    f"-p {port} -k {root} -h 127.0.0.1 -c fsync=off", "start"],
-                   check=True, capture_output=True, env=env, cwd=root, **kw)  # fmt: skip
+    subprocess.run(
+        [
+            str(bindir / "initdb"),
+            "-D",
+            str(data),
+            "-U",
+            "designspace",
+            "--auth=trust",
+            "-E",
+            "UTF8",
+        ],
+        check=True,
+        capture_output=True,
+        env=env,
+        cwd=root,
+        **kw,
+    )
+    subprocess.run(
+        [
+            str(bindir / "pg_ctl"),
+            "-D",
+            str(data),
+            "-l",
+            str(root / "log"),
+            "-w",
+            "-t",
+            "60",
+            "-o",
+            f"-p {port} -k {root} -h 127.0.0.1 -c fsync=off",
+            "start",
+        ],
+        check=True,
+        capture_output=True,
+        env=env,
+        cwd=root,
+        **kw,
+    )
     try:
-        subprocess.run([str(bindir / "createdb"), "-h", "127.0.0.1", "-p", str(port), "-U", "designspace",
-                        "optuna"], check=True, capture_output=True, env=env)  # fmt: skip
+        subprocess.run(
+            [
+                str(bindir / "createdb"),
+                "-h",
+                "127.0.0.1",
+                "-p",
+                str(port),
+                "-U",
+                "designspace",
+                "optuna",
+            ],
+            check=True,
+            capture_output=True,
+            env=env,
+        )
         yield f"postgresql://designspace@127.0.0.1:{port}/optuna"
     finally:
-        subprocess.run([str(bindir / "pg_ctl"), "-D", str(data), "-m", "immediate", "stop"],
-                       capture_output=True, env=env, cwd=root, **kw)  # fmt: skip
+        subprocess.run(
+            [str(bindir / "pg_ctl"), "-D", str(data), "-m", "immediate", "stop"],
+            capture_output=True,
+            env=env,
+            cwd=root,
+            **kw,
+        )
         shutil.rmtree(root, ignore_errors=True)
 
 
 def cli(*args, cwd, timeout=600):
-    return subprocess.run([sys.executable, "-m", "designspace.cli", *args], cwd=cwd, capture_output=True,
-                          text=True, timeout=timeout)  # fmt: skip
+    return subprocess.run(
+        [sys.executable, "-m", "designspace.cli", *args],
+        cwd=cwd,
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+    )
 
 
 def _study(url, name):
@@ -77,8 +132,21 @@ def _study(url, name):
 
 
 def test_two_workers_share_one_study(postgres_url, tmp_path):
-    res = cli("optimize", "--storage", postgres_url, "--study", "shared", "--trials", "30", "--workers", "2",
-              "--seed", "4", "--json", cwd=tmp_path)  # fmt: skip
+    res = cli(
+        "optimize",
+        "--storage",
+        postgres_url,
+        "--study",
+        "shared",
+        "--trials",
+        "30",
+        "--workers",
+        "2",
+        "--seed",
+        "4",
+        "--json",
+        cwd=tmp_path,
+    )
     assert res.returncode in (0, 1), res.stderr
     trials = _study(postgres_url, "shared").get_trials(deepcopy=False)
     complete = [t for t in trials if t.state == optuna.trial.TrialState.COMPLETE]
@@ -90,12 +158,42 @@ def test_two_workers_share_one_study(postgres_url, tmp_path):
 
 def test_a_killed_worker_is_resumed_without_a_running_trial(postgres_url, tmp_path):
     url, name = postgres_url, "killed"
-    res = cli("optimize", "--storage", url, "--study", name, "--trials", "5", "--seed", "5",
-              "--heartbeat-s", "1", cwd=tmp_path)  # fmt: skip
+    res = cli(
+        "optimize",
+        "--storage",
+        url,
+        "--study",
+        name,
+        "--trials",
+        "5",
+        "--seed",
+        "5",
+        "--heartbeat-s",
+        "1",
+        cwd=tmp_path,
+    )
     assert res.returncode in (0, 1), res.stderr
-    worker = subprocess.Popen([sys.executable, "-m", "designspace.cli", "worker", "--storage", url, "--study", name,
-                               "--trials", "10000", "--seed", "9", "--heartbeat-s", "1"], cwd=tmp_path,
-                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)  # fmt: skip
+    worker = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "designspace.cli",
+            "worker",
+            "--storage",
+            url,
+            "--study",
+            name,
+            "--trials",
+            "10000",
+            "--seed",
+            "9",
+            "--heartbeat-s",
+            "1",
+        ],
+        cwd=tmp_path,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
     states = optuna.trial.TrialState
     deadline = time.time() + 180
     try:
@@ -114,8 +212,20 @@ def test_a_killed_worker_is_resumed_without_a_running_trial(postgres_url, tmp_pa
     assert len(killed) == 1, [t.state for t in before]
     time.sleep(4)  # past the grace period (3 heartbeats)
     target = len(done_before) + 4
-    res = cli("optimize", "--storage", url, "--study", name, "--trials", str(target), "--seed", "5",
-              "--heartbeat-s", "1", cwd=tmp_path)  # fmt: skip
+    res = cli(
+        "optimize",
+        "--storage",
+        url,
+        "--study",
+        name,
+        "--trials",
+        str(target),
+        "--seed",
+        "5",
+        "--heartbeat-s",
+        "1",
+        cwd=tmp_path,
+    )
     assert res.returncode in (0, 1), res.stderr
     after = _study(url, name).get_trials(deepcopy=False)
     by_number = {t.number: t for t in after}

@@ -110,10 +110,17 @@ def cmd_requirements(args) -> int:
     )
     from ..design.schema import DutyCycleSpec
 
-    spec = DutyCycleSpec(controller=args.controller, q=args.q, q_scaling=args.q_scaling,
-                         road_class=args.road_class, speed_m_s=params.speed_m_s,
-                         duration_s=args.duration_s, seed=args.seed, bump_height_m=args.bump_height_m,
-                         bump_frequencies_Hz=tuple(args.bump_frequencies))  # fmt: skip
+    spec = DutyCycleSpec(
+        controller=args.controller,
+        q=args.q,
+        q_scaling=args.q_scaling,
+        road_class=args.road_class,
+        speed_m_s=params.speed_m_s,
+        duration_s=args.duration_s,
+        seed=args.seed,
+        bump_height_m=args.bump_height_m,
+        bump_frequencies_Hz=tuple(args.bump_frequencies),
+    )
     req = req.model_copy(update={"duty_cycle": spec})
     data = {**req.model_dump(mode="json"), "derivation": {k: float(v) for k, v in peaks.items()}}
     text = dump_yaml({k: v for k, v in data.items() if k != "derivation"})

@@ -65,7 +65,8 @@ def cmd_optimize(args) -> int:
     else:
         print(
             f"study {name}: {summary['trials_complete']} trials, {summary['feasible']} feasible, "
-            f"hypervolume {summary['hypervolume']:.4g} (storage {jobs._safe(jobs.storage_url(args.storage))})"
+            f"hypervolume {summary['hypervolume']:.4g} (storage "
+            f"{jobs._safe(jobs.storage_url(args.storage))})"
         )
         if rows:
             print_front(rows)
@@ -143,7 +144,7 @@ def register(sub) -> None:
         "--requirements", default=None, help="requirements YAML (default: the paper's Table 1)"
     )
     p.add_argument(
-        "--mechanism", default="both", help="both, or one mechanism (scott_russell, kempe, ...)"
+        "--mechanism", default="both", help="both, or the name of one registered mechanism"
     )
     p.add_argument(
         "--trials", type=_positive, required=True, help="complete trials the study should have"

@@ -96,15 +96,28 @@ def residual_figure(diag):
 # ----------------------------------------------------------------------------- design envelopes
 _ENVELOPE_PANELS = {
     # name: (title, y-axis title, [(envelope key, trace label)], requirement attribute, scale)
-    "force": ("Seat force (Eq. 9)", "seat force [N]",
-              [("force_max_N", "max torque"), ("force_rated_N", "rated torque")],
-              "seat_force_N", 1.0),
-    "accel": ("Seat acceleration (Eq. 9)", "seat acceleration [g]",
-              [("accel_max_m_s2", "max torque"), ("accel_rated_m_s2", "rated torque")],
-              "seat_accel_m_s2", 1 / GRAVITY_M_S2),
-    "frequency": ("Drivetrain mode (Eq. 12)", "frequency [Hz]",
-                  [("frequency_high_Hz", "drivetrain mode")], "bandwidth_Hz", 1.0),
-}  # fmt: skip
+    "force": (
+        "Seat force (Eq. 9)",
+        "seat force [N]",
+        [("force_max_N", "max torque"), ("force_rated_N", "rated torque")],
+        "seat_force_N",
+        1.0,
+    ),
+    "accel": (
+        "Seat acceleration (Eq. 9)",
+        "seat acceleration [g]",
+        [("accel_max_m_s2", "max torque"), ("accel_rated_m_s2", "rated torque")],
+        "seat_accel_m_s2",
+        1 / GRAVITY_M_S2,
+    ),
+    "frequency": (
+        "Drivetrain mode (Eq. 12)",
+        "frequency [Hz]",
+        [("frequency_high_Hz", "drivetrain mode")],
+        "bandwidth_Hz",
+        1.0,
+    ),
+}
 
 
 def envelope_figure(panel: str, envelope: dict, requirements, name: str | None = None):
@@ -121,8 +134,9 @@ def envelope_figure(panel: str, envelope: dict, requirements, name: str | None =
     for key, label in traces:
         y = np.asarray(envelope[key], dtype=float) * scale
         fig.add_scatter(x=pos_mm, y=y, name=label if name is None else f"{name}: {label}")
-    fig.add_hline(y=getattr(requirements, req_attr) * scale, line_dash="dash",
-                  annotation_text="requirement")  # fmt: skip
+    fig.add_hline(
+        y=getattr(requirements, req_attr) * scale, line_dash="dash", annotation_text="requirement"
+    )
     fig.update_layout(
         title=title, xaxis_title="seat position from centre [mm]", yaxis_title=y_title
     )

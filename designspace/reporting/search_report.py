@@ -8,11 +8,11 @@ from typing import Any
 import numpy as np
 
 from ..catalogs import Catalogs
+from ..constants import GRAVITY_M_S2
 from ..design.export import export_dict
 from ..search import jobs
 from ..search.problem import LABELS, OBJECTIVES
 from ..search.space import DesignSpace, Point
-from ..constants import GRAVITY_M_S2
 from .format import fmt
 
 
@@ -28,7 +28,8 @@ def trial_design(study, trial, catalogs: Catalogs):
 
 
 def trial_export(study, trial, catalogs: Catalogs) -> dict[str, Any]:
-    """A trial's design as ``export`` writes it, with the study, trial and seed in its provenance."""
+    """A trial's design as ``export`` writes it, with the study, trial and seed in its
+    provenance."""
     space, design = trial_design(study, trial, catalogs)
     s = study.user_attrs["settings"]
     return export_dict(
@@ -44,7 +45,8 @@ def trial_export(study, trial, catalogs: Catalogs) -> dict[str, Any]:
 
 
 def front_rows(study, catalogs: Catalogs, with_design: bool = False) -> list[dict[str, Any]]:
-    """The feasible non-dominated trials: trial, mechanism, objectives, feasible, binding, design."""
+    """The feasible non-dominated trials: trial, mechanism, objectives, feasible, binding,
+    design."""
     rows = []
     for t in sorted(
         jobs.feasible_front(study),
@@ -122,7 +124,8 @@ def front_figure(
     marks: dict[str, dict[str, float]] | None = None,
     title: str = "Pareto front",
 ):
-    """Scatter of fronts (``{label: array of objective rows in OBJECTIVES order}``), paper designs marked."""
+    """Scatter of fronts (``{label: array of objective rows in OBJECTIVES order}``), paper designs
+    marked."""
     import plotly.graph_objects as go
 
     ix, iy = OBJECTIVES.index(x), OBJECTIVES.index(y)
@@ -204,30 +207,42 @@ def search_report_markdown(trials: int = 300, seed: int = 0, progress=None) -> s
         "",
         "## Problem",
         "",
-        "Variables: mechanism; servomotor, ball screw (diameter and lead) and coupling from the catalogues; "
-        "lever length and lowest seat height (the highest is the lowest plus the required stroke, inside the "
-        "installation height); spring wire (catalogue sizes), count, active coils, coil diameter and arm. "
-        "Constraints: every required check of `designspace evaluate` (Table 1, the paper's extra checks, and the "
-        "drive sizing: torque-speed points under the motor's limit with a 10 % margin, spindle buckling and DN "
-        "value; with a ride duty cycle also RMS torque and L10 life), normalized so that g <= 0 is feasible. "
+        "Variables: mechanism; servomotor, ball screw (diameter and lead) and coupling from the "
+        "catalogues; "
+        "lever length and lowest seat height (the highest is the lowest plus the required stroke, "
+        "inside the "
+        "installation height); spring wire (catalogue sizes), count, active coils, coil diameter "
+        "and arm. "
+        "Constraints: every required check of `designspace evaluate` (Table 1, the paper's extra "
+        "checks, and the "
+        "drive sizing: torque-speed points under the motor's limit with a 10 % margin, spindle "
+        "buckling and DN "
+        "value; with a ride duty cycle also RMS torque and L10 life), normalized so that g <= 0 is "
+        "feasible. "
         "Objectives: "
         + "; ".join(
             f"{k} ({LABELS[k]}, {'min' if k != 'accel_margin' else 'max'})" for k in OBJECTIVES
         )
-        + f". Hypervolume reference point: {REFERENCE_POINT} (worse than any design worth keeping). The cost "
-        "index is a documented proxy (`catalogs/cost_index.yaml`): no public prices were found, every "
+        + f". Hypervolume reference point: {REFERENCE_POINT} (worse than any design worth "
+        "keeping). The cost "
+        "index is a documented proxy (`catalogs/cost_index.yaml`): no public prices were found, "
+        "every "
         "coefficient is estimated.",
         "",
         "## Fronts (paper requirements, Table 1 corner-point duty cycle)",
         "",
-        f"- Exhaustive enumeration (ground truth): {ex.n_evaluations} evaluated designs (all part combinations "
-        f"on a 24 x 12 geometry grid, the cheapest feasible spring set), {ex.n_feasible} feasible, hypervolume "
+        f"- Exhaustive enumeration (ground truth): {ex.n_evaluations} evaluated designs (all part "
+        "combinations "
+        f"on a 24 x 12 geometry grid, the cheapest feasible spring set), {ex.n_feasible} feasible, "
+        "hypervolume "
         f"{hv_ex:.1f}.",
-        f"- Optuna + CasADi/IPOPT (seed {seed}, {trials} trials): {obj.n_model_evaluations} model evaluations "
+        f"- Optuna + CasADi/IPOPT (seed {seed}, {trials} trials): {obj.n_model_evaluations} model "
+        "evaluations "
         f"(inner NLP included), {len(feas)} feasible trials, hypervolume {hv_s:.1f} "
         f"({hv_s / hv_ex:.1%} of the exhaustive front's).",
         "",
-        "| mechanism | feasible designs (exhaustive) | on the joint front | lowest moving mass [kg] | lowest cost index | "
+        "| mechanism | feasible designs (exhaustive) | on the joint front | lowest moving mass "
+        "[kg] | lowest cost index | "
         "highest acceleration margin |",
         "|---|---:|---:|---:|---:|---:|",
     ]
@@ -237,7 +252,8 @@ def search_report_markdown(trials: int = 300, seed: int = 0, progress=None) -> s
         if idx:
             Fm = ex.F[idx]
             L.append(
-                f"| {mech} | {len(idx)} | {on_front} | {Fm[:, 0].min():.1f} | {Fm[:, 1].min():.3f} | "
+                f"| {mech} | {len(idx)} | {on_front} | {Fm[:, 0].min():.1f} | {Fm[:, 1].min():.3f} "
+                "| "
                 f"{Fm[:, 2].max():.2f} |"
             )
         else:
@@ -253,10 +269,13 @@ def search_report_markdown(trials: int = 300, seed: int = 0, progress=None) -> s
     for mech, (Ff, pts) in mech_front.items():
         L += [
             "",
-            f"Front of {mech} alone ({len(pts)} designs; exhaustive and search together; lever force from "
-            "the mechanism's lever-load equations, reported, not limited: the paper sizes the levers by FEA):",
+            f"Front of {mech} alone ({len(pts)} designs; exhaustive and search together; lever "
+            "force from "
+            "the mechanism's lever-load equations, reported, not limited: the paper sizes the "
+            "levers by FEA):",
             "",
-            "| motor | ball screw | coupling | lever [mm] | lowest seat height [mm] | moving mass [kg] | cost index | "
+            "| motor | ball screw | coupling | lever [mm] | lowest seat height [mm] | moving mass "
+            "[kg] | cost index | "
             "accel margin | largest lever force [kN] |",
             "|---|---|---|---:|---:|---:|---:|---:|---:|",
         ]
@@ -270,7 +289,8 @@ def search_report_markdown(trials: int = 300, seed: int = 0, progress=None) -> s
             )
             L.append(
                 f"| {p.motor} | {p.ball_screw} | {p.coupling} | {p.lever_length_m * 1e3:.1f} | "
-                f"{p.seat_height_low_m * 1e3:.1f} | {f[0]:.1f} | {f[1]:.3f} | {-f[2]:.2f} | {lever / 1e3:.2f} |"
+                f"{p.seat_height_low_m * 1e3:.1f} | {f[0]:.1f} | {f[1]:.3f} | {-f[2]:.2f} | "
+                f"{lever / 1e3:.2f} |"
             )
     L += ["", "## The paper's designs against the front", ""]
     for mech in problem.space.mechanisms:
@@ -283,14 +303,18 @@ def search_report_markdown(trials: int = 300, seed: int = 0, progress=None) -> s
         dom_joint = _dominators(front_F, f)
         tpl = problem.space.templates[mech]
         L.append(
-            f"**{tpl.name}** ({mech}; {pt.motor}, {pt.ball_screw}, lever {pt.lever_length_m * 1e3:.0f} mm, "
-            f"seat {pt.seat_height_low_m * 1e3:.0f}-{(pt.seat_height_low_m + req.stroke_m) * 1e3:.0f} mm): "
-            f"moving mass {out.objectives['moving_mass_kg']:.1f} kg, cost index {out.objectives['cost_index']:.3f}, "
+            f"**{tpl.name}** ({mech}; {pt.motor}, {pt.ball_screw}, lever "
+            f"{pt.lever_length_m * 1e3:.0f} mm, "
+            f"seat {pt.seat_height_low_m * 1e3:.0f}-"
+            f"{(pt.seat_height_low_m + req.stroke_m) * 1e3:.0f} mm): "
+            f"moving mass {out.objectives['moving_mass_kg']:.1f} kg, cost index "
+            f"{out.objectives['cost_index']:.3f}, "
             f"acceleration margin {out.objectives['accel_margin']:.2f}."
         )
         if failed:
             L.append(
-                f"It is infeasible for these requirements: it fails {len(failed)} required check(s): "
+                f"It is infeasible for these requirements: it fails {len(failed)} required "
+                "check(s): "
                 + "; ".join(f"{k} (g = {out.constraints[k]:+.3f})" for k in failed)
                 + "."
             )
@@ -304,29 +328,36 @@ def search_report_markdown(trials: int = 300, seed: int = 0, progress=None) -> s
                 j = min(D, key=lambda i: float(np.sum((FF[i] - f) / np.abs(f))))
                 q, g = PP[j], FF[j]
                 L.append(
-                    f"On {label} front {len(D)} feasible design(s) dominate it; the closest: {q.mechanism}, "
+                    f"On {label} front {len(D)} feasible design(s) dominate it; the closest: "
+                    f"{q.mechanism}, "
                     f"{q.motor}, {q.ball_screw}, lever {q.lever_length_m * 1e3:.1f} mm, seat from "
-                    f"{q.seat_height_low_m * 1e3:.1f} mm: moving mass {g[0]:.1f} kg ({g[0] / f[0] - 1:+.0%}), "
-                    f"cost index {g[1]:.3f} ({g[1] / f[1] - 1:+.0%}), acceleration margin {-g[2]:.2f} "
+                    f"{q.seat_height_low_m * 1e3:.1f} mm: moving mass {g[0]:.1f} kg "
+                    f"({g[0] / f[0] - 1:+.0%}), "
+                    f"cost index {g[1]:.3f} ({g[1] / f[1] - 1:+.0%}), acceleration margin "
+                    f"{-g[2]:.2f} "
                     f"({-g[2] / -f[2] - 1:+.0%})."
                 )
             else:
                 L.append(
-                    f"No feasible design on {label} front dominates it in all three objectives: the front "
-                    "trades against it (it is cheaper, lighter or stronger than each front design in one "
+                    f"No feasible design on {label} front dominates it in all three objectives: "
+                    "the front "
+                    "trades against it (it is cheaper, lighter or stronger than each front design "
+                    "in one "
                     "objective, but infeasible where it fails a check)."
                 )
         if len(own_pts):
             lowest = min(-own_F[:, 2])
             same_motor = [i for i, q in enumerate(own_pts) if q.motor == pt.motor]
             L.append(
-                f"What the search does for {mech}: every design on its front meets the required acceleration "
+                f"What the search does for {mech}: every design on its front meets the required "
+                "acceleration "
                 f"at every point of the stroke (lowest margin on the front {lowest:.2f})."
             )
             if same_motor:
                 q = own_pts[same_motor[0]]
                 L.append(
-                    f"With the paper's motor it keeps {q.ball_screw}, lever {q.lever_length_m * 1e3:.1f} mm, "
+                    f"With the paper's motor it keeps {q.ball_screw}, lever "
+                    f"{q.lever_length_m * 1e3:.1f} mm, "
                     f"seat from {q.seat_height_low_m * 1e3:.1f} mm."
                 )
         if out.evaluation is not None:
@@ -334,7 +365,8 @@ def search_report_markdown(trials: int = 300, seed: int = 0, progress=None) -> s
             a_low = float(env["accel_max_m_s2"][0]) / GRAVITY_M_S2
             rpm = float(np.max(env["motor_speed_required_rad_s"])) * 60 / (2 * np.pi)
             L.append(
-                f"(Its acceleration at max torque is {a_low:.2f} g at the lowest seat position; its spindle "
+                f"(Its acceleration at max torque is {a_low:.2f} g at the lowest seat position; "
+                "its spindle "
                 f"runs at up to {rpm:.0f} rpm for the required seat speed.)"
             )
         L.append("")

@@ -133,7 +133,8 @@ def requirements_from_simulations(sims, reserve: float = 1.25, source: str = "ri
 def duty_cycle(spec, params: RideParameters | None = None):
     """The duty cycle a requirements file's ``duty_cycle`` block stands for (deterministic, seeded).
 
-    The bump(s) and the ISO 8608 road of ``spec`` (a :class:`~designspace.design.schema.DutyCycleSpec`)
+    The bump(s) and the ISO 8608 road of ``spec`` (a
+    :class:`~designspace.design.schema.DutyCycleSpec`)
     simulated with its controller; the samples are the seat-suspension stroke, its velocity and
     acceleration and the actuator force, one after the other in time.
     """
@@ -160,6 +161,8 @@ def duty_cycle(spec, params: RideParameters | None = None):
         cols["a"].append(d["stroke_accel_m_s2"].to_numpy())
         cols["f"].append(d["actuator_force_N"].to_numpy())
     c = {k: np.concatenate(v) for k, v in cols.items()}
-    src = (f"ride: {spec.controller} q={spec.q:g} ({spec.q_scaling}), {spec.speed_m_s:g} m/s, class "
-           f"{spec.road_class}, bumps {spec.bump_height_m:g} m")  # fmt: skip
+    src = (
+        f"ride: {spec.controller} q={spec.q:g} ({spec.q_scaling}), {spec.speed_m_s:g} m/s, class "
+        f"{spec.road_class}, bumps {spec.bump_height_m:g} m"
+    )
     return duty_from_series(c["t"], c["z"], c["v"], c["a"], c["f"], src)

@@ -1,12 +1,12 @@
 """Exhaustive enumeration: every catalogue combination times a fine geometry grid, vectorised.
 
-The ground truth for the bundled catalogues. For each mechanism, motor, ball screw and coupling
-the lever length and the lowest seat height run over a grid, and every grid point goes through the
-same :func:`~designspace.design.evaluate.envelope` and :func:`~designspace.design.checks.check_specs`
-as ``evaluate`` (as numpy arrays along the grid). The spring set is separable (it enters the
-objectives only through its cost, the constraints through its own checks and, negligibly, Eq. 12's
-sprung-mass rate): every grid point takes the cheapest feasible spring set of the catalogue wires
-and counts (:func:`~.springs.best_springs`), so the front is exact up to the grid spacing.
+The ground truth for the bundled catalogues. For each mechanism, motor, ball screw and coupling the
+lever length and the lowest seat height run over a grid, and every grid point goes through the same
+:func:`~designspace.design.evaluate.envelope` and :func:`~designspace.design.checks.check_specs` as
+``evaluate`` (as numpy arrays along the grid). The spring set is separable (it enters the objectives
+only through its cost, the constraints through its own checks and, negligibly, Eq. 12's sprung-mass
+rate): every grid point takes the cheapest feasible spring set of the catalogue wires and counts
+(:func:`~.springs.best_springs`), so the front is exact up to the grid spacing.
 """
 
 from __future__ import annotations
@@ -50,7 +50,8 @@ def enumerate_designs(
     n_height: int = 12,
     progress: Callable[[int, int], None] | None = None,
 ) -> ExhaustiveResult:
-    """All combinations on an ``n_lever`` x ``n_height`` geometry grid; returns the feasible points."""
+    """All combinations on an ``n_lever`` x ``n_height`` geometry grid; returns the feasible
+    points."""
     t0 = time.perf_counter()
     space, req = problem.space, problem.requirements
     spring = cheapest_spring(problem)

@@ -74,7 +74,8 @@ class GeometryNLP:
         L = 1.02 * y_hi * (1 + rho)
         mech_obj = get_mechanism(mechanism)
         travel = ca.fabs(mech_obj.nut_position(y_hi, L) - mech_obj.nut_position(y_lo, L))
-        # the design rounds the threaded length up to the next step: take the longest (heaviest) case
+        # the design rounds the threaded length up to the next step: take the longest (heaviest)
+        # case
         threaded = travel + nut_len + 2 * base["thread_runout_m"] + THREAD_STEP_M
         p.update(
             lever_length_m=L,

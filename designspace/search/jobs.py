@@ -217,7 +217,8 @@ def run(
     heartbeat_s: int | None = None,
     progress: Callable[[dict], None] | None = None,
 ) -> dict:
-    """Run (or resume) a study until it has ``total_trials`` complete trials, with ``workers`` processes."""
+    """Run (or resume) a study until it has ``total_trials`` complete trials, with ``workers``
+    processes."""
     if total_trials <= 0:
         raise SearchError(f"--trials {total_trials}: must be a positive number of trials")
     if workers <= 0:
@@ -321,7 +322,8 @@ def trial_by_number(study: optuna.Study, number: int) -> optuna.trial.FrozenTria
                 )
             return t
     raise SearchError(
-        f"--trial {number}: no such trial in study {study.study_name!r} ({len(study.trials)} trials)"
+        f"--trial {number}: no such trial in study {study.study_name!r} ({len(study.trials)} "
+        "trials)"
     )
 
 

@@ -64,7 +64,8 @@ class TrialObjective:
         return self._nlps[mechanism]
 
     def coupling_for(self, motor: str) -> str:
-        """The coupling a motor needs: the lowest inertia (then torque) that carries its max torque."""
+        """The coupling a motor needs: the lowest inertia (then torque) that carries its max
+        torque."""
         cats = self.space.catalogs
         m_max = cats["servomotors"][motor]["max_torque_Nm"]
         ok = [c for c in self.space.couplings if cats["couplings"][c]["rated_torque_Nm"] >= m_max]

@@ -1,4 +1,5 @@
-"""Pareto analysis: non-dominated sets and the exact hypervolume (minimisation, any of 1 to 3 objectives)."""
+"""Pareto analysis: non-dominated sets and the exact hypervolume (minimisation, any of 1 to 3
+objectives)."""
 
 from __future__ import annotations
 

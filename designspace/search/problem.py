@@ -61,7 +61,8 @@ def spec_constraint(spec: CheckSpec):
 
 @dataclass
 class Outcome:
-    """A point's objectives (in their own directions), constraints and the evaluation behind them."""
+    """A point's objectives (in their own directions), constraints and the evaluation behind
+    them."""
 
     point: Point
     objectives: dict[str, float]
@@ -119,7 +120,8 @@ class Problem:
         }
 
     def evaluate(self, pt: Point) -> Outcome:
-        """Objectives and normalized constraints of one point (an invalid point: an error, not a raise)."""
+        """Objectives and normalized constraints of one point (an invalid point: an error, not a
+        raise)."""
         from ..errors import DesignspaceError
 
         self.n_evaluations += 1

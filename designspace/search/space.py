@@ -120,7 +120,8 @@ class DesignSpace:
 
     # ------------------------------------------------------------------ geometry that follows
     def screw_lengths_m(self, mechanism: str, lever_length_m, seat_height_low_m, ball_screw: str):
-        """Threaded length (nut travel + nut + run-outs, rounded up to 5 mm) and total length [m]."""
+        """Threaded length (nut travel + nut + run-outs, rounded up to 5 mm) and total length
+        [m]."""
         mech = get_mechanism(mechanism)
         tpl = self.templates[mechanism]
         y_hi = seat_height_low_m + self.requirements.stroke_m
@@ -216,7 +217,8 @@ class DesignSpace:
         )
 
     def paper_point(self, mechanism: str) -> Point:
-        """The template (paper) design of a mechanism as a point (its wire: the nearest catalogue size)."""
+        """The template (paper) design of a mechanism as a point (its wire: the nearest catalogue
+        size)."""
         tpl = self.templates[mechanism]
         d = tpl.spring.wire_diameter_m
         wire = min(self.wires, key=lambda w: abs(self.wire_diameter_m(w) - d))
