@@ -32,11 +32,13 @@ docs: $(STAMP)
 	$(PY) -m designspace.cli reproduce --write-doc docs/reproduction.md
 	$(PY) -m designspace.cli ride-report --write-doc docs/ride.md
 	$(PY) -m designspace.cli identify-report --write-doc docs/identification.md
+	$(PY) -m designspace.cli search-report --write-doc docs/search.md
 
 bench: $(STAMP)
 	$(PY) benchmarks/bench_evaluate.py
 	$(PY) benchmarks/bench_ride.py
 	$(PY) benchmarks/bench_identify.py
+	$(PY) benchmarks/bench_search.py
 
 clean:
 	rm -rf $(VENV)

@@ -286,3 +286,34 @@ def test_isfinite_reference_point():
     from designspace.search.problem import REFERENCE_POINT
 
     assert all(math.isfinite(v) for v in REFERENCE_POINT.values())
+
+
+def test_a_ride_duty_cycle_sizes_the_drive_over_time(tmp_path):
+    """Requirements from the ride carry their duty cycle: evaluate adds the RMS torque and L10 life."""
+    res = run("requirements", "--from-ride", "--duration-s", "5", "-o", "r.yaml", cwd=tmp_path)
+    assert res.returncode == 0, res.stderr
+    res = run("evaluate", str(ROOT / "designs" / "design1_scott_russell.yaml"), "--requirements", "r.yaml", "--json",
+              cwd=tmp_path)  # fmt: skip
+    assert res.returncode == 0, res.stderr
+    checks = {c["name"]: c for c in json.loads(res.stdout)["checks"]}
+    rms = checks["duty cycle: RMS motor torque against the rated torque (thermal)"]
+    life = checks["spindle L10 life over the duty cycle"]
+    assert 0 < rms["value"] < 7.1 and life["value"] > 0
+    # the RMS torque against a hand computation from the same duty cycle (independent of check_specs)
+    from designspace.design.evaluate import resolve
+    from designspace.design.schema import load_design, load_requirements
+    from designspace.ride.scenarios import duty_cycle
+
+    d = duty_cycle(load_requirements(tmp_path / "r.yaml").duty_cycle)
+    p = resolve(load_design(ROOT / "designs" / "design1_scott_russell.yaml"))
+    y = np.clip(0.12 + d.seat_position_m, 0.08, 0.16)
+    x = np.sqrt(p.lever_length_m**2 - y**2)
+    r = y / x
+    # nut acceleration d(r v)/dt = r a + (dr/dy) v^2 with r = y / x, x = sqrt(L^2 - y^2)
+    s_ddot = r * d.seat_accel_m_s2 + (1 / x + y**2 / x**3) * d.seat_speed_m_s**2
+    j = p.motor_inertia_kg_m2 + p.coupling_inertia_kg_m2 + p.screw_inertia_kg_m2
+    i = 2 * np.pi / p.lead_m
+    torque = (d.seat_force_N / r + (p.carrier_mass_kg + j * i**2) * s_ddot) / (i * p.efficiency)
+    assert rms["value"] == pytest.approx(
+        np.sqrt(np.average(torque**2, weights=d.weight_s)), rel=1e-6
+    )

@@ -61,12 +61,44 @@ def front_rows(study, catalogs: Catalogs, with_design: bool = False) -> list[dic
             "objectives": t.user_attrs["objectives"],
             "feasible": True,
             "binding": t.user_attrs.get("binding", []),
+            "margins": t.user_attrs.get("margins", {}),
             "point": t.user_attrs["point"],
         }
         if with_design:
             row["design"] = trial_export(study, t, catalogs)
         rows.append(row)
     return rows
+
+
+def front_frame(rows: list[dict[str, Any]]):
+    """The front as a tidy pandas DataFrame: one row per design, objectives and point as columns."""
+    import pandas as pd
+
+    return pd.DataFrame(
+        [
+            {
+                "trial": r["trial"],
+                "mechanism": r["mechanism"],
+                **r["objectives"],
+                **{k: v for k, v in r["point"].items() if k != "mechanism"},
+                "binding": "; ".join(r.get("binding", [])),
+            }
+            for r in rows
+        ]
+    )
+
+
+def margins_frame(rows: list[dict[str, Any]]):
+    """Each front design's margin on each required check (``-g``: positive is inside the limit)."""
+    import pandas as pd
+
+    return pd.DataFrame(
+        [
+            {"trial": r["trial"], "check": k, "margin": v}
+            for r in rows
+            for k, v in r.get("margins", {}).items()
+        ]
+    )
 
 
 def infeasible_report(study, n: int = 5) -> dict[str, Any]:
