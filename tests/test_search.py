@@ -289,17 +289,17 @@ def test_isfinite_reference_point():
 
 
 def test_a_ride_duty_cycle_sizes_the_drive_over_time(tmp_path):
-    """Requirements from the ride carry their duty cycle: evaluate adds the RMS torque and L10 life."""
+    """Requirements from the ride carry their duty cycle: evaluate adds RMS torque and L10 life."""
     res = run("requirements", "--from-ride", "--duration-s", "5", "-o", "r.yaml", cwd=tmp_path)
     assert res.returncode == 0, res.stderr
-    res = run("evaluate", str(ROOT / "designs" / "design1_scott_russell.yaml"), "--requirements", "r.yaml", "--json",
-              cwd=tmp_path)  # fmt: skip
+    design = str(ROOT / "designs" / "design1_scott_russell.yaml")
+    res = run("evaluate", design, "--requirements", "r.yaml", "--json", cwd=tmp_path)
     assert res.returncode == 0, res.stderr
     checks = {c["name"]: c for c in json.loads(res.stdout)["checks"]}
     rms = checks["duty cycle: RMS motor torque against the rated torque (thermal)"]
     life = checks["spindle L10 life over the duty cycle"]
     assert 0 < rms["value"] < 7.1 and life["value"] > 0
-    # the RMS torque against a hand computation from the same duty cycle (independent of check_specs)
+    # the RMS torque against a hand computation from the same duty cycle (not via check_specs)
     from designspace.design.evaluate import resolve
     from designspace.design.schema import load_design, load_requirements
     from designspace.ride.scenarios import duty_cycle
