@@ -324,6 +324,75 @@ def search_report_markdown(trials: int = 300, seed: int = 0, progress=None) -> s
                 f"{p.seat_height_low_m * 1e3:.1f} | {f[0]:.1f} | {f[1]:.3f} | {-f[2]:.2f} | "
                 f"{lever / 1e3:.2f} |"
             )
+    from ..search.geometry_nlp import GeometryNLP, motor_family
+
+    fam = motor_family(problem.space)
+    L += [
+        "",
+        "## Catalogue gap",
+        "",
+        "The continuous optimum relaxes the parts to continuous ratings: the motor's max torque is "
+        "a variable and "
+        f"its inertia follows the catalogue's family fit (J = exp({fam['log_inertia_a']:.2f}) "
+        f"M_max^{fam['log_inertia_b']:.2f}, rated torque M_max / {fam['max_over_rated']:.2f}, "
+        "speeds "
+        f"{fam['rated_speed_rad_s'] * 60 / (2 * np.pi):.0f} / "
+        f"{fam['max_speed_rad_s'] * 60 / (2 * np.pi):.0f} rpm), "
+        "the lead is continuous within the catalogue's range (each screw's other ratings kept), "
+        "the coupling "
+        "just carries the torque. It is the lowest moving mass the same constraints allow; the "
+        "best real design "
+        "is the lightest feasible catalogue design. The spring set's gap compares the cvxpy bound "
+        "(wire "
+        "diameter continuous, stress factor relaxed to 1) with the lightest catalogue spring set.",
+        "",
+        "| mechanism | continuous optimum: moving mass [kg] | its max torque [N m], lead [mm] | "
+        "best real design "
+        "[kg] | gap |",
+        "|---|---:|---:|---:|---:|",
+    ]
+    for mech in problem.space.mechanisms:
+        nlp = GeometryNLP(problem.space, mech, problem.duty.reduced(), relax=True)
+        base = problem.space.paper_point(mech)
+        relaxed = [nlp.solve_relaxed(base.with_(ball_screw=k)) for k in problem.space.screws]
+        best_rel = min(relaxed, key=lambda r: r["moving_mass_kg"])
+        own = mech_front.get(mech)
+        real = float(own[0][:, 0].min()) if own else float("nan")
+        if np.isfinite(best_rel["moving_mass_kg"]):
+            L.append(
+                f"| {mech} | {best_rel['moving_mass_kg']:.1f} | {best_rel['max_torque_Nm']:.2f}, "
+                f"{best_rel['lead_m'] * 1e3:.1f} | {real:.1f} | "
+                f"{real / best_rel['moving_mass_kg'] - 1:+.0%} |"
+            )
+        else:
+            L.append(f"| {mech} | no feasible relaxed design | - | {real:.1f} | - |")
+    mat = (
+        problem.space.catalogs["materials"]["en10270_1_sm"]
+        if "en10270_1_sm" in problem.space.catalogs["materials"].parts
+        else None
+    )
+    if mat is not None:
+        from ..search import springs as _springs
+
+        wires = [problem.space.wire_diameter_m(w) for w in problem.space.wires]
+        real_springs = [x for x in _springs.best_springs(problem.space) if x.feasible]
+        for count in problem.space.spring_counts:
+            gp = _springs.spring_relaxation(
+                req,
+                count,
+                mat["youngs_modulus_Pa"],
+                mat["yield_strength_Pa"],
+                mat["density_kg_m3"],
+                (min(wires), max(wires)),
+            )
+            real_c = [x.wire_mass_kg for x in real_springs if x.count == count]
+            if gp.feasible and real_c:
+                L.append(
+                    f"| spring set, {count} springs (wire mass) | {gp.wire_mass_kg:.2f} kg (bound) "
+                    "| d "
+                    f"{gp.wire_diameter_m * 1e3:.2f} mm | {min(real_c):.2f} kg | "
+                    f"{min(real_c) / gp.wire_mass_kg - 1:+.0%} |"
+                )
     L += ["", "## The paper's designs against the front", ""]
     for mech in problem.space.mechanisms:
         pt = problem.space.paper_point(mech)

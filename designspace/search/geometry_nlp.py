@@ -43,10 +43,39 @@ class GeometryResult:
     max_violation: float
 
 
+def motor_family(space: DesignSpace) -> dict:
+    """A continuous servomotor family fitted to the catalogue: ``log J = a + b log M_max`` (least
+    squares, with the brake inertia where the template has a brake), and the median ratio of max to
+    rated torque and median rated and max speeds."""
+    cats = space.catalogs
+    brake = next(iter(space.templates.values())).parts.motor_brake
+    rows = [cats["servomotors"][k] for k in space.motors]
+    m_max = np.array([r["max_torque_Nm"] for r in rows])
+    j = np.array(
+        [
+            (r.get("rotor_inertia_brake_kg_m2") if brake else None) or r["rotor_inertia_kg_m2"]
+            for r in rows
+        ]
+    )
+    b, a = np.polyfit(np.log(m_max), np.log(j), 1)
+    return {
+        "log_inertia_a": float(a),
+        "log_inertia_b": float(b),
+        "max_over_rated": float(
+            np.median([r["max_torque_Nm"] / r["rated_torque_Nm"] for r in rows])
+        ),
+        "rated_speed_rad_s": float(np.median([r["rated_speed_rad_s"] for r in rows])),
+        "max_speed_rad_s": float(np.median([r["max_speed_rad_s"] for r in rows])),
+    }
+
+
 class GeometryNLP:
     """The geometry NLP of one mechanism; :meth:`solve` takes a point's parts and a weight."""
 
-    def __init__(self, space: DesignSpace, mechanism: str, duty: DutyCycle):
+    def __init__(self, space: DesignSpace, mechanism: str, duty: DutyCycle, relax: bool = False):
+        """``relax``: the motor and the lead become continuous too (the catalogue-gap relaxation):
+        the motor's max torque is a variable and its other ratings follow the catalogue's family
+        fit (:func:`motor_family`); the lead is a variable within the catalogue's range."""
         import casadi as ca
 
         self.space, self.mechanism = space, mechanism
@@ -61,7 +90,9 @@ class GeometryNLP:
             and f.name not in GEOMETRY_FIELDS
         ]
         self.base = base
-        x = ca.SX.sym("x", 4)  # rho, y_low, t (accel margin), u (moving mass)
+        self.relax = relax
+        # rho, y_low, t (accel margin), u (moving mass) [, log max torque, lead when relaxed]
+        x = ca.SX.sym("x", 6 if relax else 4)
         P = ca.SX.sym(
             "P", len(self.numeric) + 4
         )  # part values, inertia per length, journals, nut, theta
@@ -70,6 +101,19 @@ class GeometryNLP:
             p[name] = P[i]
         j_per_len, journals, nut_len, theta = (P[len(self.numeric) + k] for k in range(4))
         rho, y_lo, t, u = x[0], x[1], x[2], x[3]
+        if relax:
+            fam = motor_family(space)
+            self.family = fam
+            m_max = ca.exp(x[4])
+            p.update(
+                max_torque_Nm=m_max,
+                rated_torque_Nm=m_max / fam["max_over_rated"],
+                rated_speed_rad_s=fam["rated_speed_rad_s"],
+                motor_max_speed_rad_s=fam["max_speed_rad_s"],
+                motor_inertia_kg_m2=ca.exp(fam["log_inertia_a"] + fam["log_inertia_b"] * x[4]),
+                coupling_rated_torque_Nm=m_max,
+                lead_m=x[5],
+            )
         y_hi = y_lo + req.stroke_m
         L = 1.02 * y_hi * (1 + rho)
         mech_obj = get_mechanism(mechanism)
@@ -115,10 +159,44 @@ class GeometryNLP:
         self.y_bounds = space.seat_height_low_bounds_m()
         self.rho_max = max(l_hi / (1.02 * (self.y_bounds[0] + req.stroke_m)) - 1, 0.05)
         self.L_of = ca.Function("L", [x], [L])
+        self.mass_of = ca.Function("mass", [x, P], [ca.mmax(env["reflected_mass_kg"])])
         self.n_solves = 0
-        self.n_evaluations = (
-            0  # constraint evaluations inside IPOPT (each one a design, with gradients)
-        )
+        # constraint evaluations inside IPOPT (each one a design, with gradients)
+        self.n_evaluations = 0
+
+    def solve_relaxed(self, pt: Point) -> dict:
+        """Lowest moving mass with continuous motor size and lead (``relax=True``): the optimum
+        that the catalogue's discrete parts are measured against."""
+        if not self.relax:
+            raise ValueError("solve_relaxed needs GeometryNLP(..., relax=True)")
+        cats = self.space.catalogs
+        mm = [cats["servomotors"][k]["max_torque_Nm"] for k in self.space.motors]
+        leads = [cats["ball_screws"][k]["lead_m"] for k in self.space.screws]
+        par = self._params(pt, 1.0)
+        best = None
+        for z0 in np.linspace(np.log(min(mm)), np.log(max(mm)), 4):
+            sol = self.solver(
+                x0=[0.5 * self.rho_max, 0.5 * sum(self.y_bounds), 1.0, 50.0, z0, np.median(leads)],
+                p=par,
+                lbx=[0.0, self.y_bounds[0], -10.0, 0.0, np.log(min(mm)), min(leads)],
+                ubx=[self.rho_max, self.y_bounds[1], 10.0, 1e4, np.log(max(mm)), max(leads)],
+                lbg=-np.inf,
+                ubg=-1e-6,
+            )
+            g = np.asarray(sol["g"]).ravel()
+            if not np.all(np.isfinite(g)) or g.max() > 0:
+                continue
+            x = np.asarray(sol["x"]).ravel()
+            res = {
+                "moving_mass_kg": float(self.mass_of(x, par)),
+                "max_torque_Nm": float(np.exp(x[4])),
+                "lead_m": float(x[5]),
+                "lever_length_m": float(self.L_of(x)),
+                "seat_height_low_m": float(x[1]),
+            }
+            if best is None or res["moving_mass_kg"] < best["moving_mass_kg"]:
+                best = res
+        return best or {"moving_mass_kg": math.inf}
 
     def _params(self, pt: Point, theta: float):
         pt0 = pt.with_(
