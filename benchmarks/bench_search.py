@@ -165,6 +165,7 @@ def main() -> None:
             f"| {method} | {len(c)} | {c[-1, 0]:.0f} | {c[-1, 1]:.1f} | {c[-1, 2] / hv_ex:.3f} | "
             f"{at_budget(nlp, c[-1, 0]) / hv_ex:.3f} | {same_t / hv_ex:.3f} |"
         )
+    lines.append(f"| exhaustive | - | {ex.n_evaluations} | {ex.wall_s:.1f} | 1.000 | - |")
     for frac in (0.99, 1.0):
         hit = np.flatnonzero(nlp[:, 2] >= frac * hv_ex)
         if hit.size:
@@ -175,7 +176,6 @@ def main() -> None:
                 "fewer than "
                 f"exhaustive), {nlp[k, 1]:.1f} s."
             )
-    lines.append(f"| exhaustive | - | {ex.n_evaluations} | {ex.wall_s:.1f} | 1.000 | - |")
     if not args.skip_scaled:
         cat_dir = scaled_catalogue(10, 10)
         try:

@@ -131,12 +131,15 @@ class GeometryNLP:
         )
         env = envelope(p, req)
         specs = [s for s in check_specs(p, env, req, duty) if s.severity == "required"]
-        g_list = []
+        g_list, g_parts = [], []
         for s in specs:
             for g in normalized(s):
                 g = ca.SX(g)
-                if ca.depends_on(g, x):
-                    g_list.append(ca.reshape(g, -1, 1))
+                # checks that the geometry cannot change are decided by the parts alone
+                (g_list if ca.depends_on(g, x) else g_parts).append(ca.reshape(g, -1, 1))
+        self.parts_check = ca.Function(
+            "parts", [P], [ca.vertcat(*g_parts) if g_parts else ca.SX(-1.0)]
+        )
         l_lo, l_hi = space.lever_bounds_m(mechanism)
         g_list.append(L / l_hi - 1)
         g_list.append(1 - L / l_lo)
@@ -149,7 +152,7 @@ class GeometryNLP:
             "ipopt.print_level": 0,
             "print_time": 0,
             "ipopt.sb": "yes",
-            "ipopt.max_iter": 300,
+            "ipopt.max_iter": 100,
             "ipopt.tol": 1e-7,
             "ipopt.constr_viol_tol": 1e-7,
         }
@@ -219,6 +222,13 @@ class GeometryNLP:
         """Best lever length and lowest seat height for the point's parts, at weight ``theta``."""
         par = self._params(pt, theta)
         best = None
+        self.n_evaluations += 1
+        g_parts = np.asarray(self.parts_check(par)).ravel()
+        if np.nanmax(g_parts) > 0:  # the parts fail a check no geometry can change: no NLP
+            t = self.space.templates[self.mechanism].geometry
+            return GeometryResult(
+                t.lever_length_m, t.seat_height_low_m, False, math.inf, float(np.nanmax(g_parts))
+            )
         for rho0, y0 in (
             (0.5, 0.5 * sum(self.y_bounds)),
             (0.15, self.y_bounds[1]),
@@ -244,8 +254,8 @@ class GeometryNLP:
             key = (not cand.success, cand.max_violation if not cand.success else cand.objective)
             if best is None or key < best[0]:
                 best = (key, cand)
-            if cand.success and rho0 == 0.5:
-                break
+            if cand.success or cand.max_violation > 0.05:
+                break  # solved, or far from feasible: other starts are not worth their evaluations
         if best is None:
             t = self.space.templates[self.mechanism].geometry
             return GeometryResult(t.lever_length_m, t.seat_height_low_m, False, math.inf, math.inf)
