@@ -321,27 +321,7 @@ def _sizing_specs(p, env, req: Requirements, duty: DutyCycle | None, sym: bool) 
     omega_env = env["motor_speed_required_rad_s"]
     axial_env = env["actuator_force_required_N"]
     if duty is None:
-        out.append(
-            CheckSpec(
-                "spindle buckling: axial force against the buckling load",
-                axial_env,
-                req.buckling_fraction * f_buckle,
-                "N",
-                "<=",
-                reduce="max",
-                note=f"{req.buckling_fraction:.0%} of the Euler load (HIWIN §3.7.4)",
-            )
-        )
-        out.append(
-            CheckSpec(
-                "spindle DN value (nominal diameter x speed)",
-                spindle.dn_value(p["screw_nominal_diameter_m"], omega_env),
-                req.screw_dn_max_mm_rpm,
-                "mm rpm",
-                "<=",
-                reduce="max",
-            )
-        )
+        out += _spindle_specs(p, req, axial_env, omega_env, f_buckle)
         return out
     pts = duty_points(p, duty)
     w = m.fabs(pts["motor_speed_rad_s"])
@@ -386,27 +366,7 @@ def _sizing_specs(p, env, req: Requirements, duty: DutyCycle | None, sym: bool) 
             )
         )
     axial = m.fmax(pts["axial_force_N"], 0 * pts["axial_force_N"])
-    out.append(
-        CheckSpec(
-            "spindle buckling: axial force against the buckling load",
-            axial,
-            req.buckling_fraction * f_buckle,
-            "N",
-            "<=",
-            reduce="max",
-            note=f"{req.buckling_fraction:.0%} of the Euler load (HIWIN §3.7.4)",
-        )
-    )
-    out.append(
-        CheckSpec(
-            "spindle DN value (nominal diameter x speed)",
-            spindle.dn_value(p["screw_nominal_diameter_m"], w),
-            req.screw_dn_max_mm_rpm,
-            "mm rpm",
-            "<=",
-            reduce="max",
-        )
-    )
+    out += _spindle_specs(p, req, axial, w, f_buckle)
     if duty.time_series:
         wts = _as_column(duty.weight_s, sym) if sym else np.asarray(duty.weight_s, float)
         revs = w * wts  # weights by revolutions (ISO 3408-5 cubic mean load)
@@ -428,6 +388,29 @@ def _sizing_specs(p, env, req: Requirements, duty: DutyCycle | None, sym: bool) 
             )
         )
     return out
+
+
+def _spindle_specs(p, req: Requirements, axial_N, speed_rad_s, buckling_load_N) -> list[CheckSpec]:
+    """Buckling (HIWIN §3.7.4) and DN value (§3.7.6) of the spindle for axial forces and speeds."""
+    return [
+        CheckSpec(
+            "spindle buckling: axial force against the buckling load",
+            axial_N,
+            req.buckling_fraction * buckling_load_N,
+            "N",
+            "<=",
+            reduce="max",
+            note=f"{req.buckling_fraction:.0%} of the Euler load (HIWIN §3.7.4)",
+        ),
+        CheckSpec(
+            "spindle DN value (nominal diameter x speed)",
+            spindle.dn_value(p["screw_nominal_diameter_m"], speed_rad_s),
+            req.screw_dn_max_mm_rpm,
+            "mm rpm",
+            "<=",
+            reduce="max",
+        ),
+    ]
 
 
 def _nut_travel(env, sym: bool):
