@@ -317,3 +317,12 @@ def test_a_ride_duty_cycle_sizes_the_drive_over_time(tmp_path):
     assert rms["value"] == pytest.approx(
         np.sqrt(np.average(torque**2, weights=d.weight_s)), rel=1e-6
     )
+
+
+@pytest.mark.slow
+def test_search_report_is_current():
+    from designspace.reporting.search_report import search_report_markdown
+
+    assert (ROOT / "docs" / "search.md").read_text() == search_report_markdown(), (
+        "regenerate with: designspace search-report --write-doc docs/search.md"
+    )

@@ -454,6 +454,19 @@ def search_report_markdown(trials: int = 300, seed: int = 0, progress=None) -> s
                 "acceleration "
                 f"at every point of the stroke (lowest margin on the front {lowest:.2f})."
             )
+            j = min(
+                range(len(own_pts)), key=lambda i: float(np.sum(np.abs(own_F[i] - f) / np.abs(f)))
+            )
+            q, g = own_pts[j], own_F[j]
+            L.append(
+                f"The feasible {mech} design nearest to it in the objectives: {q.motor}, "
+                f"{q.ball_screw}, lever "
+                f"{q.lever_length_m * 1e3:.1f} mm, seat from {q.seat_height_low_m * 1e3:.1f} "
+                "mm: moving mass "
+                f"{g[0] / f[0] - 1:+.0%}, cost index {g[1] / f[1] - 1:+.0%}, acceleration "
+                "margin "
+                f"{-g[2] / -f[2] - 1:+.0%}: that is what meeting every check costs against it."
+            )
             if same_motor:
                 q = own_pts[same_motor[0]]
                 L.append(
