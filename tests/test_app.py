@@ -112,3 +112,39 @@ def test_identification_page_with_a_virtual_rig_log():
     at.selectbox[0].set_value("coulomb").run()
     assert not at.exception, at.exception
     assert "coulomb" in set(at.dataframe[0].value["effect"])
+
+
+@pytest.fixture(scope="module")
+def small_study(tmp_path_factory):
+    d = tmp_path_factory.mktemp("appstudy")
+    url = f"sqlite:///{d / 'studies.db'}"
+    cmd = [
+        sys.executable,
+        "-m",
+        "designspace.cli",
+        "optimize",
+        "--trials",
+        "40",
+        "--seed",
+        "1",
+        "--storage",
+        url,
+        "--study",
+        "app",
+    ]
+    res = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+    assert res.returncode == 0, res.stderr
+    return url
+
+
+def test_search_page_shows_the_front_and_a_picked_design(small_study, monkeypatch):
+    monkeypatch.setenv("DESIGNSPACE_STORAGE", small_study)
+    at = AppTest.from_file(str(ROOT / "app" / "pages" / "4_Search.py"), default_timeout=120).run()
+    assert not at.exception, at.exception
+    design_box = next(s for s in at.selectbox if s.label.startswith("Design"))
+    first = at.dataframe[0].value.copy()
+    assert len(design_box.options) >= 2
+    design_box.select_index(len(design_box.options) - 1).run()  # another design: another evaluation
+    assert not at.exception, at.exception
+    assert not at.dataframe[0].value["value"].equals(first["value"])
+    assert any("Download this design" in b.label for b in at.get("download_button"))

@@ -329,3 +329,65 @@ def trial_by_number(study: optuna.Study, number: int) -> optuna.trial.FrozenTria
 
 def finite_or_none(v):
     return v if isinstance(v, (int, float)) and math.isfinite(v) else None
+
+
+def list_studies(url: str | None = None) -> list[dict]:
+    """The studies in a storage with their trial counts (newest first)."""
+    storage = open_storage(url)
+    out = []
+    for s in optuna.get_all_study_summaries(storage, include_best_trial=False):
+        out.append(
+            {
+                "study": s.study_name,
+                "trials": s.n_trials,
+                "started": s.datetime_start.isoformat(timespec="seconds")
+                if s.datetime_start
+                else "",
+            }
+        )
+    return sorted(out, key=lambda d: d["started"], reverse=True)
+
+
+def launch(
+    url: str | None,
+    name: str,
+    total_trials: int,
+    *,
+    method: str = "nlp",
+    seed: int = 0,
+    workers: int = 1,
+    requirements_path: str | Path | None = None,
+    mechanism: str = "both",
+    log_path: str | Path | None = None,
+) -> subprocess.Popen:
+    """Start ``designspace optimize`` in the background (the dashboard's Search page)."""
+    if total_trials <= 0:
+        raise SearchError(f"trials {total_trials}: must be a positive number of trials")
+    cmd = [
+        sys.executable,
+        "-m",
+        "designspace.cli",
+        "optimize",
+        "--storage",
+        storage_url(url),
+        "--study",
+        name,
+        "--trials",
+        str(total_trials),
+        "--method",
+        method,
+        "--seed",
+        str(seed),
+        "--workers",
+        str(workers),
+        "--mechanism",
+        mechanism,
+    ]
+    if requirements_path:
+        cmd += ["--requirements", str(requirements_path)]
+    out = open(log_path, "ab") if log_path else subprocess.DEVNULL
+    try:
+        return subprocess.Popen(cmd, stdout=out, stderr=subprocess.STDOUT, start_new_session=True)
+    finally:
+        if log_path:
+            out.close()

@@ -1,0 +1,222 @@
+"""Search: start a study in the background or open one, see the Pareto fronts, pick a design.
+
+The page collects inputs and calls the library (``designspace.search``, ``designspace.reporting``).
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import pandas as pd
+import plotly.graph_objects as go
+import streamlit as st
+import yaml
+
+from designspace.catalogs import load_catalogs
+from designspace.design.evaluate import evaluate
+from designspace.design.schema import requirements_from_dict
+from designspace.errors import DesignspaceError
+from designspace.reporting.figures import envelope_figure
+from designspace.reporting.format import fmt
+from designspace.reporting.search_report import front_frame, front_rows, trial_design, trial_export
+from designspace.search import jobs
+from designspace.search.problem import LABELS, OBJECTIVES, Problem
+from designspace.search.space import DesignSpace
+
+ROOT = Path(__file__).resolve().parents[2]
+st.set_page_config(page_title="Search", layout="wide")
+st.title("Design-space search")
+st.caption(
+    "Optuna over the catalogues with CasADi/IPOPT for the geometry; studies live in a local file "
+    "(default) or on a PostgreSQL server."
+)
+
+
+@st.cache_resource
+def _catalogs():
+    return load_catalogs()
+
+
+cats = _catalogs()
+sb = st.sidebar
+url = sb.text_input(
+    "Study storage",
+    value=jobs.storage_url(None),
+    help="sqlite:///FILE (local, the default) or postgresql://USER@HOST/DB",
+)
+try:
+    studies = jobs.list_studies(url)
+except DesignspaceError as exc:
+    st.error(str(exc))
+    st.stop()
+
+with sb.expander("Start a new study", expanded=not studies):
+    name = st.text_input("Study name", value=f"study-{time.strftime('%Y%m%d-%H%M%S')}")
+    mech = st.selectbox(
+        "Mechanisms",
+        ["both", "scott_russell", "kempe"],
+        format_func=lambda m: {
+            "both": "both mechanisms",
+            "scott_russell": "Scott-Russell (Design 1)",
+            "kempe": "Kempe (Design 2)",
+        }[m],
+    )
+    trials = st.number_input("Trials", min_value=10, max_value=20000, value=300, step=50)
+    seed = st.number_input("Seed", min_value=0, max_value=10**6, value=0)
+    up = st.file_uploader("Requirements (YAML; default: the paper's Table 1)", type=["yaml", "yml"])
+    if st.button("Start study", type="primary"):
+        req_path = None
+        try:
+            if up is not None:
+                data = yaml.safe_load(up.getvalue().decode("utf-8"))
+                requirements_from_dict(data, up.name)  # a one-line error naming the upload
+                store = ROOT / ".designspace" / "requirements"
+                store.mkdir(parents=True, exist_ok=True)
+                req_path = store / f"{name}.yaml"
+                req_path.write_text(yaml.safe_dump(data))
+            jobs.launch(
+                url, name, int(trials), seed=int(seed), mechanism=mech, requirements_path=req_path
+            )
+            st.session_state["study"] = name
+            st.success(f"study {name} started in the background")
+        except (DesignspaceError, UnicodeDecodeError, yaml.YAMLError) as exc:
+            st.error(f"{getattr(up, 'name', 'requirements')}: {str(exc).splitlines()[0]}")
+
+names = [s["study"] for s in jobs.list_studies(url)]
+if not names:
+    st.info("No study in this storage yet: start one in the sidebar.")
+    st.stop()
+default = names.index(st.session_state["study"]) if st.session_state.get("study") in names else 0
+study_name = sb.selectbox("Open study", names, index=default)
+
+
+@st.fragment(run_every=2.0)
+def progress_panel():
+    study = jobs.load_study(jobs.open_storage(url), study_name)
+    s = jobs.summary(study)
+    c1, c2, c3, c4 = st.columns(4)
+    c1.metric("trials complete", s["trials_complete"])
+    c2.metric("running", s["trials_running"])
+    c3.metric("feasible", s["feasible"])
+    c4.metric("hypervolume", f"{s['hypervolume']:.4g}")
+
+
+progress_panel()
+study = jobs.load_study(jobs.open_storage(url), study_name)
+rows = front_rows(study, cats)
+if not rows:
+    from designspace.reporting.search_report import infeasible_report
+
+    st.warning("No feasible design yet. " + infeasible_report(study)["message"])
+    st.stop()
+
+df = front_frame(rows)
+min_margin = st.slider(
+    "Smallest margin on every required check (filter)",
+    0.0,
+    0.5,
+    0.0,
+    0.01,
+    help="keep designs whose every normalized check is at least this far inside its limit",
+)
+keep = [min(r["margins"].values()) >= min_margin for r in rows]
+rows = [r for r, k in zip(rows, keep) if k]
+df = df[keep]
+c1, c2 = st.columns(2)
+x_obj = c1.selectbox("x axis", OBJECTIVES, index=1, format_func=lambda k: LABELS[k])
+y_obj = c2.selectbox("y axis", OBJECTIVES, index=2, format_func=lambda k: LABELS[k])
+
+problem = Problem(DesignSpace(cats, jobs.problem_for(study, cats).requirements, None))
+paper = {
+    f"paper {m}": problem.evaluate(problem.space.paper_point(m)).objectives
+    for m in problem.space.mechanisms
+}
+fig = go.Figure()
+for mech, d in df.groupby("mechanism"):
+    fig.add_scatter(
+        x=d[x_obj],
+        y=d[y_obj],
+        mode="markers",
+        name=mech,
+        customdata=d["trial"],
+        text=[
+            f"trial {t}: {m}, {s}, lever {1e3 * L:.0f} mm"
+            for t, m, s, L in zip(d["trial"], d["motor"], d["ball_screw"], d["lever_length_m"])
+        ],
+        hovertemplate="%{text}<br>%{x:.3g}, %{y:.3g}<extra></extra>",
+        marker={"size": 10},
+    )
+for label, obj in paper.items():
+    fig.add_scatter(
+        x=[obj[x_obj]],
+        y=[obj[y_obj]],
+        mode="markers+text",
+        text=[label],
+        name=label,
+        textposition="top center",
+        marker={"symbol": "x", "size": 14, "color": "black"},
+    )
+fig.update_layout(
+    title=f"Pareto front of {study_name} ({len(df)} designs)",
+    xaxis_title=LABELS[x_obj],
+    yaxis_title=LABELS[y_obj],
+    height=520,
+)
+event = st.plotly_chart(fig, width="stretch", on_select="rerun", key="front")
+st.plotly_chart(
+    go.Figure(
+        go.Parcoords(
+            line={"color": df["cost_index"], "colorscale": "Viridis"},
+            dimensions=[{"label": LABELS[k], "values": df[k]} for k in OBJECTIVES]
+            + [
+                {"label": "lever [mm]", "values": df["lever_length_m"] * 1e3},
+                {"label": "lowest seat [mm]", "values": df["seat_height_low_m"] * 1e3},
+            ],
+        )
+    ),
+    width="stretch",
+)
+
+picked = None
+try:
+    pts = event.selection["points"] if event and event.selection else []
+    if pts and "customdata" in pts[0]:
+        picked = int(pts[0]["customdata"])
+except (AttributeError, KeyError, TypeError):
+    picked = None
+trial_ids = [int(t) for t in df["trial"]]
+choice = st.selectbox(
+    "Design (trial number; or click a point of the front)",
+    trial_ids,
+    index=trial_ids.index(picked) if picked in trial_ids else 0,
+)
+trial = jobs.trial_by_number(study, choice)
+space, design = trial_design(study, trial, cats)
+ev = evaluate(design, space.requirements, cats, duty=jobs.duty_for(space.requirements))
+failed = [c.name for c in ev.checks if not c.passed and c.severity == "required"]
+(st.success if not failed else st.error)(
+    "every required check passes" if not failed else "failed: " + "; ".join(failed)
+)
+table = pd.DataFrame(
+    [
+        {
+            "check": c.name,
+            "value": fmt(c.value),
+            "limit": fmt(c.as_dict()["limit"]),
+            "unit": c.unit,
+            "passed": bool(c.passed),
+            "severity": c.severity,
+        }
+        for c in ev.checks
+    ]
+)
+st.dataframe(table.sort_values("passed"), hide_index=True, width="stretch")
+for col, panel in zip(st.columns(3), ("force", "accel", "frequency")):
+    col.plotly_chart(envelope_figure(panel, ev.envelope, ev.requirements), width="stretch")
+st.download_button(
+    "Download this design (YAML, with provenance)",
+    yaml.safe_dump(trial_export(study, trial, cats), sort_keys=False),
+    file_name=f"{study_name}_trial{choice}.yaml",
+    mime="application/x-yaml",
+)
