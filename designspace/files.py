@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import json
 import math
 import os
+import re
 import sys
 import tempfile
 from pathlib import Path
@@ -13,13 +15,52 @@ import yaml
 
 from .errors import DesignError
 
+MAX_YAML_ALIASES = 100
+MAX_YAML_BYTES = 16 * 2**20
+
+
+class _StrictLoader(yaml.SafeLoader):
+    """SafeLoader that refuses duplicate keys and more than ``MAX_YAML_ALIASES`` aliases."""
+
+    def __init__(self, stream):
+        super().__init__(stream)
+        self._aliases = 0
+
+    def compose_node(self, parent, index):
+        if self.check_event(yaml.AliasEvent):
+            self._aliases += 1
+            if self._aliases > MAX_YAML_ALIASES:
+                mark = self.peek_event().start_mark
+                raise yaml.constructor.ConstructorError(
+                    None, None, f"more than {MAX_YAML_ALIASES} aliases (refused)", mark
+                )
+        return super().compose_node(parent, index)
+
+    def construct_mapping(self, node, deep=False):
+        seen = set()
+        for key_node, _ in node.value:
+            key = self.construct_object(key_node, deep=True)
+            if isinstance(key, (str, int, float, bool)) and key in seen:
+                raise yaml.constructor.ConstructorError(
+                    None, None, f"duplicate key {key!r}", key_node.start_mark
+                )
+            seen.add(key)
+        return super().construct_mapping(node, deep)
+
+
+def load_yaml_text(text: str) -> Any:
+    """``yaml.safe_load`` that refuses duplicate keys and alias bombs (raises yaml.YAMLError)."""
+    return yaml.load(text, Loader=_StrictLoader)  # noqa: S506 - a SafeLoader subclass
+
 
 def read_yaml(path: str | Path, error_cls=DesignError) -> Any:
     path = Path(path)
     if not path.is_file():
         raise error_cls(f"{path}: file not found")
+    if path.stat().st_size > MAX_YAML_BYTES:
+        raise error_cls(f"{path}: larger than {MAX_YAML_BYTES // 2**20} MiB (refused)")
     try:
-        return yaml.safe_load(path.read_text())
+        return load_yaml_text(path.read_text())
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" line {mark.line + 1}" if mark is not None else ""
@@ -57,9 +98,17 @@ def dump_yaml(data: Any) -> str:
     return yaml.safe_dump(data, sort_keys=False, allow_unicode=True)
 
 
+_NUMBER = re.compile(r"^\s*[+-]?(\d+(\.\d*)?|\.\d+)([eE][+-]?\d+)?\s*$")
+
+
 def parse_finite(text: str, where: str, error_cls=DesignError) -> float:
     """``float(text)``, or a one-line ``error_cls`` naming ``where`` when it is not a finite
-    number."""
+    number. Only plain decimal notation: no ``7_1`` (Python reads it as 71), no hex, no words."""
+    if not _NUMBER.match(text):
+        shown = text if len(text) <= 40 else text[:37] + "..."
+        word = text.strip().lower().lstrip("+-")
+        kind = "finite number" if word in ("inf", "infinity", "nan") else "number"
+        raise error_cls(f"{where}: {shown!r} is not a {kind}")
     try:
         value = float(text)
     except ValueError:
@@ -75,3 +124,36 @@ def write_doc_or_print(text: str, path: str | Path | None) -> None:
         atomic_write_text(path, text)
     else:
         sys.stdout.write(text + "\n")
+
+
+def json_safe(obj: Any, path: str = "", found: list | None = None) -> Any:
+    """``obj`` with every NaN or infinity replaced by None; ``found`` collects where they were."""
+    if isinstance(obj, float):
+        if math.isfinite(obj):
+            return obj
+        if found is not None:
+            found.append(path or "(value)")
+        return None
+    if isinstance(obj, dict):
+        return {k: json_safe(v, f"{path}.{k}" if path else str(k), found) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [json_safe(v, f"{path}[{i}]", found) for i, v in enumerate(obj)]
+    if hasattr(obj, "item") and callable(obj.item):  # numpy scalars
+        return json_safe(obj.item(), path, found)
+    return obj
+
+
+def write_json(obj: Any, stream=None) -> None:
+    """Valid JSON on ``stream`` (stdout): non-finite numbers become null, with one warning line."""
+    found: list[str] = []
+    clean = json_safe(obj, "", found)
+    stream = stream or sys.stdout
+    json.dump(clean, stream, indent=1, allow_nan=False)
+    stream.write("\n")
+    if found:
+        more = f" and {len(found) - 3} more" if len(found) > 3 else ""
+        where = ", ".join(found[:3])
+        print(
+            f"designspace: warning: non-finite values reported as null: {where}{more}",
+            file=sys.stderr,
+        )

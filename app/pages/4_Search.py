@@ -17,6 +17,7 @@ from designspace.catalogs import load_catalogs
 from designspace.design.evaluate import evaluate
 from designspace.design.schema import requirements_from_dict
 from designspace.errors import DesignspaceError
+from designspace.files import load_yaml_text
 from designspace.reporting.figures import envelope_figure
 from designspace.reporting.format import fmt
 from designspace.reporting.search_report import front_frame, front_rows, trial_design, trial_export
@@ -69,7 +70,7 @@ with sb.expander("Start a new study", expanded=not studies):
         req_path = None
         try:
             if up is not None:
-                data = yaml.safe_load(up.getvalue().decode("utf-8"))
+                data = load_yaml_text(up.getvalue().decode("utf-8"))
                 requirements_from_dict(data, up.name)  # a one-line error naming the upload
                 store = ROOT / ".designspace" / "requirements"
                 store.mkdir(parents=True, exist_ok=True)

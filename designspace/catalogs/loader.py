@@ -19,7 +19,7 @@ from typing import Any
 import yaml
 
 from ..errors import CatalogError
-from ..files import parse_finite
+from ..files import load_yaml_text, parse_finite
 
 PROVENANCE_COLUMNS = ("source", "location", "kind", "estimated_fields", "note")
 PROVENANCE_KINDS = ("datasheet", "paper", "measured", "estimated", "derived")
@@ -209,7 +209,7 @@ def load_catalogs(directory: str | Path | None = None) -> Catalogs:
     if not schema_path.is_file():
         raise CatalogError(f"{schema_path}: catalogue schema not found")
     try:
-        schema = yaml.safe_load(schema_path.read_text())
+        schema = load_yaml_text(schema_path.read_text())
     except yaml.YAMLError as exc:
         raise CatalogError(f"{schema_path}: invalid YAML ({str(exc).splitlines()[0]})") from None
     fams = {name: load_family(name, spec, directory) for name, spec in schema["families"].items()}

@@ -2,11 +2,9 @@
 
 from __future__ import annotations
 
-import json
-import math
-import sys
 from pathlib import Path
 
+from ..files import write_json
 from ..reporting.format import fmt as _fmt
 from .terminal import progress
 
@@ -25,13 +23,7 @@ def cmd_identify(args) -> int:
     if args.update:
         update_design(Path(args.update), diag, [str(p) for p in args.logs])
     if args.json:
-        json.dump(
-            js,
-            sys.stdout,
-            indent=1,
-            default=lambda o: None if isinstance(o, float) and not math.isfinite(o) else o,
-        )
-        sys.stdout.write("\n")
+        write_json(js)
     else:
         print(
             f"logs: {js['log']}  experiment: {js['experiment']}  channels: "

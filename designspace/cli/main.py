@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from collections.abc import Sequence
 
 from ..errors import DesignspaceError
+from ..files import write_json
 from ..reporting.format import fmt as _fmt
 from . import identify as _identify_cli
 from . import ride as _ride_cli
@@ -41,8 +41,7 @@ def cmd_evaluate(args) -> int:
     req = load_requirements(args.requirements)
     ev = evaluate(design, req, catalogs, duty=_duty(req))
     if args.json:
-        json.dump(ev.to_json_dict(), sys.stdout, indent=1)
-        sys.stdout.write("\n")
+        write_json(ev.to_json_dict())
     else:
         rows = [
             [
@@ -74,8 +73,7 @@ def cmd_reproduce(args) -> int:
     if args.write_doc:
         atomic_write_text(args.write_doc, to_markdown(rows))
     if args.json:
-        json.dump([r.as_dict() for r in rows], sys.stdout, indent=1)
-        sys.stdout.write("\n")
+        write_json([r.as_dict() for r in rows])
     elif not args.write_doc:
         _print_table(
             ["quantity", "paper", "model", "unit", "error", "status"],
@@ -146,8 +144,7 @@ def cmd_catalog(args) -> int:
     else:
         summary = {name: {"rows": len(f), "sha256": f.sha256} for name, f in cats.families.items()}
         if args.json:
-            json.dump(summary, sys.stdout, indent=1)
-            sys.stdout.write("\n")
+            write_json(summary)
         else:
             _print_table(
                 ["family", "rows", "sha256"],

@@ -8,6 +8,7 @@ import sys
 
 import numpy as np
 
+from ..files import write_json
 from .terminal import progress
 
 
@@ -51,12 +52,7 @@ def cmd_comfort(args) -> int:
         )
     if args.json:
         rec = json.loads(df.to_json(orient="records"))
-        json.dump(
-            {"tradeoff": rec, "summary": summary, "parameters": params.model_dump()},
-            sys.stdout,
-            indent=1,
-        )
-        sys.stdout.write("\n")
+        write_json({"tradeoff": rec, "summary": summary, "parameters": params.model_dump()})
     else:
         cols = [
             "controller",
@@ -130,8 +126,7 @@ def cmd_requirements(args) -> int:
     if args.output:
         atomic_write_text(args.output, text)
     if args.json:
-        json.dump(data, sys.stdout, indent=1)
-        sys.stdout.write("\n")
+        write_json(data)
     elif not args.output:
         sys.stdout.write(text)
     return 0

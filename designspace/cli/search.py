@@ -2,9 +2,7 @@
 
 from __future__ import annotations
 
-import json
-import sys
-
+from ..files import write_json
 from .terminal import progress
 
 
@@ -54,14 +52,11 @@ def cmd_optimize(args) -> int:
     study = jobs.load_study(jobs.open_storage(args.storage), name)
     rows = front_rows(study, cats)
     if args.json:
-        json.dump(
+        write_json(
             {"summary": summary, "front": rows}
             if rows
-            else {"summary": summary, **infeasible_report(study)},
-            sys.stdout,
-            indent=1,
+            else {"summary": summary, **infeasible_report(study)}
         )
-        sys.stdout.write("\n")
     else:
         print(
             f"study {name}: {summary['trials_complete']} trials, {summary['feasible']} feasible, "
@@ -96,8 +91,7 @@ def cmd_pareto(args) -> int:
     study = jobs.load_study(jobs.open_storage(args.storage), args.study)
     rows = front_rows(study, load_catalogs(args.catalogs), with_design=args.json)
     if args.json:
-        json.dump(rows, sys.stdout, indent=1)
-        sys.stdout.write("\n")
+        write_json(rows)
     elif rows:
         print_front(rows)
     else:

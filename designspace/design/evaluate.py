@@ -25,6 +25,12 @@ from .duty import DutyCycle, duty_from_requirements
 from .schema import Design, Requirements
 
 N_POINTS = 41
+# physical ranges of the calibration values the evaluation uses: (low, high, low excluded)
+CALIBRATION_RANGES = {
+    "K_m": (0.0, 100.0, True),
+    "total_coulomb_Nm": (0.0, 1e3, False),
+    "coulomb_Nm": (0.0, 1e3, False),
+}
 
 
 @dataclass(frozen=True)
@@ -205,12 +211,27 @@ def _calibrated(
     cal: Mapping[str, Any], effect: str, keys: tuple[str, ...], default: float
 ) -> float:
     """A parameter of an identified effect (``designspace identify --update``): the first of
-    ``keys`` present."""
+    ``keys`` present, checked against its physical range (a one-line error naming the field)."""
     params = cal.get(effect)
     if isinstance(params, dict):
         for key in keys:
             if key in params:
-                return float(params[key])
+                v = params[key]
+                lo, hi, open_lo = CALIBRATION_RANGES.get(key, (-math.inf, math.inf, False))
+                ok = (
+                    isinstance(v, (int, float))
+                    and not isinstance(v, bool)
+                    and math.isfinite(v)
+                    and (v > lo if open_lo else v >= lo)
+                    and v <= hi
+                )
+                if not ok:
+                    bracket = "(" if open_lo else "["
+                    raise DesignError(
+                        f"calibration.{effect}.{key}: {v!r} outside its physical range "
+                        f"{bracket}{lo:g}, {hi:g}]"
+                    )
+                return float(v)
     return default
 
 

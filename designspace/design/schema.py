@@ -71,7 +71,7 @@ class SpringSet(_Frozen):
     coil_diameter_m: float = Field(gt=0, le=0.5, description="mean coil diameter D_sp [m]")
     active_coils: float = Field(gt=0, le=500, description="number of coils N_sp [1]")
     arm_length_m: float = Field(gt=0, le=1.0, description="spring lever length L_sp [m]")
-    count: int = Field(ge=1, le=32, description="springs in parallel [1]")
+    count: int = Field(ge=1, le=32, strict=True, description="springs in parallel [1]")
     coil_gap_m: float = Field(0.002, ge=0, le=0.05, description="gap added between coils [m]")
 
     @model_validator(mode="after")
@@ -95,7 +95,7 @@ class Efficiency(_Frozen):
     guide: float = Field(0.94, gt=0, le=1, description="linear guide efficiency in Eq. 13 [1]")
     bearing: float = Field(0.94, gt=0, le=1, description="joint-bearing efficiency in Eq. 13 [1]")
     bearings_in_path: int = Field(
-        3, ge=0, le=20, description="joint bearings in the power path (Eq. 13) [1]"
+        3, ge=0, le=20, strict=True, description="joint bearings in the power path (Eq. 13) [1]"
     )
 
 
@@ -104,7 +104,11 @@ class Stiffness(_Frozen):
         (), description="per-path stiffnesses in series after the nut [N/m]"
     )
     parallel_paths: int = Field(
-        1, ge=1, le=8, description="identical load paths sharing the extra elements [1]"
+        1,
+        ge=1,
+        le=8,
+        strict=True,
+        description="identical load paths sharing the extra elements [1]",
     )
     support_bearing_width_m: float = Field(
         0.012, gt=0, le=0.2, description="axial support bearing width [m]"
@@ -132,7 +136,7 @@ class Stiffness(_Frozen):
 
 class Joint(_Frozen):
     bearing: str = Field(description="bearings id")
-    count: int = Field(ge=1, le=100)
+    count: int = Field(ge=1, le=100, strict=True)
 
 
 class Design(_Frozen):
