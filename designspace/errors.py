@@ -21,3 +21,7 @@ class LogError(DesignspaceError):
 
 class ParameterError(DesignspaceError, ValueError):
     """A model parameter is outside its physical range."""
+
+
+class OutputError(DesignspaceError):
+    """An output path cannot be written safely (folder, device, missing parent, no permission)."""

@@ -13,7 +13,7 @@ from typing import Any
 
 import yaml
 
-from .errors import DesignError
+from .errors import DesignError, OutputError
 
 MAX_YAML_ALIASES = 100
 MAX_YAML_BYTES = 16 * 2**20
@@ -71,14 +71,40 @@ def read_yaml(path: str | Path, error_cls=DesignError) -> Any:
         raise error_cls(f"{path}: not a UTF-8 text file") from None
 
 
+def check_output_path(path: str | Path, what: str = "output") -> Path:
+    """Refuse, in one line, an output that cannot be written safely: a folder, a device or other
+    special file, a read-only file, a missing parent folder, a parent that is a file, no permission.
+
+    Call it before long work; :func:`atomic_write_text` calls it again before writing.
+    """
+    path = Path(path)
+    if path.exists() or path.is_symlink():
+        if path.is_dir():
+            raise OutputError(f"{what} {path}: is a folder, not a file")
+        if not path.is_file():
+            raise OutputError(
+                f"{what} {path}: is not a regular file (device, pipe or socket): refused"
+            )
+        if not os.access(path, os.W_OK) or not (path.stat().st_mode & 0o222):
+            raise OutputError(f"{what} {path}: is read-only: refused")
+    parent = path.parent if str(path.parent) else Path(".")
+    if not parent.exists():
+        raise OutputError(f"{what} {path}: folder {parent} does not exist")
+    if not parent.is_dir():
+        raise OutputError(f"{what} {path}: {parent} is a file, not a folder")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise OutputError(f"{what} {path}: no permission to write in {parent}")
+    return path
+
+
 def atomic_write_text(path: str | Path, text: str) -> Path:
     """Write ``text`` to ``path`` through a temporary file in the same folder and a rename."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
+    path = check_output_path(path)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     umask = os.umask(0)
     os.umask(umask)
-    os.chmod(tmp, 0o666 & ~umask)
+    # a replaced file keeps its mode; a new one gets the usual mode
+    os.chmod(tmp, (path.stat().st_mode & 0o7777) if path.is_file() else 0o666 & ~umask)
     try:
         with os.fdopen(fd, "w") as fh:
             fh.write(text)

@@ -98,3 +98,85 @@ def test_export_of_a_valid_design_still_round_trips(tmp_path):
     assert res.returncode == 0, res.stderr
     assert yaml.safe_load((tmp_path / "e.yaml").read_text())["spring"]["count"] == 4
     assert run("evaluate", "e.yaml", cwd=tmp_path).returncode == 0
+
+
+@pytest.mark.parametrize("target,expect", [
+    ("{tmp}", "is a folder"),
+    ("{tmp}/missing/x.yaml", "does not exist"),
+    ("{tmp}/afile/x.yaml", "is a file, not a folder"),
+    ("/dev/null", "not a regular file"),
+])  # fmt: skip
+def test_outputs_are_checked_before_any_work(tmp_path, target, expect):
+    (tmp_path / "afile").write_text("x")
+    out = target.format(tmp=tmp_path)
+    one_line_error(run("export", str(DESIGN1), "-o", out, cwd=tmp_path), expect)
+    one_line_error(run("reproduce", "--write-doc", out, cwd=tmp_path), expect)
+    assert not (tmp_path / "missing").exists()
+    assert Path("/dev/null").is_char_device()
+
+
+def test_a_read_only_design_is_not_replaced(tmp_path):
+    p = tmp_path / "ro.yaml"
+    p.write_text(DESIGN1.read_text())
+    p.chmod(0o444)
+    before = p.read_bytes()
+    one_line_error(run("export", str(p), "-o", str(p), cwd=tmp_path), "read-only")
+    assert p.read_bytes() == before and (p.stat().st_mode & 0o777) == 0o444
+
+
+def test_a_replaced_file_keeps_its_mode(tmp_path):
+    p = tmp_path / "m.yaml"
+    p.write_text(DESIGN1.read_text())
+    p.chmod(0o600)
+    assert run("export", str(p), "-o", str(p), cwd=tmp_path).returncode == 0
+    assert (p.stat().st_mode & 0o777) == 0o600
+
+
+@pytest.mark.parametrize("args,expect", [
+    (["rig", "out.yaml"], "NAME.csv"),
+    (["rig", "o.csv", "--duration-s", "-1"], "--duration-s"),
+    (["rig", "o.csv", "--duration-s", "nan"], "--duration-s"),
+    (["rig", "o.csv", "--frequency-Hz", "0"], "--frequency-Hz"),
+])  # fmt: skip
+def test_rig_refuses_bad_outputs_and_durations(tmp_path, args, expect):
+    one_line_error(run(*args, cwd=tmp_path), expect)
+    assert not list(tmp_path.iterdir())
+
+
+def test_a_compressed_log_named_csv_is_refused(tmp_path):
+    import gzip
+
+    from designspace.identify.virtual_rig import write_experiment
+
+    log = write_experiment(tmp_path / "g.csv", None, None, duration_s=1.0)
+    (tmp_path / "z.csv").write_bytes(gzip.compress(log.read_bytes()))
+    (tmp_path / "z.yaml").write_text((tmp_path / "g.yaml").read_text())
+    one_line_error(run("identify", "z.csv", cwd=tmp_path), "not a UTF-8 text file")
+
+
+def test_concurrent_updates_queue_on_the_folder_lock(tmp_path):
+    """An update waits while another holds the lock, then applies on top of the other's result."""
+    import fcntl
+    import os
+
+    from designspace.identify.virtual_rig import STANDARD_CASES, write_experiment
+
+    design = tmp_path / "d.yaml"
+    design.write_text(DESIGN1.read_text())
+    effects, exp, kw = STANDARD_CASES["coulomb"][:3]
+    write_experiment(tmp_path / "c.csv", None, effects, experiment=exp, seed=1, **kw)
+    fd = os.open(tmp_path, os.O_RDONLY)
+    fcntl.flock(fd, fcntl.LOCK_EX)  # another update in progress
+    try:
+        cmd = [sys.executable, "-m", "designspace.cli", "identify", "c.csv", "--update", "d.yaml"]
+        proc = subprocess.Popen(cmd, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+        time.sleep(25)  # identification done; the update must be waiting for the lock
+        assert proc.poll() is None and "calibration" not in design.read_text()
+        text = design.read_text() + "calibration:\n  torque_constant: {K_m: 1.1}\n"
+        design.write_text(text)  # what the other update wrote
+    finally:
+        fcntl.flock(fd, fcntl.LOCK_UN)
+        os.close(fd)
+    assert proc.wait(timeout=120) == 0, proc.stderr.read()
+    cal = yaml.safe_load(design.read_text())["calibration"]
+    assert cal["torque_constant"] == {"K_m": 1.1} and "coulomb" in cal  # neither update lost

@@ -2,11 +2,25 @@
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 from ..files import write_json
 from ..reporting.format import fmt as _fmt
 from .terminal import progress
+
+
+def positive_float(text: str) -> float:
+    """An argparse type: a positive finite number."""
+    import argparse
+
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not (math.isfinite(v) and v > 0):
+        raise argparse.ArgumentTypeError(f"{text!r} must be a positive finite number")
+    return v
 
 
 def cmd_identify(args) -> int:
@@ -115,7 +129,7 @@ def register(sub) -> None:
     p.add_argument(
         "--effects", default=None, metavar="EFFECTS.yaml", help="mapping effect -> parameters"
     )
-    p.add_argument("--frequency-Hz", type=float, default=None)
-    p.add_argument("--duration-s", type=float, default=None)
+    p.add_argument("--frequency-Hz", type=positive_float, default=None)
+    p.add_argument("--duration-s", type=positive_float, default=None)
     p.add_argument("--seed", type=int, default=0)
     p.set_defaults(func=cmd_rig)

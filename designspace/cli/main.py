@@ -209,9 +209,42 @@ def build_parser() -> argparse.ArgumentParser:
     return ap
 
 
+def check_outputs(args) -> None:
+    """Every output path of a command checked before any work (one-line errors, exit 2)."""
+    from pathlib import Path
+
+    from ..errors import OutputError
+    from ..files import check_output_path
+
+    for attr, flag in (("output", "-o"), ("write_doc", "--write-doc"), ("plot", "--plot")):
+        value = getattr(args, attr, None)
+        if value:
+            check_output_path(value, flag)
+    if getattr(args, "command", None) == "rig":
+        out = Path(args.output)
+        if out.suffix != ".csv":
+            raise OutputError(
+                f"rig {out}: a log is NAME.csv (its sidecar NAME.yaml is written beside it)"
+            )
+        check_output_path(out.with_suffix(".yaml"), "rig sidecar")
+    report = getattr(args, "report", None)
+    if report:
+        rp = Path(report)
+        if rp.exists() and not rp.is_dir():
+            raise OutputError(f"--report {rp}: is a file, not a folder")
+        check_output_path(rp / "report.md" if rp.is_dir() else rp, "--report")
+    update = getattr(args, "update", None)
+    if update:
+        up = Path(update)
+        if not up.is_file():
+            raise OutputError(f"--update {up}: design file not found")
+        check_output_path(up, "--update")
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
+        check_outputs(args)
         return args.func(args)
     except DesignspaceError as exc:
         print(f"designspace: error: {exc}", file=sys.stderr)

@@ -285,7 +285,16 @@ def _fast_read(csv_path: Path):
 
 
 def _validating_read(csv_path: Path, label: str):
-    with open(csv_path, newline="") as fh:
+    with open(csv_path, newline="", encoding="utf-8", errors="strict") as fh:
+        try:
+            head = fh.read(1 << 16)
+        except UnicodeDecodeError:
+            raise LogError(
+                f"{label}: not a UTF-8 text file (compressed, or another encoding?)"
+            ) from None
+        fh.seek(0)
+        if "\x00" in head:
+            raise LogError(f"{label}: not a text file (binary content)")
         reader = csv.reader(fh)
         try:
             header = [h.strip() for h in next(reader)]

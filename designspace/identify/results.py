@@ -3,6 +3,9 @@ calibration that ``identify --update`` writes into a design file."""
 
 from __future__ import annotations
 
+import fcntl
+import os
+from contextlib import contextmanager
 from datetime import UTC, datetime
 from pathlib import Path
 
@@ -36,9 +39,29 @@ def contract_json(diag: Diagnosis) -> dict:
     }
 
 
+@contextmanager
+def folder_lock(folder: Path):
+    """An advisory exclusive lock on a folder (``flock``): concurrent updates of a file in it queue
+    instead of losing one another's changes. Locking the folder, not the file, survives the
+    atomic rename that replaces the file, and leaves no lock file behind."""
+    fd = os.open(folder, os.O_RDONLY)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX)
+        yield
+    finally:
+        fcntl.flock(fd, fcntl.LOCK_UN)
+        os.close(fd)
+
+
 def update_design(design_path: Path, diag, log_names) -> None:
-    """Write the identified effects into the design's calibration section (atomically,
-    validated)."""
+    """Write the identified effects into the design's calibration section (atomically, validated,
+    under an advisory lock so that concurrent updates queue)."""
+    design_path = Path(design_path)
+    with folder_lock(design_path.resolve().parent):
+        _update_locked(design_path, diag, log_names)
+
+
+def _update_locked(design_path: Path, diag, log_names) -> None:
     from ..design.schema import design_from_dict
     from ..files import atomic_write_text, dump_yaml, read_yaml
 

@@ -20,7 +20,11 @@ def write_report(diag, out_dir: Path) -> None:
     """Residual plots before and after (plotly HTML), candidates table and identified parameters."""
     import pandas as pd
 
-    out_dir.mkdir(parents=True, exist_ok=True)
+    if out_dir.exists() and not out_dir.is_dir():
+        from ..errors import OutputError
+
+        raise OutputError(f"--report {out_dir}: is a file, not a folder")
+    out_dir.mkdir(exist_ok=True)
     js = contract_json(diag)
     fig = residual_figure(diag)
     atomic_write_text(out_dir / "residuals.html", fig.to_html(include_plotlyjs="cdn"))
