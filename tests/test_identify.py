@@ -109,6 +109,7 @@ def test_several_logs_share_parameters(tmp_path):
 
 
 def test_logs_from_another_writer_and_only_the_two_files_are_read(tmp_path, monkeypatch):
+    (tmp_path / "rig").mkdir()
     src = write_experiment(
         tmp_path / "rig" / "a.csv",
         PAPER_DESIGN1_RIG,
