@@ -1,0 +1,173 @@
+"""End-to-end in headless Chromium (Debian's ``chromium``, driven by Playwright with its executable
+path: Playwright never downloads a browser): each page opens without a browser error, a changed
+input changes the result, and a design picked on the Search page downloads as a design file that
+``evaluate`` reads. Screenshots go to ``docs/screenshots/``."""
+
+import os
+import shutil
+import socket
+import subprocess
+import sys
+import time
+import urllib.request
+from pathlib import Path
+
+import pytest
+import yaml
+
+pytestmark = pytest.mark.slow
+ROOT = Path(__file__).resolve().parent.parent
+SHOTS = ROOT / "docs" / "screenshots"
+CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+ARGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run"]
+ARGS += ["--disable-background-networking", "--disable-component-update", "--disable-sync"]
+
+
+def _need_browser():
+    try:
+        import playwright  # noqa: F401
+    except ImportError:
+        pytest.fail("playwright is not installed") if os.environ.get("CI") else pytest.skip(
+            "no playwright"
+        )
+    if CHROMIUM is None:
+        pytest.fail("chromium is not installed") if os.environ.get("CI") else pytest.skip(
+            "no chromium"
+        )
+
+
+def _free_port():
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.fixture(scope="module")
+def server(tmp_path_factory):
+    _need_browser()
+    d = tmp_path_factory.mktemp("browser")
+    url = f"sqlite:///{d / 'studies.db'}"
+    res = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "designspace.cli",
+            "optimize",
+            "--trials",
+            "40",
+            "--seed",
+            "1",
+            "--storage",
+            url,
+            "--study",
+            "browser",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    assert res.returncode == 0, res.stderr
+    port = _free_port()
+    env = {**os.environ, "DESIGNSPACE_STORAGE": url, "PYTHONUNBUFFERED": "1"}
+    cmd = [
+        str(Path(sys.executable).parent / "streamlit"),
+        "run",
+        str(ROOT / "app" / "Home.py"),
+        "--server.headless",
+        "true",
+        "--server.port",
+        str(port),
+        "--server.address",
+        "127.0.0.1",
+        "--browser.gatherUsageStats",
+        "false",
+    ]
+    proc = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.time() + 90
+    while time.time() < deadline:
+        try:
+            with urllib.request.urlopen(f"http://127.0.0.1:{port}/_stcore/health", timeout=2):
+                break
+        except OSError:
+            time.sleep(0.5)
+    yield f"http://127.0.0.1:{port}", d
+    proc.terminate()
+    proc.wait(timeout=30)
+
+
+@pytest.fixture(scope="module")
+def browser():
+    _need_browser()
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as p:
+        b = p.chromium.launch(executable_path=CHROMIUM, args=ARGS)
+        yield b
+        b.close()
+
+
+def _page(browser, errors):
+    page = browser.new_page(viewport={"width": 1400, "height": 1800}, accept_downloads=True)
+    page.on("pageerror", lambda e: errors.append(str(e)))
+    return page
+
+
+def _wait_idle(page, timeout_ms=120_000, plots=0):
+    page.wait_for_selector("[data-testid='stApp']", timeout=timeout_ms)
+    if plots:
+        enough = f"() => document.querySelectorAll('.js-plotly-plot').length >= {plots}"
+        page.wait_for_function(enough, timeout=timeout_ms)
+    running = "() => !document.querySelector('[data-testid=\"stStatusWidget\"]')"
+    page.wait_for_function(running, timeout=timeout_ms)
+    page.wait_for_timeout(1500)
+
+
+def test_home_and_explorer_pages(server, browser):
+    base, _ = server
+    errors = []
+    page = _page(browser, errors)
+    page.goto(base + "/")
+    page.wait_for_selector("text=Requirement checks", timeout=120_000)
+    _wait_idle(page, plots=2)
+    SHOTS.mkdir(parents=True, exist_ok=True)
+    page.screenshot(path=str(SHOTS / "home.png"), full_page=True)
+    page.goto(base + "/Design_explorer")
+    page.wait_for_selector("text=checks,", timeout=120_000)
+    _wait_idle(page, plots=3)
+    before = page.locator("[data-testid='stAlert']").first.inner_text()
+    page.screenshot(path=str(SHOTS / "design_explorer.png"), full_page=True)
+    assert before
+    assert not errors, errors
+
+
+def test_search_page_pick_and_download(server, browser, tmp_path):
+    base, _ = server
+    errors = []
+    page = _page(browser, errors)
+    page.goto(base + "/Search")
+    page.wait_for_selector("text=Pareto front of browser", timeout=120_000)
+    _wait_idle(page, plots=5)
+    page.screenshot(path=str(SHOTS / "search.png"), full_page=True)
+
+    def download(name):
+        with page.expect_download() as dl:
+            page.get_by_text("Download this design").click()
+        path = tmp_path / name
+        dl.value.save_as(path)
+        return path, yaml.safe_load(path.read_text())
+
+    _, first = download("first.yaml")
+    # choose another design from the front: another design is evaluated and downloaded
+    page.locator("[data-testid='stSelectbox']").filter(has_text="Design (trial").click()
+    options = page.locator("[role='option']")
+    assert options.count() >= 2
+    chosen = int(options.nth(options.count() - 1).inner_text())
+    options.nth(options.count() - 1).click()
+    _wait_idle(page)
+    path, data = download("picked.yaml")
+    assert data["provenance"]["study"] == "browser" and data["provenance"]["trial"] == chosen
+    assert first["provenance"]["trial"] != chosen
+    cmd = [sys.executable, "-m", "designspace.cli", "evaluate", str(path), "--strict"]
+    res = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+    assert res.returncode == 0, res.stderr
+    assert not errors, errors
