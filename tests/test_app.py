@@ -112,6 +112,41 @@ def test_identification_page_with_a_virtual_rig_log():
     at.selectbox[0].set_value("coulomb").run()
     assert not at.exception, at.exception
     assert "coulomb" in set(at.dataframe[0].value["effect"])
+    labels = [b.label for b in at.get("download_button")]
+    assert {"Identification report (JSON)", "Parameters (CSV)", "Calibrated design (YAML)"} <= set(
+        labels
+    )
+    # the error fell: the metric's delta is negative and shown as good (inverse colours)
+    torque = next(m for m in at.metric if m.label.startswith("torque"))
+    assert (
+        torque.value.endswith("N m") and "before:" in torque.label and torque.delta.startswith("-")
+    )
+
+
+def test_an_upload_is_named_in_errors_and_leaves_no_temp_folder(tmp_path):
+    import glob
+    import tempfile
+
+    from designspace.errors import LogError
+    from designspace.identify.logs import read_log_bytes
+    from designspace.identify.virtual_rig import write_experiment
+
+    pattern = str(Path(tempfile.gettempdir()) / "designspace-upload-*")
+    before = set(glob.glob(pattern))
+    log = write_experiment(tmp_path / "mine.csv", None, None, duration_s=1.0)
+    good = read_log_bytes(
+        "run 7.csv", log.read_bytes(), "run 7.yaml", log.with_suffix(".yaml").read_bytes()
+    )
+    assert good.n > 100
+    with pytest.raises(LogError) as err:  # a compressed or binary file named .csv
+        read_log_bytes(
+            "run 7.csv",
+            b"\x1f\x8b\x08\x00\xff\xfe binary",
+            "run 7.yaml",
+            log.with_suffix(".yaml").read_bytes(),
+        )
+    assert str(err.value).startswith("run 7.csv:") and "designspace-upload-" not in str(err.value)
+    assert set(glob.glob(pattern)) == before
 
 
 @pytest.fixture(scope="module")

@@ -377,3 +377,20 @@ def write_log(
     atomic_write_text(sidecar_path(csv_path), dump_yaml(dict(sidecar)))
     atomic_write_text(csv_path, "\n".join(lines) + "\n")
     return csv_path
+
+
+def read_log_bytes(csv_name: str, csv_bytes: bytes, yaml_name: str, yaml_bytes: bytes) -> RigLog:
+    """Read a log pair given as bytes (an upload): through a temporary folder that is removed
+    again, with error messages that name ``csv_name`` and ``yaml_name``, not the temporary files."""
+    import tempfile
+
+    with tempfile.TemporaryDirectory(prefix="designspace-upload-") as d:
+        stem = Path(csv_name).stem or "upload"
+        path = Path(d) / f"{stem}.csv"
+        path.write_bytes(csv_bytes)
+        sidecar_path(path).write_bytes(yaml_bytes)
+        try:
+            return read_log(path)
+        except LogError as exc:
+            msg = str(exc).replace(str(sidecar_path(path)), yaml_name).replace(str(path), csv_name)
+            raise LogError(msg) from None

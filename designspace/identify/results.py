@@ -61,11 +61,11 @@ def update_design(design_path: Path, diag, log_names) -> None:
         _update_locked(design_path, diag, log_names)
 
 
-def _update_locked(design_path: Path, diag, log_names) -> None:
+def calibrated(data: dict, diag: Diagnosis, log_names, source: str = "design") -> dict:
+    """A design file's mapping with the identified effects in its calibration (validated)."""
     from ..design.schema import design_from_dict
-    from ..files import atomic_write_text, dump_yaml, read_yaml
 
-    data = read_yaml(design_path)
+    data = dict(data)
     cal = dict(data.get("calibration") or {})
     for e in diag.effects_added:
         cal[e.effect] = {
@@ -77,5 +77,12 @@ def _update_locked(design_path: Path, diag, log_names) -> None:
         "date": datetime.now(UTC).strftime("%Y-%m-%dT%H:%M:%SZ"),
     }
     data["calibration"] = cal
-    design_from_dict(data, str(design_path))  # still a valid design
+    design_from_dict(data, source)  # still a valid design
+    return data
+
+
+def _update_locked(design_path: Path, diag, log_names) -> None:
+    from ..files import atomic_write_text, dump_yaml, read_yaml
+
+    data = calibrated(read_yaml(design_path), diag, log_names, str(design_path))
     atomic_write_text(design_path, dump_yaml(data))
