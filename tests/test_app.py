@@ -78,15 +78,19 @@ def test_design_explorer_page():
         str(ROOT / "app" / "pages" / "1_Design_explorer.py"), default_timeout=60
     ).run()
     assert not at.exception, at.exception
-    names = set(at.dataframe[0].value["name"])
-    assert "spring stress at largest deflection (Eq. 11 with q)" in names
+    table = at.dataframe[0].value
+    assert "spring stress at largest deflection (Eq. 11 with q)" in set(table["check"])
+    assert not table["passed"].iloc[0]  # the failed check comes first, and the banner names it
+    assert table["check"].iloc[0] in at.warning[0].value
+    lever = at.sidebar.slider[0]
+    assert lever.min > 160.0  # only lever lengths above the highest seat joint (160 mm) are offered
 
     def footprint():
         t = at.dataframe[0].value
-        return float(t.loc[t["name"] == "installation length (both mechanisms)", "value"].iloc[0])
+        return float(t.loc[t["check"] == "installation length (both mechanisms)", "value"].iloc[0])
 
     before = footprint()
-    at.sidebar.slider[0].set_value(300.0).run()  # a longer lever changes the evaluation
+    lever.set_value(300.0).run()  # a longer lever changes the evaluation
     assert not at.exception, at.exception
     assert footprint() > before
 

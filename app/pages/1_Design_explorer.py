@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 import streamlit as st
 import yaml
@@ -14,6 +15,7 @@ from designspace.design.export import export_dict
 from designspace.design.schema import design_from_dict, load_design
 from designspace.errors import DesignspaceError
 from designspace.reporting.figures import envelope_figure
+from designspace.reporting.format import fmt
 
 ROOT = Path(__file__).resolve().parents[2]
 st.set_page_config(page_title="Design explorer", layout="wide")
@@ -36,8 +38,18 @@ motors = list(cats["servomotors"].parts)
 screws = list(cats["ball_screws"].parts)
 parts["motor"] = sb.selectbox("Servomotor", motors, index=motors.index(parts["motor"]))
 parts["ball_screw"] = sb.selectbox("Ball screw", screws, index=screws.index(parts["ball_screw"]))
+# the lever must reach above the highest seat position: the slider starts there
+lever_min_mm = float(np.ceil(g["seat_height_high_m"] * 1e3 * 1.02))
 g["lever_length_m"] = (
-    sb.slider("Lever length [mm]", 100.0, 400.0, g["lever_length_m"] * 1e3, 1.0) / 1e3
+    sb.slider(
+        "Lever length [mm]",
+        lever_min_mm,
+        400.0,
+        max(g["lever_length_m"] * 1e3, lever_min_mm),
+        1.0,
+        help="from just above the highest seat joint height (the lever cannot pass vertical)",
+    )
+    / 1e3
 )
 wires = sorted({round(w["diameter_m"] * 1e3, 2) for w in cats["spring_wire"]})
 sp["wire_diameter_m"] = (
@@ -58,19 +70,30 @@ except DesignspaceError as exc:
     st.error(str(exc))
     st.stop()
 
-n_fail = sum(not c.passed and c.severity == "required" for c in ev.checks)
-(st.success if n_fail == 0 else st.warning)(
-    f"{len(ev.checks)} checks, {n_fail} required check(s) failed"
+failed = [c.name for c in ev.checks if not c.passed and c.severity == "required"]
+(st.success if not failed else st.warning)(
+    f"{len(ev.checks)} checks, {len(failed)} required check(s) failed"
+    + (": " + "; ".join(failed) if failed else "")
 )
-st.dataframe(
-    pd.DataFrame([c.as_dict() for c in ev.checks])[
-        ["name", "value", "limit", "unit", "passed", "severity", "note"]
-    ],
-    hide_index=True,
-    use_container_width=True,
+table = pd.DataFrame(
+    [
+        {
+            "check": c.name,
+            "value": fmt(c.value),
+            "limit": fmt(c.as_dict()["limit"]),
+            "unit": c.unit,
+            "passed": bool(c.passed),
+            "severity": c.severity,
+            "note": c.note,
+        }
+        for c in ev.checks
+    ]
 )
+# the failed required checks first
+order = table.assign(_k=[(p, s != "required") for p, s in zip(table["passed"], table["severity"])])
+st.dataframe(order.sort_values("_k").drop(columns="_k"), hide_index=True, width="stretch")
 for col, panel in zip(st.columns(3), ("force", "accel", "frequency")):
-    col.plotly_chart(envelope_figure(panel, ev.envelope, ev.requirements), use_container_width=True)
+    col.plotly_chart(envelope_figure(panel, ev.envelope, ev.requirements), width="stretch")
 st.download_button(
     "Download design (YAML, with provenance)",
     yaml.safe_dump(export_dict(design, None, cats), sort_keys=False),
