@@ -353,3 +353,60 @@ def test_sensor_resolutions_come_from_the_sidecar(good_log):
     side.write_text(yaml.safe_dump(meta))
     with pytest.raises(LogError, match="sensors.encoder_counts_per_rev"):
         read_log(good_log)
+
+
+def test_a_saved_model_validates_on_another_log(tmp_path, capsys):
+    """Fit on one log, apply to another of the same rig (other seed and frequency), no refitting."""
+    effects = {"coulomb": {"coulomb_Nm": 0.115}, "viscous": {"viscous_Nm_s_rad": 0.003}}
+    fit = write_experiment(
+        tmp_path / "fit.csv", PAPER_DESIGN1_RIG, effects, duration_s=20.0, seed=1
+    )
+    val = write_experiment(
+        tmp_path / "val.csv", PAPER_DESIGN1_RIG, effects, duration_s=10.0, seed=7, frequency_Hz=0.1
+    )
+    model = tmp_path / "m.yaml"
+    assert main(["identify", str(fit), "--save-model", str(model)]) == 0
+    saved = yaml.safe_load(model.read_text())
+    assert [e["effect"] for e in saved["effects"]] == ["coulomb", "viscous"]
+    capsys.readouterr()
+    pred = tmp_path / "p.csv"
+    assert (
+        main(["validate", str(val), "--model", str(model), "--json", "--predictions", str(pred)])
+        == 0
+    )
+    js = json.loads(capsys.readouterr().out)
+    assert set(js["before"]) == set(js["after"]) == {"torque_rms_Nm", "position_rms_m"}
+    assert js["after"]["torque_rms_Nm"] < 0.5 * js["before"]["torque_rms_Nm"]
+    assert js["masked_samples"] == 0
+    p = pd.read_csv(pred)
+    assert len(p) == len(pd.read_csv(val)) and not p.isna().any().any()
+    assert list(p.columns) == ["time_s", "seat_position_pred_m", "torque_ref_pred_Nm"]
+
+
+def test_validate_refuses_a_model_of_another_mechanism(tmp_path, capsys):
+    fit = write_experiment(
+        tmp_path / "fit.csv",
+        PAPER_DESIGN1_RIG,
+        {"coulomb": {"coulomb_Nm": 0.1}},
+        duration_s=10.0,
+        seed=1,
+    )
+    model = tmp_path / "m.yaml"
+    assert main(["identify", str(fit), "--save-model", str(model)]) == 0
+    data = yaml.safe_load(model.read_text())
+    data["mechanism"] = "kempe"
+    model.write_text(yaml.safe_dump(data))
+    capsys.readouterr()
+    assert (
+        main(
+            ["validate", str(fit), "--model", str(model), "--predictions", str(tmp_path / "p.csv")]
+        )
+        == 2
+    )
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "mechanism" in err[0]
+    assert not (tmp_path / "p.csv").exists()
+    data["mechanism"], data["effects"][0]["coefficients"] = "scott_russell", ["x"]
+    model.write_text(yaml.safe_dump(data))
+    assert main(["validate", str(fit), "--model", str(model)]) == 2
+    assert "effects[0].coefficients" in capsys.readouterr().err

@@ -36,6 +36,11 @@ def cmd_identify(args) -> int:
         write_report(diag, Path(args.report))
     if args.update:
         update_design(Path(args.update), diag, [str(p) for p in args.logs])
+    if args.save_model:
+        from ..files import atomic_write_text
+        from ..identify.validation import model_yaml
+
+        atomic_write_text(args.save_model, model_yaml(diag))
     if args.json:
         write_json(js)
     else:
@@ -63,6 +68,38 @@ def cmd_identify(args) -> int:
         )
         if js["unexplained_residual"]:
             print(f"unexplained residual: {js['residual_note']}")
+    return 0
+
+
+def cmd_validate(args) -> int:
+    from ..files import atomic_write_text
+    from ..identify.logs import read_log
+    from ..identify.validation import load_model, validate_log
+
+    model = load_model(args.model)
+    res = validate_log(read_log(args.log), model, str(args.model))
+    pred = res.pop("predictions")
+    if args.predictions:
+        import pandas as pd
+
+        atomic_write_text(
+            args.predictions, pd.DataFrame(pred).to_csv(index=False, float_format="%.10g")
+        )
+    if args.json:
+        write_json(res)
+    else:
+        print(
+            f"log: {res['log']}  model fitted on: {res['model_fitted_on']}  ({res['samples']} "
+            "samples, none masked)"
+        )
+        for key in ("torque_rms_Nm", "position_rms_m"):
+            b, a = res["before"][key], res["after"][key]
+            if b is not None:
+                print(
+                    f"{key}: declared model {_fmt(b)}, fitted model {_fmt(a)} "
+                    f"(relative {res['relative_error_before'][key]:.2%} -> "
+                    f"{res['relative_error_after'][key]:.2%})"
+                )
     return 0
 
 
@@ -113,7 +150,21 @@ def register(sub) -> None:
         metavar="DESIGN.yaml",
         help="write the identified effects into the design's calibration",
     )
+    p.add_argument(
+        "--save-model",
+        default=None,
+        metavar="MODEL.yaml",
+        help="write the fitted model (declared quantities and every effect added)",
+    )
     p.set_defaults(func=cmd_identify)
+    p = sub.add_parser("validate", help="apply a fitted model to another log, without refitting")
+    p.add_argument("log", metavar="LOG.csv")
+    p.add_argument(
+        "--model", required=True, metavar="MODEL.yaml", help="written by identify --save-model"
+    )
+    p.add_argument("--json", action="store_true")
+    p.add_argument("--predictions", default=None, metavar="OUT.csv", help="one row per input row")
+    p.set_defaults(func=cmd_validate)
     p = sub.add_parser(
         "identify-report", help="virtual-rig table for every effect (docs/identification.md)"
     )

@@ -216,7 +216,13 @@ def check_outputs(args) -> None:
     from ..errors import OutputError
     from ..files import check_output_path
 
-    for attr, flag in (("output", "-o"), ("write_doc", "--write-doc"), ("plot", "--plot")):
+    for attr, flag in (
+        ("output", "-o"),
+        ("write_doc", "--write-doc"),
+        ("plot", "--plot"),
+        ("save_model", "--save-model"),
+        ("predictions", "--predictions"),
+    ):
         value = getattr(args, attr, None)
         if value:
             check_output_path(value, flag)

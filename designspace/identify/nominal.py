@@ -72,6 +72,7 @@ class Context:
     position_resolution_m: float = (
         DEFAULT_POSITION_RESOLUTION_M  # seat-position (linear encoder) resolution [m]
     )
+    tau_meas_raw: np.ndarray | None = None  # logged reference, aligned with the hold (unsmoothed)
 
     @property
     def r_tau(self):
@@ -149,6 +150,7 @@ def nominal_context(log: RigLog, lever_length_m: float | None = None) -> Context
         L,
         counts,
         resolution,
+        tq_aligned,
     )
 
 

@@ -1,0 +1,156 @@
+"""Fitted models and their validation on logs they were not fitted on
+(``../shared/rig-log-format.md``,
+"Fitted models and validation on another log").
+
+``identify --save-model`` writes the declared quantities plus every effect added, with the
+parameters under the contract's names and the coefficients and nonlinear parameter that the
+effect's columns take (:mod:`.effects`), so that :func:`predict` applies it to another log without
+refitting. Validation compares the declared model and the fitted model on every sample of the log:
+nothing is masked and nothing is smoothed.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .. import __version__
+from ..errors import LogError
+from ..files import dump_yaml, read_yaml
+from .effects import EFFECTS
+from .logs import RigLog
+from .nominal import nominal_context
+from .selection import Diagnosis
+
+MODEL_KIND = "designspace fitted model"
+
+
+def model_dict(diag: Diagnosis) -> dict[str, Any]:
+    """The fitted model of a diagnosis, as a YAML-ready mapping."""
+    logs = [c.log for c in diag.contexts]
+    return {
+        "schema_version": 1,
+        "kind": MODEL_KIND,
+        "designspace": __version__,
+        "fitted_on": [lg.csv_path.name for lg in logs],
+        "mechanism": logs[0].declared.mechanism,
+        "declared": logs[0].declared.as_dict(),
+        "effects": [
+            {
+                "effect": e.effect,
+                "params": e.params,
+                "nonlinear": None if e.nl is None else float(e.nl),
+                "coefficients": [float(v) for v in np.ravel(e.coef)],
+            }
+            for e in diag.effects_added
+        ],
+    }
+
+
+def model_yaml(diag: Diagnosis) -> str:
+    return "# designspace fitted model (SI units)\n" + dump_yaml(model_dict(diag))
+
+
+def load_model(path: str | Path) -> dict[str, Any]:
+    """Read and check a fitted-model file; every problem is one line naming the field."""
+    data = read_yaml(path, LogError)
+    where = str(path)
+    if not isinstance(data, dict) or data.get("kind") != MODEL_KIND:
+        raise LogError(f"{where}: not a fitted model (kind: {MODEL_KIND!r} expected)")
+    effects = data.get("effects")
+    if not isinstance(effects, list):
+        raise LogError(f"{where}: field effects is missing or not a list")
+    for i, e in enumerate(effects):
+        name = e.get("effect") if isinstance(e, dict) else None
+        if name not in EFFECTS:
+            raise LogError(
+                f"{where}: field effects[{i}].effect: {name!r} is not an effect of the library"
+            )
+        coef = e.get("coefficients")
+        if not isinstance(coef, list) or not all(
+            isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+            for v in coef
+        ):
+            raise LogError(
+                f"{where}: field effects[{i}].coefficients: not a list of finite numbers"
+            )
+        nl = e.get("nonlinear")
+        if EFFECTS[name].nonlinear is not None and not (
+            isinstance(nl, (int, float)) and math.isfinite(nl)
+        ):
+            raise LogError(f"{where}: field effects[{i}].nonlinear: {nl!r} is not a finite number")
+    if not isinstance(data.get("mechanism"), str):
+        raise LogError(f"{where}: field mechanism is missing")
+    return data
+
+
+def predict(log: RigLog, model: dict[str, Any] | None) -> dict[str, np.ndarray]:
+    """Each channel's prediction on every sample: the declared model (``model=None``) or the fitted
+    one.
+
+    Returns ``torque_ref_pred_Nm`` (when the log has the torque channel) and
+    ``seat_position_pred_m``.
+    """
+    effects = (model or {}).get("effects", [])
+    lever = next((e["nonlinear"] for e in effects if e["effect"] == "lever_length"), None)
+    ctx = nominal_context(log, lever)
+    out = {"seat_position_pred_m": np.array(ctx.z_pred_raw, dtype=float)}
+    if "torque" in ctx.channels:
+        out["torque_ref_pred_Nm"] = np.array(ctx.tau_pred_raw, dtype=float)
+    for e in effects:
+        eff = EFFECTS[e["effect"]]
+        if eff.name == "lever_length":
+            continue  # already in the kinematics of the context
+        key = "torque_ref_pred_Nm" if eff.channel == "torque" else "seat_position_pred_m"
+        if key not in out:
+            continue
+        X = np.asarray(eff.columns(ctx, e["nonlinear"]), dtype=float)
+        if eff.fixed:
+            out[key] = out[key] + X[:, 0]
+        else:
+            out[key] = out[key] + X @ np.asarray(e["coefficients"], dtype=float)
+    return out
+
+
+def validate_log(log: RigLog, model: dict[str, Any], where: str = "model") -> dict[str, Any]:
+    """The declared and the fitted model's RMS error on every sample of ``log`` (keys as
+    identify)."""
+    if model["mechanism"] != log.declared.mechanism:
+        raise LogError(
+            f"{where}: field mechanism: the model is of {model['mechanism']!r}, the log "
+            f"{log.csv_path.name} declares {log.declared.mechanism!r}"
+        )
+    ctx = nominal_context(log)
+    measured = {"seat_position_pred_m": np.asarray(log.data["seat_position_m"], float)}
+    if "torque" in ctx.channels:
+        measured["torque_ref_pred_Nm"] = np.asarray(ctx.tau_meas_raw, float)
+    keys = {"torque_ref_pred_Nm": "torque_rms_Nm", "seat_position_pred_m": "position_rms_m"}
+    before_p, after_p = predict(log, None), predict(log, model)
+
+    def rms(pred):
+        return {keys[k]: float(np.sqrt(np.mean((measured[k] - pred[k]) ** 2))) for k in measured}
+
+    def rel(pred):
+        return {
+            keys[k]: float(
+                np.linalg.norm(measured[k] - pred[k]) / max(np.linalg.norm(measured[k]), 1e-300)
+            )
+            for k in measured
+        }
+
+    before, after = rms(before_p), rms(after_p)
+    return {
+        "log": log.csv_path.name,
+        "model_fitted_on": model.get("fitted_on"),
+        "experiment": log.experiment,
+        "before": {k: before.get(k) for k in ("torque_rms_Nm", "position_rms_m")},
+        "after": {k: after.get(k) for k in ("torque_rms_Nm", "position_rms_m")},
+        "relative_error_before": rel(before_p),
+        "relative_error_after": rel(after_p),
+        "samples": int(log.n),
+        "masked_samples": 0,
+        "predictions": {"time_s": np.asarray(log.data["time_s"], float), **after_p},
+    }
