@@ -17,6 +17,33 @@ from designspace.ride.tradeoff import (
 
 st.set_page_config(page_title="Ride comfort", layout="wide")
 st.title("Ride comfort: half-car + seat with LQR")
+_p0 = ride_parameters()
+st.caption(
+    f"The seat of the paper's Appendix A: seat and driver {_p0.seat_mass_kg:g} kg on a "
+    f"{_p0.seat_stiffness_N_m / 1e3:g} "
+    f"kN/m spring, {_p0.seat_distance_m:g} m behind the centre of gravity of a half car "
+    f"({_p0.body_mass_kg:g} kg, {_p0.front_distance_m + _p0.rear_distance_m:g} m wheelbase)."
+)
+with st.expander("The three seats compared"):
+    st.markdown(
+        "- **PAS** (passive): spring and damper only; the sweep varies the seat damping.\n"
+        "- **FAS** (full-state active): a discrete LQR on all ten states that minimises the seat "
+        "acceleration "
+        "squared plus *q* times the stroke squared; lower *q* allows more stroke for more "
+        "comfort.\n"
+        "- **FASr** (reduced-state active): two gains on the stroke and the seat velocity only "
+        "(what a seat "
+        "can measure), tuned for the same cost.\n"
+        "- *q* [1/s^4]: the weight on the stroke; the paper prints q = 1e4 (FAS) and 5e4 (FASr), "
+        "which this "
+        "model reads either as printed (SI) or as q / g^2."
+    )
+MEASURES = {
+    "rms_seat_accel_m_s2": "RMS seat acceleration, unweighted [m/s^2]",
+    "rms_seat_accel_wk_m_s2": "RMS seat acceleration, ISO 2631 Wk (comfort) [m/s^2]",
+    "rms_seat_accel_wf_m_s2": "RMS seat acceleration, ISO 2631 Wf (motion sickness) [m/s^2]",
+    "msdv_1h_m_s15": "motion-sickness dose value over one hour [m/s^1.5]",
+}
 sb = st.sidebar
 road = sb.selectbox("ISO 8608 road class", list("ABCDE"), index=2)
 speed = sb.slider("Speed [m/s]", 5.0, 40.0, 15.0, 1.0)
@@ -26,10 +53,7 @@ corr = sb.selectbox(
     ["delay", "none", "same"],
     help="delayed copy (exact), uncorrelated, or delay ignored",
 )
-measure = sb.selectbox(
-    "Comfort measure",
-    ["rms_seat_accel_m_s2", "rms_seat_accel_wk_m_s2", "rms_seat_accel_wf_m_s2", "msdv_1h_m_s15"],
-)
+measure = sb.selectbox("Comfort measure", list(MEASURES), format_func=MEASURES.get)
 
 
 @st.cache_data
@@ -41,20 +65,67 @@ def _sweep(road, speed, n_q, corr):
 
 with st.spinner("Covariance sweep"):
     df, summary = _sweep(road, speed, n_q, corr)
-st.plotly_chart(tradeoff_figure(df, measure), use_container_width=True)
-st.json(summary, expanded=False)
+fig = tradeoff_figure(df, measure)
+fig.update_layout(yaxis_title=MEASURES[measure])
+if measure == "rms_seat_accel_m_s2":  # the paper's operating points, both readings of q
+    for reading, r in summary["paper_q_readings"].items():
+        for ctrl, key in (("FAS", "FAS_q1e4"), ("FASr", "FASr_q5e4")):
+            fig.add_scatter(
+                x=[r[f"{key}_rms_stroke_m"] * 1e3],
+                y=[r[f"{key}_rms_seat_accel_m_s2"]],
+                mode="markers+text",
+                text=[f"paper {ctrl} ({reading})"],
+                textposition="top right",
+                marker={"symbol": "x", "size": 12, "color": "black"},
+                showlegend=False,
+            )
+st.plotly_chart(fig, width="stretch")
+bp = summary.get("best_passive", {})
+if bp:
+    rows = [
+        {
+            "quantity": "best passive seat: damping",
+            "value": f"{bp['seat_damping_N_s_m']:.0f} N s/m",
+        },
+        {
+            "quantity": "best passive seat: RMS seat acceleration",
+            "value": f"{bp['rms_seat_accel_m_s2']:.3f} m/s^2",
+        },
+        {
+            "quantity": "best passive seat: RMS stroke",
+            "value": f"{bp['rms_stroke_m'] * 1e3:.1f} mm",
+        },
+    ]
+    s90 = summary.get("fas_rms_stroke_for_90pct_reduction_m")
+    rows.append(
+        {
+            "quantity": "RMS stroke at which FAS is 90 % better than the best passive seat",
+            "value": f"{s90 * 1e3:.1f} mm" if s90 else "not reached in the sweep",
+        }
+    )
+    st.dataframe(rows, hide_index=True, width="stretch")
+with st.expander("All figures of the sweep (JSON)"):
+    st.json(summary, expanded=False)
 
 st.subheader("Cosine bump")
 c1, c2, c3 = st.columns(3)
 height = c1.slider("Bump height [cm]", 1.0, 15.0, 10.0, 0.5) / 100
 freq = c2.slider("Bump frequency [Hz]", 0.5, 15.0, 10.0, 0.5)
 scaling = c3.selectbox("Read the paper's q as", ["per_g2", "si"])
-p = ride_parameters(speed_m_s=speed)
-sims = {}
-with st.spinner("Simulating"):
+
+
+@st.cache_data
+def _bump(speed, height, freq, scaling):
+    p = ride_parameters(speed_m_s=speed)
+    sims = {}
     for ctrl, q in (("PAS", None), ("FAS", PAPER_Q["FAS"]), ("FASr", PAPER_Q["FASr"])):
         pp = p.with_(seat_damping_N_s_m=PAPER_SEAT_DAMPING_N_S_M[0]) if ctrl == "PAS" else p
         K = controller_gain(pp, ctrl, None if q is None else q_from_paper(q, scaling))
         t, fr, rr = bump_scenario(pp, height, frequency_Hz=freq)
         sims[ctrl] = simulate(pp, K, t, fr, rr)
-st.plotly_chart(scenario_figure(sims), use_container_width=True)
+    return sims
+
+
+with st.spinner("Simulating"):
+    sims = _bump(speed, height, freq, scaling)
+st.plotly_chart(scenario_figure(sims), width="stretch")
