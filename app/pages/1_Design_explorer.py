@@ -5,7 +5,6 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-import pandas as pd
 import streamlit as st
 import yaml
 
@@ -14,8 +13,7 @@ from designspace.design.evaluate import evaluate
 from designspace.design.export import export_dict
 from designspace.design.schema import design_from_dict, load_design
 from designspace.errors import DesignspaceError
-from designspace.reporting.figures import envelope_figure
-from designspace.reporting.format import fmt
+from designspace.reporting.figures import checks_frame, envelope_figure, failed_checks
 
 ROOT = Path(__file__).resolve().parents[2]
 st.set_page_config(page_title="Design explorer", layout="wide")
@@ -70,28 +68,12 @@ except DesignspaceError as exc:
     st.error(str(exc))
     st.stop()
 
-failed = [c.name for c in ev.checks if not c.passed and c.severity == "required"]
+failed = failed_checks(ev)
 (st.success if not failed else st.warning)(
     f"{len(ev.checks)} checks, {len(failed)} required check(s) failed"
     + (": " + "; ".join(failed) if failed else "")
 )
-table = pd.DataFrame(
-    [
-        {
-            "check": c.name,
-            "value": fmt(c.value),
-            "limit": fmt(c.as_dict()["limit"]),
-            "unit": c.unit,
-            "passed": bool(c.passed),
-            "severity": c.severity,
-            "note": c.note,
-        }
-        for c in ev.checks
-    ]
-)
-# the failed required checks first
-order = table.assign(_k=[(p, s != "required") for p, s in zip(table["passed"], table["severity"])])
-st.dataframe(order.sort_values("_k").drop(columns="_k"), hide_index=True, width="stretch")
+st.dataframe(checks_frame(ev), hide_index=True, width="stretch")
 for col, panel in zip(st.columns(3), ("force", "accel", "frequency")):
     col.plotly_chart(envelope_figure(panel, ev.envelope, ev.requirements), width="stretch")
 st.download_button(

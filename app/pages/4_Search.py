@@ -8,7 +8,6 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
-import pandas as pd
 import plotly.graph_objects as go
 import streamlit as st
 import yaml
@@ -18,8 +17,7 @@ from designspace.design.evaluate import evaluate
 from designspace.design.schema import requirements_from_dict
 from designspace.errors import DesignspaceError
 from designspace.files import load_yaml_text
-from designspace.reporting.figures import envelope_figure
-from designspace.reporting.format import fmt
+from designspace.reporting.figures import checks_frame, envelope_figure, failed_checks
 from designspace.reporting.search_report import front_frame, front_rows, trial_design, trial_export
 from designspace.search import jobs
 from designspace.search.problem import LABELS, OBJECTIVES, Problem
@@ -195,24 +193,11 @@ choice = st.selectbox(
 trial = jobs.trial_by_number(study, choice)
 space, design = trial_design(study, trial, cats)
 ev = evaluate(design, space.requirements, cats, duty=jobs.duty_for(space.requirements))
-failed = [c.name for c in ev.checks if not c.passed and c.severity == "required"]
+failed = failed_checks(ev)
 (st.success if not failed else st.error)(
     "every required check passes" if not failed else "failed: " + "; ".join(failed)
 )
-table = pd.DataFrame(
-    [
-        {
-            "check": c.name,
-            "value": fmt(c.value),
-            "limit": fmt(c.as_dict()["limit"]),
-            "unit": c.unit,
-            "passed": bool(c.passed),
-            "severity": c.severity,
-        }
-        for c in ev.checks
-    ]
-)
-st.dataframe(table.sort_values("passed"), hide_index=True, width="stretch")
+st.dataframe(checks_frame(ev), hide_index=True, width="stretch")
 for col, panel in zip(st.columns(3), ("force", "accel", "frequency")):
     col.plotly_chart(envelope_figure(panel, ev.envelope, ev.requirements), width="stretch")
 st.download_button(

@@ -141,3 +141,34 @@ def envelope_figure(panel: str, envelope: dict, requirements, name: str | None =
         title=title, xaxis_title="seat position from centre [mm]", yaxis_title=y_title
     )
     return fig
+
+
+def checks_frame(evaluation):
+    """An evaluation's checks as a table for people: numbers formatted, failed required checks
+    first."""
+    import pandas as pd
+
+    from .format import fmt
+
+    rows = [
+        {
+            "check": c.name,
+            "value": fmt(c.value),
+            "limit": fmt(c.as_dict()["limit"]),
+            "unit": c.unit,
+            "passed": bool(c.passed),
+            "severity": c.severity,
+            "note": c.note,
+        }
+        for c in evaluation.checks
+    ]
+    df = pd.DataFrame(rows)
+    key = [(p, s != "required") for p, s in zip(df["passed"], df["severity"])]
+    return (
+        df.assign(_k=key).sort_values("_k", kind="stable").drop(columns="_k").reset_index(drop=True)
+    )
+
+
+def failed_checks(evaluation) -> list[str]:
+    """Names of the required checks an evaluation fails (for a banner)."""
+    return [c.name for c in evaluation.checks if not c.passed and c.severity == "required"]
