@@ -92,7 +92,7 @@ def _design_with(tmp_path, edit):
         ),
         (
             lambda d: d.__setitem__("mechanism", "scissor"),
-            "mechanism: unknown mechanism 'scissor' (valid: scott_russell, kempe)",
+            "mechanism: unknown mechanism 'scissor' (valid: scott_russell, kempe",
         ),
         (lambda d: d["masses"].__setitem__("seat_mass_kg", "heavy"), "masses.seat_mass_kg"),
         (lambda d: d.__setitem__("colour", "red"), "colour: Extra inputs are not permitted"),

@@ -260,6 +260,14 @@ def _delay_params(p, nl, c):
     return {"delay_s": nl}
 
 
+def _offset_columns(c, nl):
+    return _col(np.ones_like(c.t) / _K(c))
+
+
+def _offset_params(p, nl, c):
+    return {"offset_Nm": p[0]}
+
+
 # ----------------------------------------------------------------------------- position channel
 def _lever_length_columns(c, nl):
     return _col(_z_with_lever(c, nl) - c.z_pred_raw)
@@ -404,6 +412,15 @@ register_effect(
         nonlinear=tuple(np.arange(0.25e-3, 6.01e-3, 0.25e-3)),
         refine=True,
         fixed=True,
+    )
+)
+register_effect(
+    Effect(
+        "offset",
+        "torque",
+        "a constant bias of the torque or force",
+        _offset_columns,
+        _offset_params,
     )
 )
 register_effect(

@@ -71,6 +71,7 @@ class Declared:
     spring_preload_N: float
     coulomb_friction_Nm: float
     gravity_m_s2: float
+    viscous_Nm_s_rad: float = 0.0  # declared viscous friction (linear axes declare it)
 
     def as_dict(self) -> dict[str, Any]:
         return dict(self.__dict__)
@@ -161,6 +162,8 @@ def _read_sidecar(path: Path) -> tuple[dict, Declared]:
         raise LogError(
             f"{label}: field declared.mechanism: {mech!r} not one of {', '.join(mechanism_names())}"
         ) from None
+    if getattr(get_mechanism(mech), "axis_log", False):
+        return meta, _axis_declared(dec, mech, label)
     values = {}
     for name, (lo, hi) in DECLARED_FIELDS.items():
         if name not in dec:
@@ -232,6 +235,8 @@ def read_log(csv_path: str | Path) -> RigLog:
     if not csv_path.is_file():
         raise LogError(f"{label}: file not found")
     meta, declared = _read_sidecar(sidecar_path(csv_path))
+    if getattr(get_mechanism(declared.mechanism), "axis_log", False):
+        return read_axis_log(csv_path, meta, declared.mechanism)
     data, header = _fast_read(csv_path)
     if data is None:
         data, header = _validating_read(csv_path, label)
@@ -394,3 +399,141 @@ def read_log_bytes(csv_name: str, csv_bytes: bytes, yaml_name: str, yaml_bytes: 
         except LogError as exc:
             msg = str(exc).replace(str(sidecar_path(path)), yaml_name).replace(str(path), csv_name)
             raise LogError(msg) from None
+
+
+# ----------------------------------------------------------------------------- linear axes
+AXIS_COLUMNS = ("time_s", "axis_position_m", "force_N")
+AXIS_OPTIONAL = ("axis_position_ref_m",)
+AXIS_FIELDS = {
+    # name: (min, max, required)
+    "moving_mass_kg": (1e-3, 1e5, True),
+    "gravity_along_axis_m_s2": (-30.0, 30.0, True),
+    "coulomb_friction_N": (0.0, 1e5, True),
+    "viscous_N_s_m": (0.0, 1e7, True),
+    "force_gain": (1e-6, 1e6, True),
+    "spring_stiffness_N_m": (0.0, 1e9, False),
+    "spring_preload_N": (-1e6, 1e6, False),
+}
+
+
+def _number(v, where: str) -> float:
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+        raise LogError(f"{where}: {v!r} is not a finite number")
+    return float(v)
+
+
+def _axis_declared(dec: Mapping[str, Any], mech: str, label: str) -> Declared:
+    """A linear axis's declared quantities, as the loop's ratio-1 drive (1 m of travel per rad)."""
+    v = {}
+    for name, (lo, hi, required) in AXIS_FIELDS.items():
+        if name not in dec:
+            if required:
+                raise LogError(
+                    f"{label}: field declared.{name} is missing (a linear axis declares it)"
+                )
+            v[name] = 0.0
+            continue
+        x = _number(dec[name], f"{label}: field declared.{name}")
+        if not lo <= x <= hi:
+            raise LogError(
+                f"{label}: field declared.{name}: {x:g} outside its physical range [{lo:g}, {hi:g}]"
+            )
+        v[name] = x
+    return Declared(
+        mechanism=mech,
+        lever_length_m=1e3,
+        central_height_m=1.0,
+        screw_lead_m=2 * math.pi,
+        carrier_mass_kg=0.0,
+        seat_mass_kg=v["moving_mass_kg"],
+        drive_inertia_kg_m2=1e-9,
+        torque_constant=v["force_gain"],
+        spring_stiffness_N_m=v["spring_stiffness_N_m"],
+        spring_preload_N=v["spring_preload_N"],
+        coulomb_friction_Nm=v["coulomb_friction_N"],
+        gravity_m_s2=v["gravity_along_axis_m_s2"],
+        viscous_Nm_s_rad=v["viscous_N_s_m"],
+    )
+
+
+def _axis_data(
+    csv_path: Path, meta: Mapping[str, Any], label: str, side: str
+) -> dict[str, np.ndarray]:
+    """The contract columns of a linear-axis log, through the sidecar's ``columns:`` map."""
+    import pandas as pd
+
+    cmap = meta.get("columns") or {}
+    if not isinstance(cmap, dict):
+        raise LogError(f"{side}: field columns is not a mapping")
+    for col, spec in cmap.items():
+        if col not in AXIS_COLUMNS + AXIS_OPTIONAL:
+            raise LogError(
+                f"{side}: field columns.{col}: not a contract column "
+                f"({', '.join(AXIS_COLUMNS + AXIS_OPTIONAL)})"
+            )
+        if not isinstance(spec, dict) or not isinstance(spec.get("from"), str):
+            raise LogError(f"{side}: field columns.{col}.from: the source column is missing")
+        if "scale" in spec:
+            _number(spec["scale"], f"{side}: field columns.{col}.scale")
+    try:
+        with open(csv_path, encoding="utf-8") as fh:
+            df = pd.read_csv(fh)
+    except UnicodeDecodeError:
+        raise LogError(
+            f"{label}: not a UTF-8 text file (compressed, or another encoding?)"
+        ) from None
+    except (pd.errors.ParserError, pd.errors.EmptyDataError) as exc:
+        raise LogError(f"{label}: not a CSV file ({str(exc).splitlines()[0][:120]})") from None
+    header = [str(h).strip() for h in df.columns]
+    df.columns = header
+    out = {}
+    for col in AXIS_COLUMNS + AXIS_OPTIONAL:
+        spec = cmap.get(col, {"from": col})
+        src = spec["from"]
+        if src not in header:
+            if col in AXIS_OPTIONAL:
+                continue
+            where = f"field columns.{col}.from" if col in cmap else "header"
+            raise LogError(f"{label}: column {src!r} not in the file ({side} {where})")
+        x = pd.to_numeric(df[src], errors="coerce").to_numpy(dtype=float)
+        bad = np.flatnonzero(~np.isfinite(x))
+        if bad.size:
+            cell = df[src].iloc[bad[0]]
+            raise LogError(
+                f"{label} row {int(bad[0]) + 2} column {src}: {cell!r} is not a finite number"
+            )
+        out[col] = x * float(spec.get("scale", 1.0))
+    if len(out["time_s"]) < 10:
+        raise LogError(f"{label}: only {len(out['time_s'])} data rows")
+    return out
+
+
+def read_axis_log(csv_path: Path, meta: Mapping[str, Any], mech: str) -> RigLog:
+    """A linear-axis log as the loop reads it: position as the angle, force as the torque."""
+    side = str(sidecar_path(csv_path))
+    dec = meta.get("declared")
+    declared = _axis_declared(dec, mech, side)
+    cols = _axis_data(csv_path, meta, str(csv_path), side)
+    t, x = cols["time_s"], cols["axis_position_m"]
+    bad = np.flatnonzero(np.diff(t) <= 0)
+    if bad.size:
+        raise LogError(f"{csv_path} row {int(bad[0]) + 3} column time_s: does not increase")
+    data = {
+        "time_s": t,
+        "motor_angle_rad": x,
+        "motor_speed_rad_s": np.gradient(x, t),
+        "torque_ref_Nm": cols["force_N"],
+        "seat_position_m": x - x[0],
+    }
+    if "axis_position_ref_m" in cols:
+        data["angle_ref_rad"] = cols["axis_position_ref_m"]
+    return RigLog(
+        csv_path,
+        meta["experiment"],
+        str(meta.get("description", "")),
+        dict(meta.get("excitation") or {}),
+        declared,
+        data,
+        (),
+        _read_sensors(meta, side),
+    )

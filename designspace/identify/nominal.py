@@ -121,6 +121,7 @@ def nominal_context(log: RigLog, lever_length_m: float | None = None) -> Context
         (d.drive_inertia_kg_m2 + d.carrier_mass_kg * k**2) * a
         + f_seat * dydth
         + d.coulomb_friction_Nm * sgn
+        + (d.viscous_Nm_s_rad * w if d.viscous_Nm_s_rad else 0.0)
     )
     tau_pred_raw = tau_need / d.torque_constant
     locked = log.experiment == "locked"

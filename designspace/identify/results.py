@@ -9,25 +9,53 @@ from contextlib import contextmanager
 from datetime import UTC, datetime
 from pathlib import Path
 
+from ..models.mechanisms import get_mechanism
 from .selection import Diagnosis
+
+
+def _renamer(mechanism: str):
+    """The contract's names for a mechanism's channels, RMS keys and parameters (linear axes
+    report force in N where the loop computes a "torque")."""
+    mech = get_mechanism(mechanism)
+    chan = {k: v[0] for k, v in mech.channel_names.items()}
+    keys = {f"{k}_rms_Nm": v[1] for k, v in mech.channel_names.items()}
+
+    def param(name):
+        for old, new in mech.param_suffixes:
+            if name.endswith(old):
+                return None if new is None else name[: -len(old)] + new
+        return name
+
+    def params(d):
+        out = {}
+        for k, v in d.items():
+            n = param(k)
+            if n is not None:
+                out[n] = v
+        return out
+
+    return chan, keys, params
 
 
 def contract_json(diag: Diagnosis) -> dict:
     logs = [c.log for c in diag.contexts]
+    chan, keys, params = _renamer(logs[0].declared.mechanism)
     channels = sorted(
         {ch for c in diag.contexts for ch in c.channels}, key=["torque", "position"].index
     )
+    before = {keys.get(k, k): v for k, v in diag.before.items()}
+    after = {keys.get(k, k): v for k, v in diag.after.items()}
     return {
         "log": logs[0].csv_path.name if len(logs) == 1 else [lg.csv_path.name for lg in logs],
         "experiment": logs[0].experiment if len(logs) == 1 else [lg.experiment for lg in logs],
-        "channels": channels,
-        "before": diag.before,
-        "after": diag.after,
+        "channels": [chan.get(ch, ch) for ch in channels],
+        "before": before,
+        "after": after,
         "effects_added": [
             {
                 "effect": e.effect,
-                "params": e.params,
-                "uncertainty": e.uncertainty,
+                "params": params(e.params),
+                "uncertainty": params(e.uncertainty),
                 "evidence": e.evidence,
                 "error_drop": float(e.error_drop),
             }

@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 from scipy import optimize, signal
 
+from ..models.mechanisms import get_mechanism
 from .effects import EFFECTS, Effect
 from .logs import RigLog
 from .nominal import Context, noise_floor, nominal_context, valid_mask
@@ -261,6 +262,23 @@ def _backward_eliminate(prob: Problem, accepted):
     return accepted
 
 
+TIE_SHARE = 0.9  # candidates within this share of the best held-out gain count as ties
+
+
+def _parsimonious(trials, prob):
+    """The best candidate, except that among those whose held-out gain is within ``TIE_SHARE`` of
+    the best, the one with the fewest parameters wins (the simpler explanation of the same data)."""
+    best = max(t[0] for t in trials)
+
+    def n_params(t):
+        eff, nl = t[1], t[2]
+        cols = 0 if eff.fixed else prob.columns(eff, nl).shape[1]
+        return cols + (0 if eff.nonlinear is None else 1)
+
+    close = [t for t in trials if t[0] >= best - (1 - TIE_SHARE) * abs(best)]
+    return min(close, key=lambda t: (n_params(t), -t[0]))
+
+
 def _diagnose_channel(ctxs, channel, names, diag):
     prob = Problem(ctxs, channel)
     if not prob.ctxs:
@@ -271,7 +289,8 @@ def _diagnose_channel(ctxs, channel, names, diag):
     base_X, base_fixed = None, np.zeros_like(prob.y)
     base_sse = prob.cv_sse(base_X, base_fixed)
     first_round: dict[str, float] = {}
-    pool = [EFFECTS[n] for n in names if EFFECTS[n].channel == channel]
+    excluded = set(get_mechanism(prob.ctxs[0].log.declared.mechanism).excluded_effects)
+    pool = [EFFECTS[n] for n in names if EFFECTS[n].channel == channel and n not in excluded]
     while pool:
         trials = []
         for eff in pool:
@@ -299,7 +318,7 @@ def _diagnose_channel(ctxs, channel, names, diag):
             first_round.setdefault(eff.name, gain)
         if not trials:
             break
-        gain, eff, nl, X, fixed = max(trials, key=lambda t: t[0])
+        gain, eff, nl, X, fixed = _parsimonious(trials, prob)
         heldout_rms = math.sqrt(base_sse / prob.n_eval)
         rms_drop = heldout_rms * (1 - math.sqrt(max(0.0, 1 - gain)))
         if gain < MIN_GAIN or heldout_rms < 2 * prob.floor or rms_drop < 0.5 * prob.floor:

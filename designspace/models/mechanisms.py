@@ -42,6 +42,10 @@ class Mechanism:
     name: str = ""
     label: str = ""
     lever_length_sets_kinematics: bool = True
+    axis_log: bool = False  # its logs follow the linear-axis contract (position and force)
+    channel_names: dict = {}  # loop channel -> (contract channel, RMS key) where they differ
+    param_suffixes: tuple = ()  # (suffix, replacement or None to drop) for reported parameters
+    excluded_effects: tuple = ()  # effects that cannot apply to this mechanism
 
     # -- kinematics over the seat height (evaluation, optimiser)
     def angle(self, seat_height_m, lever_length_m):
@@ -257,9 +261,54 @@ class Kempe(Mechanism):
         return -central_height_m / k, (lever_length_m - central_height_m) / k
 
 
+class LinearAxis(Kempe):
+    """A rigid mass on a screw, position along the axis (``../shared/rig-log-format.md``, "Linear
+    axes and logs from elsewhere"). Its logs give the axis position and the force along it; the
+    loop reads them as a ratio-1 mechanism with one metre of travel per radian (a lead of 2 pi m),
+    so the "motor angle" is the axis position [m] and the "torque" the force [N]."""
+
+    name = "linear_axis"
+    label = "linear axis (a mass on a screw)"
+    axis_log = True
+    # how the contract names what the loop computes, for this kind of log
+    channel_names = {"torque": ("force", "force_rms_N")}
+    param_suffixes = (
+        ("_Nm_s_rad", "_N_s_m"),
+        ("_Nm_per_100rpm", None),
+        ("_kg_m2", "_kg"),
+        ("_Nm", "_N"),
+        ("_Nm_rad", "_N_m"),
+        ("_Nm_deg", None),
+    )
+    # the force gain is declared (the log gives force); the others have no meaning on a bare axis
+    excluded_effects = (
+        "payload",
+        "lever_length",
+        "position_friction",
+        "cogging",
+        "compliance",
+        "backlash",
+        "torque_constant",
+    )
+
+    def motor_angle_travel_rad(self, lever_length_m, central_height_m, lead_m):
+        return -math.inf, math.inf
+
+    def footprint(self, seat_height_low_m, lever_length_m):
+        return 0 * seat_height_low_m
+
+    def lever_loads_N(self, seat_force_max_N, actuator_force_max_N, lever_angle_min_rad) -> dict:
+        return {}
+
+
 SCOTT_RUSSELL = ScottRussell()
 KEMPE = Kempe()
-MECHANISMS: dict[str, Mechanism] = {SCOTT_RUSSELL.name: SCOTT_RUSSELL, KEMPE.name: KEMPE}
+LINEAR_AXIS = LinearAxis()
+MECHANISMS: dict[str, Mechanism] = {
+    SCOTT_RUSSELL.name: SCOTT_RUSSELL,
+    KEMPE.name: KEMPE,
+    LINEAR_AXIS.name: LINEAR_AXIS,
+}
 
 
 def register_mechanism(mechanism: Mechanism) -> Mechanism:
