@@ -31,3 +31,28 @@ def catalog_copy(tmp_path):
     dst = tmp_path / "catalogs"
     shutil.copytree(ROOT / "catalogs", dst)
     return dst
+
+
+def make_study(directory, name: str, trials: int = 40, seed: int = 1) -> str:
+    """A small study in a SQLite file under ``directory`` (through the CLI); returns its URL."""
+    import subprocess
+    import sys
+
+    url = f"sqlite:///{Path(directory) / 'studies.db'}"
+    cmd = [
+        sys.executable,
+        "-m",
+        "designspace.cli",
+        "optimize",
+        "--trials",
+        str(trials),
+        "--seed",
+        str(seed),
+        "--storage",
+        url,
+        "--study",
+        name,
+    ]
+    res = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+    assert res.returncode == 0, res.stderr
+    return url

@@ -10,6 +10,7 @@ import urllib.request
 from pathlib import Path
 
 import pytest
+from conftest import make_study
 from streamlit.testing.v1 import AppTest
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -155,25 +156,7 @@ def test_an_upload_is_named_in_errors_and_leaves_no_temp_folder(tmp_path):
 
 @pytest.fixture(scope="module")
 def small_study(tmp_path_factory):
-    d = tmp_path_factory.mktemp("appstudy")
-    url = f"sqlite:///{d / 'studies.db'}"
-    cmd = [
-        sys.executable,
-        "-m",
-        "designspace.cli",
-        "optimize",
-        "--trials",
-        "40",
-        "--seed",
-        "1",
-        "--storage",
-        url,
-        "--study",
-        "app",
-    ]
-    res = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
-    assert res.returncode == 0, res.stderr
-    return url
+    return make_study(tmp_path_factory.mktemp("appstudy"), "app")
 
 
 def test_search_page_shows_the_front_and_a_picked_design(small_study, monkeypatch):

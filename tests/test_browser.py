@@ -14,6 +14,7 @@ from pathlib import Path
 
 import pytest
 import yaml
+from conftest import make_study
 
 pytestmark = pytest.mark.slow
 ROOT = Path(__file__).resolve().parent.parent
@@ -46,27 +47,7 @@ def _free_port():
 def server(tmp_path_factory):
     _need_browser()
     d = tmp_path_factory.mktemp("browser")
-    url = f"sqlite:///{d / 'studies.db'}"
-    res = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "designspace.cli",
-            "optimize",
-            "--trials",
-            "40",
-            "--seed",
-            "1",
-            "--storage",
-            url,
-            "--study",
-            "browser",
-        ],
-        capture_output=True,
-        text=True,
-        timeout=600,
-    )
-    assert res.returncode == 0, res.stderr
+    url = make_study(d, "browser")
     port = _free_port()
     env = {**os.environ, "DESIGNSPACE_STORAGE": url, "PYTHONUNBUFFERED": "1"}
     cmd = [

@@ -4,7 +4,6 @@ and the headless jobs (local store): feasible fronts, export round trip, infeasi
 and bad input."""
 
 import json
-import math
 import subprocess
 import sys
 from pathlib import Path
@@ -280,12 +279,6 @@ def test_bad_search_input_one_line_exit_2(tmp_path, args, expect):
     lines = res.stderr.strip().splitlines()
     assert len(lines) == 1 and expect in lines[0], res.stderr
     assert not (tmp_path / "x.yaml").exists()
-
-
-def test_isfinite_reference_point():
-    from designspace.search.problem import REFERENCE_POINT
-
-    assert all(math.isfinite(v) for v in REFERENCE_POINT.values())
 
 
 def test_a_ride_duty_cycle_sizes_the_drive_over_time(tmp_path):

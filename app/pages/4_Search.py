@@ -20,8 +20,7 @@ from designspace.files import load_yaml_text
 from designspace.reporting.figures import checks_frame, envelope_figure, failed_checks
 from designspace.reporting.search_report import front_frame, front_rows, trial_design, trial_export
 from designspace.search import jobs
-from designspace.search.problem import LABELS, OBJECTIVES, Problem
-from designspace.search.space import DesignSpace
+from designspace.search.problem import LABELS, OBJECTIVES
 
 ROOT = Path(__file__).resolve().parents[2]
 st.set_page_config(page_title="Search", layout="wide")
@@ -126,7 +125,7 @@ c1, c2 = st.columns(2)
 x_obj = c1.selectbox("x axis", OBJECTIVES, index=1, format_func=lambda k: LABELS[k])
 y_obj = c2.selectbox("y axis", OBJECTIVES, index=2, format_func=lambda k: LABELS[k])
 
-problem = Problem(DesignSpace(cats, jobs.problem_for(study, cats).requirements, None))
+problem = jobs.problem_for(study, cats)
 paper = {
     f"paper {m}": problem.evaluate(problem.space.paper_point(m)).objectives
     for m in problem.space.mechanisms
@@ -191,8 +190,8 @@ choice = st.selectbox(
     index=trial_ids.index(picked) if picked in trial_ids else 0,
 )
 trial = jobs.trial_by_number(study, choice)
-space, design = trial_design(study, trial, cats)
-ev = evaluate(design, space.requirements, cats, duty=jobs.duty_for(space.requirements))
+space, design = trial_design(study, trial, cats, problem)
+ev = evaluate(design, space.requirements, cats, duty=problem.duty)
 failed = failed_checks(ev)
 (st.success if not failed else st.error)(
     "every required check passes" if not failed else "failed: " + "; ".join(failed)
@@ -202,7 +201,7 @@ for col, panel in zip(st.columns(3), ("force", "accel", "frequency")):
     col.plotly_chart(envelope_figure(panel, ev.envelope, ev.requirements), width="stretch")
 st.download_button(
     "Download this design (YAML, with provenance)",
-    yaml.safe_dump(trial_export(study, trial, cats), sort_keys=False),
+    yaml.safe_dump(trial_export(study, trial, cats, problem), sort_keys=False),
     file_name=f"{study_name}_trial{choice}.yaml",
     mime="application/x-yaml",
 )

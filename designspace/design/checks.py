@@ -92,15 +92,6 @@ def _sum(x, sym: bool):
     return np.sum(x, axis=-1, keepdims=x.ndim > 1)
 
 
-def _weighted_mean(x, w, sym: bool):
-    if sym:
-        import casadi as ca
-
-        return ca.sum1(x * w) / float(np.sum(w))
-    x = np.asarray(x)
-    return np.sum(x * w, axis=-1, keepdims=x.ndim > 1) / float(np.sum(w))
-
-
 def check_specs(
     p: Mapping[str, Any], env: Mapping[str, Any], req: Requirements, duty: DutyCycle | None = None
 ) -> list[CheckSpec]:
@@ -353,9 +344,10 @@ def _sizing_specs(p, env, req: Requirements, duty: DutyCycle | None, sym: bool) 
             g=g_ts,
         )
     )
+    wts = _as_column(duty.weight_s, sym)
+    total_s = float(np.sum(duty.weight_s))
     if duty.time_series:
-        wts = _as_column(duty.weight_s, sym) if sym else np.asarray(duty.weight_s, float)
-        rms = m.sqrt(_weighted_mean(pts["motor_torque_Nm"] ** 2, wts, sym))
+        rms = m.sqrt(_sum(pts["motor_torque_Nm"] ** 2 * wts, sym) / total_s)
         out.append(
             CheckSpec(
                 "duty cycle: RMS motor torque against the rated torque (thermal)",
@@ -365,13 +357,12 @@ def _sizing_specs(p, env, req: Requirements, duty: DutyCycle | None, sym: bool) 
                 "<=",
             )
         )
-    axial = m.fmax(pts["axial_force_N"], 0 * pts["axial_force_N"])
+    axial = pts["axial_force_N"]  # a magnitude already
     out += _spindle_specs(p, req, axial, w, f_buckle)
     if duty.time_series:
-        wts = _as_column(duty.weight_s, sym) if sym else np.asarray(duty.weight_s, float)
         revs = w * wts  # weights by revolutions (ISO 3408-5 cubic mean load)
         f_m = (_sum(axial**3 * revs, sym) / (_sum(revs, sym) + 1e-300)) ** (1 / 3)
-        n_mean = _sum(revs, sym) / float(np.sum(duty.weight_s)) / (2 * math.pi)  # [rev/s]
+        n_mean = _sum(revs, sym) / total_s / (2 * math.pi)  # [rev/s]
         hours = (
             spindle.l10_life_revolutions(p["screw_dynamic_load_N"], f_m + 1e-9)
             / (n_mean + 1e-12)

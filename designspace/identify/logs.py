@@ -162,20 +162,13 @@ def _read_sidecar(path: Path) -> tuple[dict, Declared]:
         raise LogError(
             f"{label}: field declared.mechanism: {mech!r} not one of {', '.join(mechanism_names())}"
         ) from None
-    if getattr(get_mechanism(mech), "axis_log", False):
+    if get_mechanism(mech).axis_log:
         return meta, _axis_declared(dec, mech, label)
     values = {}
     for name, (lo, hi) in DECLARED_FIELDS.items():
         if name not in dec:
             raise LogError(f"{label}: field declared.{name} is missing")
-        v = dec[name]
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-            raise LogError(f"{label}: field declared.{name}: {v!r} is not a finite number")
-        if not lo <= v <= hi:
-            raise LogError(
-                f"{label}: field declared.{name}: {v:g} outside its physical range [{lo:g}, {hi:g}]"
-            )
-        values[name] = float(v)
+        values[name] = _ranged(dec[name], f"{label}: field declared.{name}", lo, hi)
     if values["lever_length_m"] <= values["central_height_m"]:
         raise LogError(
             f"{label}: field declared.lever_length_m: {values['lever_length_m']:g} is shorter than "
@@ -183,6 +176,20 @@ def _read_sidecar(path: Path) -> tuple[dict, Declared]:
             "the central position"
         )
     return meta, Declared(mechanism=mech, **values)
+
+
+def _ranged(v, where: str, lo: float, hi: float, what: str = "physical range") -> float:
+    """A finite number within ``[lo, hi]``, or a one-line error naming ``where``."""
+    x = _number(v, where)
+    if not lo <= x <= hi:
+        raise LogError(f"{where}: {x:g} outside its {what} [{lo:g}, {hi:g}]")
+    return x
+
+
+def _number(v, where: str) -> float:
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+        raise LogError(f"{where}: {v!r} is not a finite number")
+    return float(v)
 
 
 def _read_sensors(meta: Mapping[str, Any], label: str) -> dict[str, float]:
@@ -199,13 +206,7 @@ def _read_sensors(meta: Mapping[str, Any], label: str) -> dict[str, float]:
                 f"{label}: field sensors.{name}: unknown (valid: {', '.join(SENSOR_FIELDS)})"
             )
         lo, hi = SENSOR_FIELDS[name]
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-            raise LogError(f"{label}: field sensors.{name}: {v!r} is not a finite number")
-        if not lo <= v <= hi:
-            raise LogError(
-                f"{label}: field sensors.{name}: {v:g} outside its range [{lo:g}, {hi:g}]"
-            )
-        out[name] = float(v)
+        out[name] = _ranged(v, f"{label}: field sensors.{name}", lo, hi, "range")
     return out
 
 
@@ -235,7 +236,7 @@ def read_log(csv_path: str | Path) -> RigLog:
     if not csv_path.is_file():
         raise LogError(f"{label}: file not found")
     meta, declared = _read_sidecar(sidecar_path(csv_path))
-    if getattr(get_mechanism(declared.mechanism), "axis_log", False):
+    if get_mechanism(declared.mechanism).axis_log:
         return read_axis_log(csv_path, meta, declared.mechanism)
     data, header = _fast_read(csv_path)
     if data is None:
@@ -416,12 +417,6 @@ AXIS_FIELDS = {
 }
 
 
-def _number(v, where: str) -> float:
-    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-        raise LogError(f"{where}: {v!r} is not a finite number")
-    return float(v)
-
-
 def _axis_declared(dec: Mapping[str, Any], mech: str, label: str) -> Declared:
     """A linear axis's declared quantities, as the loop's ratio-1 drive (1 m of travel per rad)."""
     v = {}
@@ -433,12 +428,7 @@ def _axis_declared(dec: Mapping[str, Any], mech: str, label: str) -> Declared:
                 )
             v[name] = 0.0
             continue
-        x = _number(dec[name], f"{label}: field declared.{name}")
-        if not lo <= x <= hi:
-            raise LogError(
-                f"{label}: field declared.{name}: {x:g} outside its physical range [{lo:g}, {hi:g}]"
-            )
-        v[name] = x
+        v[name] = _ranged(dec[name], f"{label}: field declared.{name}", lo, hi)
     return Declared(
         mechanism=mech,
         lever_length_m=1e3,

@@ -16,21 +16,22 @@ from ..search.space import DesignSpace, Point
 from .format import fmt
 
 
-def _space(study, catalogs: Catalogs) -> DesignSpace:
-    return jobs.problem_for(study, catalogs).space
+def trial_design(study, trial, catalogs: Catalogs, problem=None):
+    """The design file of a trial (the point it evaluated, through the study's space).
 
-
-def trial_design(study, trial, catalogs: Catalogs):
-    """The design file of a trial (the point it evaluated, through the study's space)."""
-    space = _space(study, catalogs)
+    ``problem`` is the study's problem (:func:`designspace.search.jobs.problem_for`); building it
+    may run the ride simulation of the duty cycle, so callers with many trials pass it once.
+    """
+    space = (problem or jobs.problem_for(study, catalogs)).space
     pt = Point(**trial.user_attrs["point"])
     return space, space.design(pt, name=f"{study.study_name}_trial{trial.number}")
 
 
-def trial_export(study, trial, catalogs: Catalogs) -> dict[str, Any]:
+def trial_export(study, trial, catalogs: Catalogs, problem=None) -> dict[str, Any]:
     """A trial's design as ``export`` writes it, with the study, trial and seed in its
     provenance."""
-    space, design = trial_design(study, trial, catalogs)
+    problem = problem or jobs.problem_for(study, catalogs)
+    space, design = trial_design(study, trial, catalogs, problem)
     s = study.user_attrs["settings"]
     return export_dict(
         design,
@@ -40,7 +41,7 @@ def trial_export(study, trial, catalogs: Catalogs) -> dict[str, Any]:
         trial=trial.number,
         seed=s["seed"],
         method=s["method"],
-        duty=jobs.duty_for(space.requirements),
+        duty=problem.duty,
     )
 
 
@@ -48,6 +49,7 @@ def front_rows(study, catalogs: Catalogs, with_design: bool = False) -> list[dic
     """The feasible non-dominated trials: trial, mechanism, objectives, feasible, binding,
     design."""
     rows = []
+    problem = jobs.problem_for(study, catalogs) if with_design else None
     for t in sorted(
         jobs.feasible_front(study),
         key=lambda t: (
@@ -65,7 +67,7 @@ def front_rows(study, catalogs: Catalogs, with_design: bool = False) -> list[dic
             "point": t.user_attrs["point"],
         }
         if with_design:
-            row["design"] = trial_export(study, t, catalogs)
+            row["design"] = trial_export(study, t, catalogs, problem)
         rows.append(row)
     return rows
 

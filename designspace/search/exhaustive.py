@@ -35,6 +35,11 @@ class ExhaustiveResult:
     spring: SpringSolution
 
 
+def _column(a) -> np.ndarray:
+    """A grid of values as a column, the shape envelope() broadcasts against the stroke."""
+    return np.asarray(a, dtype=float)[:, None]
+
+
 def cheapest_spring(problem: Problem) -> SpringSolution:
     """The feasible spring set (wire, count, geometry) with the lowest cost-index share."""
     c = problem.space.cost["spring"]
@@ -90,31 +95,26 @@ def enumerate_designs(
         p = resolve(space.design(base_pt), space.catalogs).as_dict()
         threaded, total = space.screw_lengths_m(mech, LL, YY, screw)
         j_per_len = space.catalogs["ball_screws"][screw]["inertia_per_length_kg_m2_per_m"]
-        col = lambda a: np.asarray(a, dtype=float)[:, None]  # noqa: E731 - local reshaping helper
         p.update(
-            lever_length_m=col(LL),
-            seat_height_low_m=col(YY),
-            seat_height_high_m=col(YY + req.stroke_m),
-            screw_threaded_length_m=col(threaded),
-            screw_length_m=col(total),
-            screw_inertia_kg_m2=col(j_per_len * total),
+            lever_length_m=_column(LL),
+            seat_height_low_m=_column(YY),
+            seat_height_high_m=_column(YY + req.stroke_m),
+            screw_threaded_length_m=_column(threaded),
+            screw_length_m=_column(total),
+            screw_inertia_kg_m2=_column(j_per_len * total),
         )
         env = envelope(p, req)
+        specs = [s for s in check_specs(p, env, req, problem.duty) if s.severity == "required"]
+        # a check of the parts alone is one number: broadcast it over the grid
         G = np.column_stack(
-            [
-                np.broadcast_to(np.ravel(spec_constraint(s)), LL.shape)
-                if np.size(spec_constraint(s)) > 1
-                else np.full(LL.shape, float(np.ravel(spec_constraint(s))[0]))
-                for s in check_specs(p, env, req, problem.duty)
-                if s.severity == "required"
-            ]
+            [np.broadcast_to(np.ravel(spec_constraint(s)), LL.shape) for s in specs]
         )
         n_eval += LL.size
         feas = np.all(np.nan_to_num(G, nan=-1.0) <= 1e-9, axis=1)
         if feas.any():
             mass = np.max(env["reflected_mass_kg"], axis=-1)[feas]
             margin = (np.min(env["accel_max_m_s2"], axis=-1) / req.seat_accel_m_s2)[feas]
-            cost = np.array([space.cost_index(base_pt, float(t)) for t in np.asarray(total)[feas]])
+            cost = space.cost_index(base_pt, np.asarray(total)[feas])  # vectorised over the grid
             F_all.append(np.column_stack([mass, cost, margin]))
             pts += [
                 base_pt.with_(lever_length_m=float(a), seat_height_low_m=float(b))

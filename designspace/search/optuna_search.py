@@ -23,7 +23,7 @@ import optuna
 from .geometry_nlp import GeometryNLP
 from .problem import DIRECTIONS, OBJECTIVES, REFERENCE_POINT, Outcome, Problem
 from .space import ARM_RANGE_M, COILS_RANGE, SPRING_INDEX_RANGE, Point
-from .springs import SpringSolution, exact_spring
+from .springs import SpringSolution
 
 METHODS = ("nlp", "plain", "random")
 
@@ -49,14 +49,8 @@ class TrialObjective:
         self.problem, self.method = problem, method
         self.space = problem.space
         self._nlps: dict[str, GeometryNLP] = {}
-        self._springs: dict[tuple[str, int], SpringSolution] = {}
+        self._cheapest: SpringSolution | None = None
         self.n_model_evaluations = 0
-
-    def spring(self, wire: str, count: int) -> SpringSolution:
-        key = (wire, count)
-        if key not in self._springs:
-            self._springs[key] = exact_spring(self.space, wire, count)
-        return self._springs[key]
 
     def nlp(self, mechanism: str) -> GeometryNLP:
         if mechanism not in self._nlps:
@@ -79,11 +73,12 @@ class TrialObjective:
         )
 
     def cheapest_spring(self) -> SpringSolution:
-        if "cheapest" not in self._springs:
+        """The cheapest feasible spring set (the spring subproblem is separable; solved once)."""
+        if self._cheapest is None:
             from .exhaustive import cheapest_spring
 
-            self._springs["cheapest"] = cheapest_spring(self.problem)
-        return self._springs["cheapest"]
+            self._cheapest = cheapest_spring(self.problem)
+        return self._cheapest
 
     def suggest(self, trial: optuna.Trial) -> Point:
         sp = self.space

@@ -25,6 +25,7 @@ from ..design.checks import CheckSpec, normalized
 from ..design.duty import DutyCycle, duty_from_requirements
 from ..design.evaluate import Check, Evaluation, evaluate
 from ..design.schema import Requirements
+from ..errors import DesignspaceError
 from .space import DesignSpace, Point
 
 OBJECTIVES = ("moving_mass_kg", "cost_index", "accel_margin")
@@ -122,8 +123,6 @@ class Problem:
     def evaluate(self, pt: Point) -> Outcome:
         """Objectives and normalized constraints of one point (an invalid point: an error, not a
         raise)."""
-        from ..errors import DesignspaceError
-
         self.n_evaluations += 1
         try:
             design = self.space.design(pt)

@@ -180,7 +180,10 @@ class DesignSpace:
 
     # ------------------------------------------------------------------ cost index
     def cost_index(self, pt: Point, screw_length_m: float | None = None) -> float:
-        """The documented cost proxy of a point (``catalogs/cost_index.yaml``; estimated) [1]."""
+        """The documented cost proxy of a point (``catalogs/cost_index.yaml``; estimated) [1].
+
+        ``screw_length_m`` may be an array (a geometry grid of the same parts): costs then too.
+        """
         c = self.cost
         tpl = self.templates[pt.mechanism]
         motor = self.catalogs["servomotors"][pt.motor]
