@@ -23,14 +23,45 @@ def positive_float(text: str) -> float:
     return v
 
 
+WINDOW_HELP = (
+    "use only the samples with T0 <= time_s < T1 (seconds; either side may be empty), "
+    "to fit on some time blocks and validate on the others"
+)
+
+
+def _windowed(logs, text):
+    from ..identify.logs import parse_time_window, time_window
+
+    if not text:
+        return logs
+    t0, t1 = parse_time_window(text)
+    return [time_window(lg, t0, t1) for lg in logs]
+
+
+def _effect_list(text):
+    from ..errors import LogError
+    from ..identify.effects import EFFECTS
+
+    if not text:
+        return None
+    names = [n.strip() for n in text.split(",") if n.strip()]
+    bad = [n for n in names if n not in EFFECTS]
+    if bad or not names:
+        raise LogError(
+            f"--effects: {', '.join(bad) or repr(text)} is not an effect of the library "
+            f"({', '.join(EFFECTS)})"
+        )
+    return names
+
+
 def cmd_identify(args) -> int:
     from ..identify.logs import read_log
     from ..identify.results import contract_json, update_design
     from ..identify.selection import identify_logs
     from ..reporting.identification_report import write_report
 
-    logs = [read_log(p) for p in args.logs]
-    diag = identify_logs(logs)
+    logs = _windowed([read_log(p) for p in args.logs], args.time_window)
+    diag = identify_logs(logs, _effect_list(args.effects))
     js = contract_json(diag)
     if args.report:
         write_report(diag, Path(args.report))
@@ -77,7 +108,8 @@ def cmd_validate(args) -> int:
     from ..identify.validation import load_model, validate_log
 
     model = load_model(args.model)
-    res = validate_log(read_log(args.log), model, str(args.model))
+    (log,) = _windowed([read_log(args.log)], args.time_window)
+    res = validate_log(log, model, str(args.model))
     pred = res.pop("predictions")
     if args.predictions:
         import pandas as pd
@@ -92,13 +124,15 @@ def cmd_validate(args) -> int:
             f"log: {res['log']}  model fitted on: {res['model_fitted_on']}  ({res['samples']} "
             "samples, none masked)"
         )
-        for key in ("torque_rms_Nm", "position_rms_m"):
-            b, a = res["before"][key], res["after"][key]
+        for key, b in res["before"].items():
+            a = res["after"][key]
             if b is not None:
                 print(
                     f"{key}: declared model {_fmt(b)}, fitted model {_fmt(a)} "
                     f"(relative {res['relative_error_before'][key]:.2%} -> "
-                    f"{res['relative_error_after'][key]:.2%})"
+                    f"{res['relative_error_after'][key]:.2%}; filtered "
+                    f"{res['relative_error_filtered_before'][key]:.2%} -> "
+                    f"{res['relative_error_filtered_after'][key]:.2%})"
                 )
     return 0
 
@@ -156,6 +190,13 @@ def register(sub) -> None:
         metavar="MODEL.yaml",
         help="write the fitted model (declared quantities and every effect added)",
     )
+    p.add_argument("--time-window", default=None, metavar="T0:T1", help=WINDOW_HELP)
+    p.add_argument(
+        "--effects",
+        default=None,
+        metavar="A,B,...",
+        help="consider only these effects of the library (say, a reference model's terms)",
+    )
     p.set_defaults(func=cmd_identify)
     p = sub.add_parser("validate", help="apply a fitted model to another log, without refitting")
     p.add_argument("log", metavar="LOG.csv")
@@ -164,6 +205,7 @@ def register(sub) -> None:
     )
     p.add_argument("--json", action="store_true")
     p.add_argument("--predictions", default=None, metavar="OUT.csv", help="one row per input row")
+    p.add_argument("--time-window", default=None, metavar="T0:T1", help=WINDOW_HELP)
     p.set_defaults(func=cmd_validate)
     p = sub.add_parser(
         "identify-report", help="virtual-rig table for every effect (docs/identification.md)"

@@ -51,6 +51,10 @@ class Effect:
     prescreen: Callable | None = (
         None  # (problem, base X, base fixed, grid, rows) -> grid values to fit
     )
+    # a nuisance term with no physics behind it: it may take its share of the fit (so that no
+    # physical effect is invented to explain it) but is reported as unexplained residual, never
+    # as an effect, and never saved in a model
+    nuisance: bool = False
 
     def grid(self, c: Context) -> Sequence[float]:
         return tuple(self.nonlinear(c)) if callable(self.nonlinear) else tuple(self.nonlinear or ())
@@ -268,6 +272,47 @@ def _offset_params(p, nl, c):
     return {"offset_Nm": p[0]}
 
 
+def _viscous_asymmetry_columns(c, nl):
+    return _col(np.abs(c.w) / _K(c))
+
+
+def _viscous_asymmetry_params(p, nl, c):
+    # viscous friction b+ w (w > 0) and b- w (w < 0) is b w + a |w| with a = (b+ - b-) / 2
+    return {"viscous_asymmetry_Nm_s_rad": p[0]}
+
+
+def _travel_friction_columns(c, nl):
+    # the Coulomb level as a quadratic in the motor angle (the axis position on a linear axis),
+    # about the angle zero of the log; the constant part is the coulomb effect's
+    return _col(c.sgn * c.th / _K(c), c.sgn * c.th**2 / _K(c))
+
+
+def _travel_friction_params(p, nl, c):
+    th = np.asarray(c.th, float)
+    grid = np.linspace(th.min(), th.max(), 201)
+    level = p[0] * grid + p[1] * grid**2
+    return {
+        "slope_Nm_per_rad": p[0],
+        "curvature_Nm_per_rad2": p[1],
+        "variation_over_travel_Nm": float(level.max() - level.min()),
+    }
+
+
+def _time_drift_columns(c, nl):
+    from numpy.polynomial import legendre
+
+    t = np.asarray(c.t, float)
+    u = 2 * (t - t[0]) / (t[-1] - t[0]) - 1 if t[-1] > t[0] else 0 * t
+    return _col(*(legendre.legval(u, np.eye(k + 1)[k]) for k in (0, 1, 2)))
+
+
+def _time_drift_params(p, nl, c):
+    t = np.asarray(c.t, float)
+    u = np.linspace(-1, 1, 201)
+    trend = p[0] + p[1] * u + p[2] * 0.5 * (3 * u**2 - 1)
+    return {"change_over_log_Nm": float(trend[-1] - trend[0]), "duration_s": float(t[-1] - t[0])}
+
+
 # ----------------------------------------------------------------------------- position channel
 def _lever_length_columns(c, nl):
     return _col(_z_with_lever(c, nl) - c.z_pred_raw)
@@ -421,6 +466,34 @@ register_effect(
         "a constant bias of the torque or force",
         _offset_columns,
         _offset_params,
+    )
+)
+register_effect(
+    Effect(
+        "viscous_asymmetry",
+        "torque",
+        "a term in the speed's magnitude: viscous friction that differs with the direction",
+        _viscous_asymmetry_columns,
+        _viscous_asymmetry_params,
+    )
+)
+register_effect(
+    Effect(
+        "travel_friction",
+        "torque",
+        "a speed-sign step whose size varies smoothly along the travel",
+        _travel_friction_columns,
+        _travel_friction_params,
+    )
+)
+register_effect(
+    Effect(
+        "time_drift",
+        "torque",
+        "a slow trend in time over the log",
+        _time_drift_columns,
+        _time_drift_params,
+        nuisance=True,
     )
 )
 register_effect(

@@ -13,7 +13,7 @@ from ..models.mechanisms import get_mechanism
 from .selection import Diagnosis
 
 
-def _renamer(mechanism: str):
+def contract_names(mechanism: str):
     """The contract's names for a mechanism's channels, RMS keys and parameters (linear axes
     report force in N where the loop computes a "torque")."""
     mech = get_mechanism(mechanism)
@@ -39,7 +39,7 @@ def _renamer(mechanism: str):
 
 def contract_json(diag: Diagnosis) -> dict:
     logs = [c.log for c in diag.contexts]
-    chan, keys, params = _renamer(logs[0].declared.mechanism)
+    chan, keys, params = contract_names(logs[0].declared.mechanism)
     channels = sorted(
         {ch for c in diag.contexts for ch in c.channels}, key=["torque", "position"].index
     )

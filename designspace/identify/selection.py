@@ -289,7 +289,11 @@ def _diagnose_channel(ctxs, channel, names, diag):
     base_X, base_fixed = None, np.zeros_like(prob.y)
     base_sse = prob.cv_sse(base_X, base_fixed)
     first_round: dict[str, float] = {}
-    excluded = set(get_mechanism(prob.ctxs[0].log.declared.mechanism).excluded_effects)
+    round_gain: dict[str, float] = {}  # held-out gain of each accepted effect when it was added
+    last_gain: dict[str, float] = {}  # held-out gain in the last round a candidate was tried
+    mech = get_mechanism(prob.ctxs[0].log.declared.mechanism)
+    excluded = set(mech.excluded_effects)
+    channel_word = mech.channel_names.get(channel, (channel,))[0]
     pool = [EFFECTS[n] for n in names if EFFECTS[n].channel == channel and n not in excluded]
     while pool:
         trials = []
@@ -316,6 +320,7 @@ def _diagnose_channel(ctxs, channel, names, diag):
             gain = 1 - sse / base_sse if base_sse > 0 else 0.0
             trials.append((gain, eff, nl, X, fixed))
             first_round.setdefault(eff.name, gain)
+            last_gain[eff.name] = gain
         if not trials:
             break
         gain, eff, nl, X, fixed = _parsimonious(trials, prob)
@@ -324,6 +329,7 @@ def _diagnose_channel(ctxs, channel, names, diag):
         if gain < MIN_GAIN or heldout_rms < 2 * prob.floor or rms_drop < 0.5 * prob.floor:
             break  # nothing that generalises, or nothing above the sensors' resolution
         accepted.append((eff, nl))
+        round_gain[eff.name] = gain
         pool = [e for e in pool if e.name != eff.name]
         base_X, base_fixed, base_sse = X, fixed, prob.cv_sse(X, fixed)
     accepted = _backward_eliminate(prob, accepted)
@@ -353,6 +359,8 @@ def _diagnose_channel(ctxs, channel, names, diag):
 
     sse_chain = prob.cv_sse(None, np.zeros_like(prob.y))
     X_so_far, fixed_so_far = None, np.zeros_like(prob.y)
+    nuisance_notes: list[str] = []
+    unit = "N" if channel_word == "force" else "N m"
     for (eff, nl), (lo, w) in zip(accepted, spans):
         params = params_of(eff, nl, coef, lo, w)
 
@@ -377,6 +385,14 @@ def _diagnose_channel(ctxs, channel, names, diag):
         sse_new = prob.cv_sse(X_so_far, fixed_so_far)
         drop = 1 - math.sqrt(sse_new / sse_chain) if sse_chain > 0 else 0.0
         sse_chain = sse_new
+        if eff.nuisance:
+            change = params.get("change_over_log_Nm")
+            nuisance_notes.append(
+                f"the {channel_word} residual drifts in time ({eff.signature}"
+                + (f", {change:+.3g} {unit} over the log" if change is not None else "")
+                + f"): no physical effect explains it; it takes {drop:.0%} of the error"
+            )
+            continue
         diag.effects_added.append(
             Fitted(
                 eff.name,
@@ -384,8 +400,9 @@ def _diagnose_channel(ctxs, channel, names, diag):
                 coef[lo : lo + w],
                 _clean(params),
                 _clean(unc),
-                f"the {channel} residual correlates with {eff.signature}; on held-out blocks "
-                f"it removes {first_round.get(eff.name, 0):.0%} of the squared error",
+                f"signature in the {channel_word} residual: {eff.signature}; on held-out blocks it "
+                f"removed {round_gain.get(eff.name, 0):.0%} of the squared error left when it was "
+                f"added ({first_round.get(eff.name, 0):.0%} on its own)",
                 drop,
                 first_round.get(eff.name, 0.0),
             )
@@ -396,12 +413,15 @@ def _diagnose_channel(ctxs, channel, names, diag):
                 "effect": name,
                 "channel": channel,
                 "score": float(g),
+                "last_score": float(last_gain.get(name, g)),
                 "accepted": any(e.name == name for e, _ in accepted),
             }
         )
     diag.after[key] = _rms(resid[prob.mask])
     diag.residuals_after[channel] = (prob, resid)
-    note = _structure(prob, resid, channel)
+    note = "; ".join(
+        nuisance_notes + ([n] if (n := _structure(prob, resid, channel, channel_word)) else [])
+    )
     if note:
         diag.unexplained = True
         diag.residual_note = (diag.residual_note + "; " if diag.residual_note else "") + note
@@ -438,9 +458,99 @@ def _clean(d: Mapping[str, Any]) -> dict:
     return out
 
 
-def _structure(prob: Problem, resid: np.ndarray, channel: str) -> str:
-    """A narrow spectral peak far above the residual's median level is structure no effect
-    explained."""
+STRUCTURE_GAIN = 0.10  # a basis that removes this share of the held-out residual is structure
+
+
+def _per_log(prob: Problem, fn) -> np.ndarray:
+    """Columns built log by log (each on its own time or travel range), stacked."""
+    return np.concatenate([np.asarray(fn(c), float) for c in prob.ctxs], axis=0)
+
+
+def _unit(x):
+    lo, hi = float(np.min(x)), float(np.max(x))
+    return 2 * (x - lo) / (hi - lo) - 1 if hi > lo else 0 * x
+
+
+def _legendre(u, orders):
+    from numpy.polynomial import legendre
+
+    return np.column_stack([legendre.legval(u, np.eye(k + 1)[k]) for k in orders])
+
+
+def _hats(v, n=8):
+    """Piecewise-linear hat functions over the range of ``v`` (any smooth shape of dependence)."""
+    knots = np.linspace(float(np.min(v)), float(np.max(v)), n)
+    step = knots[1] - knots[0] if n > 1 and knots[1] > knots[0] else 1.0
+    return np.column_stack([np.clip(1 - np.abs(v - k) / step, 0, None) for k in knots])
+
+
+# what the residual may still depend on: name -> (columns of one log, what it suggests)
+DEPENDENCE_BASES = {
+    "time": (
+        lambda c: _legendre(_unit(c.t), (1, 2, 3)),
+        "a slow drift in time (warming, creep, an offset that wanders)",
+    ),
+    "position": (
+        lambda c: np.column_stack(
+            [
+                _legendre(_unit(c.th), (1, 2, 3, 4)),
+                c.sgn[:, None] * _legendre(_unit(c.th), (1, 2, 3)),
+            ]
+        ),
+        "a force or friction that varies along the travel",
+    ),
+    "speed": (
+        lambda c: _hats(c.w_f),
+        "a speed dependence of another shape than the library's",
+    ),
+}
+
+
+def _dependence(prob: Problem, resid: np.ndarray, channel: str) -> list[str]:
+    """Held-out test of what the residual still depends on (time, position, speed): a smooth basis
+    in that quantity that removes at least ``STRUCTURE_GAIN`` of the held-out squared residual, by
+    more than the sensor floor, is structure that no effect of the library explains."""
+    m = prob.mask
+    if m.sum() < 200:
+        return []
+    rms = float(np.sqrt(np.mean(resid[m] ** 2)))
+    if rms < 2 * prob.floor:
+        return []
+    fixed = prob.y - resid  # so that the target of the CV is the residual itself
+    ones = np.ones((len(resid), 1))  # a constant is no dependence: it is in the base
+    base = prob.cv_sse(ones, fixed)
+    notes = []
+    for name, (fn, meaning) in DEPENDENCE_BASES.items():
+        raw = _per_log(prob, fn)
+        X = np.column_stack(
+            [
+                np.concatenate([c.smooth(col[s:e]) for c, (s, e) in zip(prob.ctxs, _spans(prob))])
+                for col in raw.T
+            ]
+        )
+        X = X[:, np.std(X[m], axis=0) > 0]
+        if X.shape[1] == 0:
+            continue
+        gain = 1 - prob.cv_sse(np.column_stack([ones, X]), fixed) / base if base > 0 else 0.0
+        drop = rms * (1 - math.sqrt(max(0.0, 1 - gain)))
+        if gain >= STRUCTURE_GAIN and drop >= prob.floor:
+            notes.append(
+                f"the {channel} residual depends on {name} ({meaning}): a smooth function of "
+                f"{name} removes {gain:.0%} of it on held-out blocks"
+            )
+    return notes
+
+
+def _spans(prob: Problem):
+    starts = np.cumsum([0] + [len(c.t) for c in prob.ctxs])
+    return list(zip(starts[:-1], starts[1:]))
+
+
+def _structure(prob: Problem, resid: np.ndarray, channel: str, word: str = "") -> str:
+    """Structure that no effect explained: a narrow spectral line far above the residual's median
+    level, or a dependence on time, position or speed (:func:`_dependence`). ``word`` is the
+    channel's name in the report (the force of a linear axis)."""
+    word = word or channel
     notes = []
     start = 0
     for c in prob.ctxs:
@@ -464,14 +574,15 @@ def _structure(prob: Problem, resid: np.ndarray, channel: str) -> str:
         share = P[band][i] * (f[1] - f[0]) / max(np.var(seg), 1e-30)
         if ratio[i] > PICKUP_RATIO and share > 0.02:
             notes.append(
-                f"a periodic component at {f[band[i]]:.1f} Hz in the {channel} residual of "
+                f"a periodic component at {f[band[i]]:.1f} Hz in the {word} residual of "
                 f"{c.log.csv_path.name} "
                 f"that no effect in the library explains"
             )
+    notes += _dependence(prob, resid, word)
     return "; ".join(dict.fromkeys(notes))
 
 
-def identify_logs(logs: Sequence[RigLog]) -> Diagnosis:
+def identify_logs(logs: Sequence[RigLog], effects: Sequence[str] | None = None) -> Diagnosis:
     """Find the effects that the declared model lacks, from one or more logs of one rig.
 
     Parameters
@@ -479,6 +590,9 @@ def identify_logs(logs: Sequence[RigLog]) -> Diagnosis:
     logs : sequence of RigLog
         Logs read by :func:`designspace.identify.logs.read_log`; several logs share one set of
         parameters.
+    effects : sequence of str, optional
+        The candidate effects (names in :data:`designspace.identify.effects.EFFECTS`); all of
+        them by default.
 
     Returns
     -------
@@ -489,4 +603,4 @@ def identify_logs(logs: Sequence[RigLog]) -> Diagnosis:
         [N m], position [m]); and whether a residual is left that no effect explains.
         :func:`designspace.identify.results.contract_json` turns it into the contract JSON.
     """
-    return diagnose(list(logs))
+    return diagnose(list(logs), effects)

@@ -6,7 +6,8 @@
 parameters under the contract's names and the coefficients and nonlinear parameter that the
 effect's columns take (:mod:`.effects`), so that :func:`predict` applies it to another log without
 refitting. Validation compares the declared model and the fitted model on every sample of the log:
-nothing is masked and nothing is smoothed.
+nothing is masked; the errors are given on the raw samples and, as published benchmarks compare,
+after the identification's zero-phase smoothing filter.
 """
 
 from __future__ import annotations
@@ -20,9 +21,11 @@ import numpy as np
 from .. import __version__
 from ..errors import LogError
 from ..files import dump_yaml, read_yaml
+from ..models.mechanisms import get_mechanism
 from .effects import EFFECTS
 from .logs import RigLog
 from .nominal import nominal_context
+from .results import contract_names
 from .selection import Diagnosis
 
 MODEL_KIND = "designspace fitted model"
@@ -31,17 +34,19 @@ MODEL_KIND = "designspace fitted model"
 def model_dict(diag: Diagnosis) -> dict[str, Any]:
     """The fitted model of a diagnosis, as a YAML-ready mapping."""
     logs = [c.log for c in diag.contexts]
+    _, _, params = contract_names(logs[0].declared.mechanism)
     return {
         "schema_version": 1,
         "kind": MODEL_KIND,
         "designspace": __version__,
         "fitted_on": [lg.csv_path.name for lg in logs],
+        "time_window_s": [None if lg.window_s is None else list(lg.window_s) for lg in logs],
         "mechanism": logs[0].declared.mechanism,
         "declared": logs[0].declared.as_dict(),
         "effects": [
             {
                 "effect": e.effect,
-                "params": e.params,
+                "params": params(e.params),
                 "nonlinear": None if e.nl is None else float(e.nl),
                 "coefficients": [float(v) for v in np.ravel(e.coef)],
             }
@@ -116,41 +121,65 @@ def predict(log: RigLog, model: dict[str, Any] | None) -> dict[str, np.ndarray]:
 
 
 def validate_log(log: RigLog, model: dict[str, Any], where: str = "model") -> dict[str, Any]:
-    """The declared and the fitted model's RMS error on every sample of ``log`` (keys as
-    identify)."""
+    """The declared and the fitted model's error on every sample of ``log``, under the same keys
+    as ``identify`` reports for the log's mechanism.
+
+    ``before``/``after`` are RMS errors and ``relative_error_*`` the ratio ``||measured -
+    predicted|| / ||measured||``, on the raw samples; ``relative_error_filtered_*`` is the same
+    ratio after measured and predicted signals pass the identification's one smoothing filter
+    (a zero-phase low-pass, as published benchmarks filter before they compare). Nothing is
+    masked either way.
+    """
     if model["mechanism"] != log.declared.mechanism:
         raise LogError(
             f"{where}: field mechanism: the model is of {model['mechanism']!r}, the log "
             f"{log.csv_path.name} declares {log.declared.mechanism!r}"
         )
+    _, rms_key, _ = contract_names(log.declared.mechanism)
+    pred_name = get_mechanism(log.declared.mechanism).prediction_names
     ctx = nominal_context(log)
     measured = {"seat_position_pred_m": np.asarray(log.data["seat_position_m"], float)}
     if "torque" in ctx.channels:
         measured["torque_ref_pred_Nm"] = np.asarray(ctx.tau_meas_raw, float)
-    keys = {"torque_ref_pred_Nm": "torque_rms_Nm", "seat_position_pred_m": "position_rms_m"}
+    keys = {
+        "torque_ref_pred_Nm": rms_key.get("torque_rms_Nm", "torque_rms_Nm"),
+        "seat_position_pred_m": "position_rms_m",
+    }
     before_p, after_p = predict(log, None), predict(log, model)
 
     def rms(pred):
         return {keys[k]: float(np.sqrt(np.mean((measured[k] - pred[k]) ** 2))) for k in measured}
 
-    def rel(pred):
-        return {
-            keys[k]: float(
-                np.linalg.norm(measured[k] - pred[k]) / max(np.linalg.norm(measured[k]), 1e-300)
-            )
-            for k in measured
-        }
+    def rel(pred, f=lambda x: x):
+        out = {}
+        for k in measured:
+            m = f(measured[k])
+            out[keys[k]] = float(np.linalg.norm(m - f(pred[k])) / max(np.linalg.norm(m), 1e-300))
+        return out
 
+    order = [keys["torque_ref_pred_Nm"], "position_rms_m"]
     before, after = rms(before_p), rms(after_p)
+    window = None if log.window_s is None else [float(v) for v in log.window_s]
+    renamed = {
+        "torque_ref_pred_Nm": pred_name["torque"],
+        "seat_position_pred_m": pred_name["position"],
+    }
     return {
         "log": log.csv_path.name,
+        "time_window_s": window,
         "model_fitted_on": model.get("fitted_on"),
+        "model_time_window_s": model.get("time_window_s"),
         "experiment": log.experiment,
-        "before": {k: before.get(k) for k in ("torque_rms_Nm", "position_rms_m")},
-        "after": {k: after.get(k) for k in ("torque_rms_Nm", "position_rms_m")},
+        "before": {k: before.get(k) for k in order},
+        "after": {k: after.get(k) for k in order},
         "relative_error_before": rel(before_p),
         "relative_error_after": rel(after_p),
+        "relative_error_filtered_before": rel(before_p, ctx.smooth),
+        "relative_error_filtered_after": rel(after_p, ctx.smooth),
         "samples": int(log.n),
         "masked_samples": 0,
-        "predictions": {"time_s": np.asarray(log.data["time_s"], float), **after_p},
+        "predictions": {
+            "time_s": np.asarray(log.data["time_s"], float),
+            **{renamed[k]: v for k, v in after_p.items()},
+        },
     }

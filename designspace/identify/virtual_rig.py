@@ -16,7 +16,8 @@ position_friction {seat_friction_N}, cogging {amplitude_Nm, periods_per_rev, pha
 torque_constant {K_m}, inertia {inertia_extra_kg_m2}, payload {seat_payload_kg}, spring
 {stiffness_N_m, preload_N}, lever_length {lever_length_m}, backlash {backlash_m}, compliance
 {stiffness_N_m}, delay {delay_s}; and, outside the library, pickup {frequency_Hz, amplitude_Nm}
-(added to the logged torque only).
+(added to the logged torque only) and drift {torque_Nm_per_s} (a load torque that grows with time,
+as a warming drive's friction or a creeping offset does).
 """
 
 from __future__ import annotations
@@ -83,6 +84,7 @@ def _truth(declared: Mapping[str, Any], effects: Mapping[str, Mapping[str, float
         "gap": g("backlash", "backlash_m", 0.0),
         "pick_f": g("pickup", "frequency_Hz", 0.0),
         "pick_a": g("pickup", "amplitude_Nm", 0.0),
+        "drift": g("drift", "torque_Nm_per_s", 0.0),
         "g": declared["gravity_m_s2"],
     }
 
@@ -232,7 +234,12 @@ def simulate_experiment(
                 F = max(-Fc, min(Fc, F))
             else:
                 F = 0.0
-            Q = F + tr["b"] * w + tr["Acog"] * math.sin(tr["ncog"] * th + tr["phcog"])
+            Q = (
+                F
+                + tr["b"] * w
+                + tr["Acog"] * math.sin(tr["ncog"] * th + tr["phcog"])
+                + tr["drift"] * t
+            )
             if locked:
                 # seat held by the lock; the drivetrain (compliance + gap) carries the force quasi-
                 # statically

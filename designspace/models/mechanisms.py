@@ -46,6 +46,8 @@ class Mechanism:
     channel_names: dict = {}  # loop channel -> (contract channel, RMS key) where they differ
     param_suffixes: tuple = ()  # (suffix, replacement or None to drop) for reported parameters
     excluded_effects: tuple = ()  # effects that cannot apply to this mechanism
+    # column names of a validation's predictions, per loop channel (rig-log contract)
+    prediction_names: dict = {"torque": "torque_ref_pred_Nm", "position": "seat_position_pred_m"}
 
     # -- kinematics over the seat height (evaluation, optimiser)
     def angle(self, seat_height_m, lever_length_m):
@@ -272,9 +274,12 @@ class LinearAxis(Kempe):
     axis_log = True
     # how the contract names what the loop computes, for this kind of log
     channel_names = {"torque": ("force", "force_rms_N")}
+    prediction_names = {"torque": "force_pred_N", "position": "axis_position_pred_m"}
     param_suffixes = (
         ("_Nm_s_rad", "_N_s_m"),
         ("_Nm_per_100rpm", None),
+        ("_Nm_per_rad2", "_N_per_m2"),
+        ("_Nm_per_rad", "_N_per_m"),
         ("_kg_m2", "_kg"),
         ("_Nm", "_N"),
         ("_Nm_rad", "_N_m"),
