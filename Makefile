@@ -33,12 +33,14 @@ docs: $(STAMP)
 	$(PY) -m designspace.cli ride-report --write-doc docs/ride.md
 	$(PY) -m designspace.cli identify-report --write-doc docs/identification.md
 	$(PY) -m designspace.cli search-report --write-doc docs/search.md
+	$(PY) -m designspace.cli emps-report --write-doc docs/emps.md
 
 bench: $(STAMP)
 	$(PY) benchmarks/bench_evaluate.py
 	$(PY) benchmarks/bench_ride.py
 	$(PY) benchmarks/bench_identify.py
 	$(PY) benchmarks/bench_search.py
+	$(PY) benchmarks/bench_stress.py
 
 clean:
 	rm -rf $(VENV)

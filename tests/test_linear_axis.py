@@ -160,3 +160,56 @@ def test_bad_column_maps_and_declarations(tmp_path, edit, expect):
         pytest.skip("no EMPS log")
     with pytest.raises(LogError, match=expect.replace("(", r"\(").replace(".", r"\.")):
         read_log(_copy(tmp_path, edit))
+
+
+@pytest.mark.slow
+def test_emps_doc_is_current():
+    from designspace.reporting.real_log_report import FIGURE_FILES, emps_markdown, run_study
+
+    _emps_log()
+    text = emps_markdown(run_study(), {k: f"figures/{v}" for k, v in FIGURE_FILES.items()})
+    assert (ROOT / "docs" / "emps.md").read_text() == text, (
+        "regenerate with: designspace emps-report --write-doc docs/emps.md"
+    )
+    for name in FIGURE_FILES.values():
+        assert (ROOT / "docs" / "figures" / name).stat().st_size > 10_000
+
+
+@pytest.mark.parametrize(
+    "extra,expect",
+    [
+        (["--time-window", "5:3"], "--time-window"),
+        (["--time-window", "100:200"], "time window 100 s to 200 s holds 0 samples"),
+        (["--time-window", "a:b"], "--time-window"),
+        (["--effects", "coulomb,bogus"], "--effects: bogus is not an effect"),
+    ],
+)
+def test_bad_windows_and_effect_lists_are_one_line_errors(tmp_path, capsys, extra, expect):
+    _emps_log()
+    model = tmp_path / "m.yaml"
+    code = main(["identify", str(EMPS), "--save-model", str(model), *extra])
+    err = capsys.readouterr().err.strip()
+    assert code == 2 and expect in err and "\n" not in err
+    assert not model.exists()
+
+
+def test_validate_speaks_the_linear_axis_names(tmp_path, capsys):
+    _emps_log()
+    ref_model = ROOT / "examples" / "emps" / "reference_model.yaml"
+    pred = tmp_path / "p.csv"
+    assert (
+        main(
+            ["validate", str(EMPS), "--model", str(ref_model), "--json", "--predictions", str(pred)]
+        )
+        == 0
+    )
+    js = json.loads(capsys.readouterr().out)
+    assert set(js["before"]) == {"force_rms_N", "position_rms_m"}
+    header = pred.read_text().splitlines()[0].split(",")
+    assert header == ["time_s", "axis_position_pred_m", "force_pred_N"] or set(header) == {
+        "time_s",
+        "axis_position_pred_m",
+        "force_pred_N",
+    }
+    # the published model on its own log: the filtered error is of the size the benchmark quotes
+    assert 0.02 < js["relative_error_filtered_after"]["force_rms_N"] < 0.06

@@ -147,6 +147,26 @@ def cmd_identify_report(args) -> int:
     return 0
 
 
+def cmd_emps_report(args) -> int:
+    from pathlib import Path
+
+    from ..files import check_output_path
+    from ..reporting.real_log_report import run_study, write_emps_doc
+
+    if args.write_doc:
+        check_output_path(args.write_doc, "--write-doc")
+    steps = iter(range(1, 100))
+    with progress("EMPS fits and validations") as update:
+        study = run_study(progress=(lambda m: update(next(steps), 5, m)) if update else None)
+    if args.write_doc:
+        write_emps_doc(Path(args.write_doc), study, figures=not args.no_figures)
+    else:
+        from ..reporting.real_log_report import emps_markdown
+
+        print(emps_markdown(study))
+    return 0
+
+
 def cmd_rig(args) -> int:
     from ..files import read_yaml
     from ..identify.virtual_rig import PAPER_DESIGN1_RIG, write_experiment
@@ -212,6 +232,13 @@ def register(sub) -> None:
     )
     p.add_argument("--write-doc", default=None, metavar="PATH")
     p.set_defaults(func=cmd_identify_report)
+    p = sub.add_parser(
+        "emps-report",
+        help="the EMPS real log against the published reference model (docs/emps.md)",
+    )
+    p.add_argument("--write-doc", default=None, metavar="PATH")
+    p.add_argument("--no-figures", action="store_true", help="the text only, no PNG figures")
+    p.set_defaults(func=cmd_emps_report)
     p = sub.add_parser("rig", help="write a virtual-rig log of one experiment")
     p.add_argument("output", metavar="LOG.csv")
     p.add_argument(

@@ -226,14 +226,15 @@ def _inertia_columns(c, nl):
 
 
 def _inertia_params(p, nl, c):
-    return {
-        "inertia_extra_kg_m2": p[0],
-        "drive_inertia_kg_m2": c.log.declared.drive_inertia_kg_m2 + p[0],
-    }
+    d = c.log.declared
+    if get_mechanism(d.mechanism).axis_log:
+        # a bare axis: the "motor" is the axis itself, the extra inertia is moving mass [kg]
+        return {"inertia_extra_kg_m2": p[0], "moving_mass_kg": d.seat_mass_kg + p[0]}
+    return {"inertia_extra_kg_m2": p[0], "drive_inertia_kg_m2": d.drive_inertia_kg_m2 + p[0]}
 
 
 def _inertia_valid(q):
-    return q["drive_inertia_kg_m2"] > 0
+    return q.get("drive_inertia_kg_m2", q.get("moving_mass_kg", 0.0)) > 0
 
 
 def _payload_columns(c, nl):

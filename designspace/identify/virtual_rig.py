@@ -73,6 +73,8 @@ def _truth(declared: Mapping[str, Any], effects: Mapping[str, Mapping[str, float
         "Fc": declared["coulomb_friction_Nm"] + g("coulomb", "coulomb_Nm", 0.0),
         "Fs": g("stribeck", "static_extra_Nm", 0.0),
         "ws": g("stribeck", "stribeck_speed_rad_s", 1.0),
+        # the Stribeck curve's exponent: 2 (Gaussian) is the library's form, others are not
+        "delta": g("stribeck", "exponent", 2.0),
         "Fj": g("position_friction", "seat_friction_N", 0.0),
         "b": g("viscous", "viscous_Nm_s_rad", 0.0),
         "sigma0": g("presliding", "sigma0_Nm_rad", 2.0e4),
@@ -113,6 +115,24 @@ class _Kinematics:
         return b, (c - a) / (2 * h), (c - 2 * b + a) / (h * h)
 
 
+WAVEFORMS = ("sine", "multisine", "chirp")
+
+
+def _reference(waveform: str, f0: float, duration_s: float, t: float) -> tuple[float, float]:
+    """Unit position reference and its time derivative."""
+    if waveform == "multisine":
+        x = dx = 0.0
+        for h in (1, 3, 7):
+            x += math.sin(2 * math.pi * h * f0 * t) / h
+            dx += 2 * math.pi * f0 * math.cos(2 * math.pi * h * f0 * t)
+        return x / 1.4, dx / 1.4  # peak of the sum is below 1.4
+    if waveform == "chirp":
+        rate = 9 * f0 / max(duration_s, 1e-9)  # f(t) = f0 + rate t
+        phase = 2 * math.pi * (f0 * t + 0.5 * rate * t * t)
+        return math.sin(phase), 2 * math.pi * (f0 + rate * t) * math.cos(phase)
+    return math.sin(2 * math.pi * f0 * t), 2 * math.pi * f0 * math.cos(2 * math.pi * f0 * t)
+
+
 def simulate_experiment(
     declared: Mapping[str, Any],
     effects: Mapping[str, Mapping[str, float]] | None = None,
@@ -127,8 +147,18 @@ def simulate_experiment(
     seed: int = 0,
     substeps: int = 8,
     speed_noise_rad_s: float = 0.005,
+    torque_noise_Nm: float = 0.0,
+    waveform: str = "sine",
 ) -> dict[str, np.ndarray]:
-    """Run one experiment and return the logged columns (SI)."""
+    """Run one experiment and return the logged columns (SI).
+
+    ``waveform`` shapes the position reference of the sine-type experiments: ``sine`` (at
+    ``frequency_Hz``), ``multisine`` (``frequency_Hz`` and its 3rd and 7th harmonics, amplitudes
+    1, 1/3, 1/7) or ``chirp`` (a sweep from ``frequency_Hz`` to 10 times it over the log).
+    ``torque_noise_Nm`` adds white noise of that RMS to the logged torque.
+    """
+    if waveform not in WAVEFORMS:
+        raise ValueError(f"waveform {waveform!r} is not one of {', '.join(WAVEFORMS)}")
     tr = _truth(declared, effects or {})
     kin = _Kinematics(declared, tr["L"])
     k = kin.k
@@ -185,16 +215,9 @@ def simulate_experiment(
         ramp = 0.5 * (1 - math.cos(math.pi * min(t, 1.0))) if t < 1.0 else 1.0
         th_ref = 0.0
         if experiment in ("slow_sine", "spring", "presliding", "free"):
-            th_ref = amplitude_rad * ramp * math.sin(2 * math.pi * frequency_Hz * t)
-            w_ff = (
-                amplitude_rad
-                * ramp
-                * 2
-                * math.pi
-                * frequency_Hz
-                * math.cos(2 * math.pi * frequency_Hz * t)
-            )
-            w_ref = w_ff + Kp * (th_ref - th_meas)
+            shape, dshape = _reference(waveform, frequency_Hz, duration_s, t)
+            th_ref = amplitude_rad * ramp * shape
+            w_ref = amplitude_rad * ramp * dshape + Kp * (th_ref - th_meas)
         elif experiment == "speed_step":
             phase = (t / step_s) % 4.0
             w_ref = speed_rad_s * (1.0 if phase < 1 or phase >= 3 else -1.0) if t > 0.2 else 0.0
@@ -210,8 +233,10 @@ def simulate_experiment(
         out["time_s"][i] = t
         out["motor_angle_rad"][i] = th_meas
         out["motor_speed_rad_s"][i] = round(w_meas, 4)
-        out["torque_ref_Nm"][i] = tau_ref + (
-            tr["pick_a"] * math.sin(2 * math.pi * tr["pick_f"] * t) if tr["pick_a"] else 0.0
+        out["torque_ref_Nm"][i] = (
+            tau_ref
+            + (tr["pick_a"] * math.sin(2 * math.pi * tr["pick_f"] * t) if tr["pick_a"] else 0.0)
+            + (torque_noise_Nm * rng.standard_normal() if torque_noise_Nm else 0.0)
         )
         out["seat_position_m"][i] = z_meas
         out["seat_accel_m_s2"][i] = (ypp * w * w + yp * alpha) + 0.01 * rng.standard_normal()
@@ -223,7 +248,11 @@ def simulate_experiment(
             y, yp, ypp = kin.derivs(th)
             # Dahl friction with a Coulomb level that may depend on speed (Stribeck) and position
             # (joint friction)
-            Fc = tr["Fc"] + tr["Fs"] * math.exp(-((w / tr["ws"]) ** 2)) + tr["Fj"] * abs(yp)
+            Fc = (
+                tr["Fc"]
+                + tr["Fs"] * math.exp(-(abs(w / tr["ws"]) ** tr["delta"]))
+                + tr["Fj"] * abs(yp)
+            )
             dth = w * dt
             if Fc > 0:
                 F += (
@@ -284,6 +313,8 @@ def write_experiment(
     excitation = {"kind": "none"}
     if experiment in ("slow_sine", "spring", "presliding", "free"):
         excitation = {"kind": "sine", "frequency_Hz": kw.get("frequency_Hz", 0.05)}
+        if kw.get("waveform", "sine") != "sine":
+            excitation = {"kind": kw["waveform"], "base_frequency_Hz": kw.get("frequency_Hz", 0.05)}
     elif experiment == "speed_step":
         excitation = {"kind": "step", "speed_rad_s": kw.get("speed_rad_s", 31.4)}
     elif experiment == "locked":

@@ -1,0 +1,330 @@
+"""A stress test that the loop was not written for: seeded random cases for the virtual rig.
+
+Each case draws a mechanism (Scott-Russell or Kempe on the rig), an experiment and its excitation
+(sine, multi-sine or chirp for the sine-type experiments), 0 to 3 effects of the library with
+parameters across realistic ranges (log-uniform), some in forms other than the library's (a
+Stribeck curve with an exponent from 0.5 to 2 where the library has 2), noise levels, and now and
+then something that no effect explains (a slow drift in time, a 50 Hz line). :func:`score` compares
+what the loop reports with what was injected: per-effect recall and precision, exact effect sets,
+parameter errors, and whether what nothing explains was flagged.
+
+The benchmark ``benchmarks/bench_stress.py`` runs the cases and writes the figures.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ..models.mechanisms import KEMPE, SCOTT_RUSSELL
+from .virtual_rig import PAPER_DESIGN1_RIG
+
+RIGS = {
+    SCOTT_RUSSELL.name: dict(PAPER_DESIGN1_RIG),
+    # Design 2's mechanism on the same rig: the nut drives the seat at a ratio of one
+    KEMPE.name: {**PAPER_DESIGN1_RIG, "mechanism": KEMPE.name, "lever_length_m": 0.370},
+}
+
+W_PER_100RPM = 100 * 2 * math.pi / 60
+
+
+def _lu(rng, lo, hi):
+    return float(math.exp(rng.uniform(math.log(lo), math.log(hi))))
+
+
+# effect -> (draw parameters, [(reported parameter, injected value from the drawn parameters)])
+def _coulomb(rng):
+    return {"coulomb_Nm": _lu(rng, 0.04, 0.2)}
+
+
+def _viscous(rng):
+    return {"viscous_Nm_s_rad": _lu(rng, 0.015, 0.06) / W_PER_100RPM}
+
+
+def _stribeck(rng):
+    p = {"static_extra_Nm": _lu(rng, 0.06, 0.15), "stribeck_speed_rad_s": _lu(rng, 1.0, 4.0)}
+    if rng.random() < 0.5:
+        p["exponent"] = float(rng.choice([0.5, 1.0, 1.5]))  # not the library's form
+    return p
+
+
+def _position_friction(rng):
+    return {"seat_friction_N": _lu(rng, 12.0, 35.0)}
+
+
+def _cogging(rng):
+    return {
+        "amplitude_Nm": _lu(rng, 0.025, 0.06),
+        "periods_per_rev": int(rng.integers(4, 17)),
+        "phase_rad": float(rng.uniform(0, 2 * math.pi)),
+    }
+
+
+def _torque_constant(rng):
+    return {"K_m": float(rng.choice([_lu(rng, 0.75, 0.9), _lu(rng, 1.12, 1.35)]))}
+
+
+def _inertia(rng):
+    return {"inertia_extra_kg_m2": _lu(rng, 0.4e-4, 1.0e-4)}
+
+
+def _payload(rng):
+    return {"seat_payload_kg": _lu(rng, 4.0, 12.0)}
+
+
+def _spring(rng):
+    return {"stiffness_N_m": _lu(rng, 6000.0, 14000.0), "preload_N": _lu(rng, 30.0, 80.0)}
+
+
+def _lever_length(rng):
+    return {"lever_length_m": 0.260 * (1 + float(rng.choice([-1, 1])) * _lu(rng, 0.012, 0.04))}
+
+
+def _backlash(rng):
+    return {"backlash_m": _lu(rng, 0.07e-3, 0.2e-3)}
+
+
+def _compliance(rng):
+    return {"stiffness_N_m": _lu(rng, 3.0e6, 8.0e6)}
+
+
+def _delay(rng):
+    return {"delay_s": _lu(rng, 0.8e-3, 2.5e-3)}
+
+
+def _presliding(rng):
+    return {"sigma0_Nm_rad": _lu(rng, 0.3, 0.8) * 180 / math.pi}
+
+
+DRAW = {
+    "coulomb": _coulomb,
+    "viscous": _viscous,
+    "stribeck": _stribeck,
+    "position_friction": _position_friction,
+    "cogging": _cogging,
+    "torque_constant": _torque_constant,
+    "inertia": _inertia,
+    "payload": _payload,
+    "spring": _spring,
+    "lever_length": _lever_length,
+    "backlash": _backlash,
+    "compliance": _compliance,
+    "delay": _delay,
+    "presliding": _presliding,
+}
+
+# experiment -> (effects it can identify, simulation options drawn per case)
+EXPERIMENTS = {
+    "slow_sine": (
+        ("coulomb", "viscous", "stribeck", "position_friction", "cogging", "lever_length"),
+        {"duration_s": 20.0, "frequency_Hz": (0.1, 0.5)},
+    ),
+    "speed_step": (
+        ("torque_constant", "inertia", "payload", "delay", "coulomb"),
+        {"duration_s": 8.0},
+    ),
+    "spring": (("spring",), {"duration_s": 10.0, "frequency_Hz": 0.5}),
+    "locked": (("backlash", "compliance"), {"duration_s": 20.0}),
+    "presliding": (
+        ("presliding",),
+        {"duration_s": 40.0, "frequency_Hz": 0.05, "amplitude_rad": math.radians(2.0)},
+    ),
+}
+EXPERIMENT_WEIGHTS = {
+    "slow_sine": 0.45,
+    "speed_step": 0.3,
+    "spring": 0.08,
+    "locked": 0.1,
+    "presliding": 0.07,
+}
+# what a mechanism's kinematics cannot show: a ratio of one makes a position-dependent friction a
+# Coulomb level and leaves nothing for the lever length to change
+NOT_ON = {KEMPE.name: ("position_friction", "lever_length")}
+
+
+@dataclass(frozen=True)
+class Case:
+    """One drawn case: what the virtual rig is asked to simulate and what the loop should find."""
+
+    index: int
+    mechanism: str
+    experiment: str
+    effects: Mapping[str, Mapping[str, float]]
+    options: Mapping[str, Any]
+    disturbances: Mapping[str, Mapping[str, float]] = field(default_factory=dict)  # no effect's
+    alternative_forms: tuple[str, ...] = ()  # effects injected in another form than the library's
+
+    @property
+    def expected(self) -> set[str]:
+        return set(self.effects)
+
+    @property
+    def unexplained(self) -> tuple[str, ...]:
+        """The injected disturbances that no effect of the library explains."""
+        return tuple(self.disturbances)
+
+
+def draw_cases(n: int = 300, seed: int = 2026) -> list[Case]:
+    """``n`` seeded cases (see the module docstring)."""
+    rng = np.random.default_rng(seed)
+    names = list(EXPERIMENT_WEIGHTS)
+    weights = np.array([EXPERIMENT_WEIGHTS[k] for k in names])
+    cases = []
+    for i in range(n):
+        mech = str(rng.choice(list(RIGS)))
+        exp = str(rng.choice(names, p=weights / weights.sum()))
+        pool = [e for e in EXPERIMENTS[exp][0] if e not in NOT_ON.get(mech, ())]
+        k = int(rng.choice([0, 1, 2, 3], p=[0.15, 0.4, 0.3, 0.15]))
+        chosen = list(rng.choice(pool, size=min(k, len(pool)), replace=False)) if pool else []
+        effects = {str(e): DRAW[str(e)](rng) for e in chosen}
+        opts: dict[str, Any] = {}
+        for key, v in EXPERIMENTS[exp][1].items():
+            opts[key] = _lu(rng, *v) if isinstance(v, tuple) else v
+        if exp == "slow_sine":
+            opts["waveform"] = str(rng.choice(["sine", "sine", "multisine", "chirp"]))
+        opts["speed_noise_rad_s"] = float(rng.choice([0.002, 0.005, 0.01]))
+        opts["torque_noise_Nm"] = float(rng.choice([0.0, 0.0, 0.002, 0.005]))
+        opts["seed"] = int(rng.integers(0, 2**31))
+        disturbances: dict[str, dict[str, float]] = {}
+        u = rng.random()
+        if exp in ("slow_sine", "speed_step") and u < 0.12:
+            sign = float(rng.choice([-1, 1]))
+            disturbances["drift"] = {"torque_Nm_per_s": sign * _lu(rng, 0.002, 0.006)}
+        elif exp in ("slow_sine", "speed_step") and u < 0.18:
+            disturbances["pickup"] = {"frequency_Hz": 50.0, "amplitude_Nm": _lu(rng, 0.01, 0.03)}
+        alt = tuple(
+            e for e, p in effects.items() if e == "stribeck" and p.get("exponent", 2.0) != 2.0
+        )
+        cases.append(Case(i, mech, exp, effects, opts, disturbances, alt))
+    return cases
+
+
+def simulate_case(case: Case, path) -> Any:
+    """Write the case's log (CSV and sidecar) at ``path``; returns the CSV path."""
+    from .virtual_rig import write_experiment
+
+    return write_experiment(
+        path,
+        RIGS[case.mechanism],
+        {**case.effects, **case.disturbances},
+        experiment=case.experiment,
+        description=f"stress case {case.index}",
+        **case.options,
+    )
+
+
+def expected_params(case: Case) -> dict[str, dict[str, float]]:
+    """What the loop should report for each injected effect, under the contract's names; effects
+    injected in another form than the library's have no parameter to compare."""
+    rig = RIGS[case.mechanism]
+    out: dict[str, dict[str, float]] = {}
+    for e, p in case.effects.items():
+        if e in case.alternative_forms:
+            continue
+        if e == "coulomb":
+            out[e] = {"total_coulomb_Nm": rig["coulomb_friction_Nm"] + p["coulomb_Nm"]}
+        elif e == "presliding":
+            out[e] = {"sigma0_Nm_deg": p["sigma0_Nm_rad"] * math.pi / 180}
+        elif e == "cogging":
+            out[e] = {"amplitude_Nm": p["amplitude_Nm"], "periods_per_rev": p["periods_per_rev"]}
+        elif e == "lever_length":
+            out[e] = {"lever_length_change_m": p["lever_length_m"] - rig["lever_length_m"]}
+        else:
+            out[e] = {k: v for k, v in p.items() if k != "phase_rad"}
+    return out
+
+
+@dataclass
+class Outcome:
+    case: Case
+    found: set[str]
+    params: dict[str, dict[str, float]]
+    unexplained: bool
+    note: str
+    seconds: float
+    error: str = ""
+    param_errors: dict[str, float] = field(default_factory=dict)
+
+
+def judge(case: Case, js: Mapping[str, Any], seconds: float) -> Outcome:
+    """Compare the loop's contract JSON with the case."""
+    found = {e["effect"] for e in js["effects_added"]}
+    params = {e["effect"]: dict(e["params"]) for e in js["effects_added"]}
+    if "lever_length" in params and "lever_length_m" in params["lever_length"]:
+        params["lever_length"]["lever_length_change_m"] = (
+            params["lever_length"]["lever_length_m"] - RIGS[case.mechanism]["lever_length_m"]
+        )
+    out = Outcome(
+        case, found, params, bool(js["unexplained_residual"]), js["residual_note"], seconds
+    )
+    if found == case.expected:
+        for e, want in expected_params(case).items():
+            for k, v in want.items():
+                got = params.get(e, {}).get(k)
+                if got is not None and v != 0:
+                    out.param_errors[f"{e}.{k}"] = abs(got - v) / abs(v)
+    return out
+
+
+def score(outcomes: Sequence[Outcome]) -> dict[str, Any]:
+    """Confusion table per effect, exact-set accuracy, parameter errors and the flags."""
+    ok = [o for o in outcomes if not o.error]
+    names = sorted({e for o in ok for e in o.case.expected | o.found})
+    table = {}
+    for e in names:
+        tp = sum(1 for o in ok if e in o.case.expected and e in o.found)
+        fn = sum(1 for o in ok if e in o.case.expected and e not in o.found)
+        fp = sum(1 for o in ok if e not in o.case.expected and e in o.found)
+        negatives = sum(1 for o in ok if e not in o.case.expected)
+        table[e] = {
+            "injected": tp + fn,
+            "found": tp,
+            "missed": fn,
+            "false_positives": fp,
+            "recall": tp / (tp + fn) if tp + fn else None,
+            "precision": tp / (tp + fp) if tp + fp else None,
+            "false_positive_rate": fp / negatives if negatives else None,
+        }
+    exact = [o for o in ok if o.found == o.case.expected]
+    errs = [v for o in exact for v in o.param_errors.values()]
+    within = sum(1 for o in exact if all(v <= 0.10 for v in o.param_errors.values()))
+    disturbed = [o for o in ok if o.case.unexplained]
+    clean = [o for o in ok if not o.case.unexplained]
+    return {
+        "cases": len(outcomes),
+        "errors": len(outcomes) - len(ok),
+        "exact_sets": len(exact),
+        "exact_share": len(exact) / len(ok) if ok else None,
+        "exact_share_standard_forms": _share(
+            [o for o in ok if not o.case.alternative_forms], lambda o: o.found == o.case.expected
+        ),
+        "exact_with_params_within_10pct": within,
+        "param_error_median": float(np.median(errs)) if errs else None,
+        "param_error_p90": float(np.quantile(errs, 0.9)) if errs else None,
+        "flagged_when_disturbed": _share(disturbed, lambda o: o.unexplained),
+        "flagged_when_clean": _share(clean, lambda o: o.unexplained),
+        "per_effect": table,
+        "by_experiment": {
+            x: _share(
+                [o for o in ok if o.case.experiment == x], lambda o: o.found == o.case.expected
+            )
+            for x in EXPERIMENTS
+        },
+        "by_mechanism": {
+            m: _share(
+                [o for o in ok if o.case.mechanism == m], lambda o: o.found == o.case.expected
+            )
+            for m in RIGS
+        },
+    }
+
+
+def _share(items, pred):
+    return {
+        "n": len(items),
+        "share": (sum(1 for o in items if pred(o)) / len(items)) if items else None,
+    }
