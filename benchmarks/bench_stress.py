@@ -57,6 +57,14 @@ def markdown(summary, outcomes, seed) -> str:
         f"- exact effect sets: **{s['exact_sets']} of {s['cases'] - s['errors']} "
         f"({s['exact_share']:.1%})**; with the library's forms only: "
         f"{s['exact_share_standard_forms']['share']:.1%} of {s['exact_share_standard_forms']['n']}",
+        f"- the injected set among the explanations reported as equivalent (`ambiguous_with`): "
+        f"{_pct(s['exact_or_reported_ambiguous']['share'])}; wrong and not reported ambiguous: "
+        f"{_pct(s['wrong_and_not_reported_ambiguous']['share'])}",
+        f"- ambiguity reported in {_pct(s['ambiguity_reported']['share'])} of the cases "
+        f"({_pct(s['ambiguity_reported_when_exact']['share'])} of those had the exact set as "
+        f"first answer); of the answers with no ambiguity, "
+        f"{_pct(s['unambiguous_answers_exact']['share'])} are exact "
+        f"({s['unambiguous_answers_exact']['n']} cases)",
         f"- exact sets with every parameter within 10 %: {s['exact_with_params_within_10pct']}; "
         f"parameter error median {_pct(s['param_error_median'])}, 90th percentile "
         f"{_pct(s['param_error_p90'])}",
@@ -93,7 +101,9 @@ def markdown(summary, outcomes, seed) -> str:
             f"| {o.case.index} | {o.case.mechanism} | {o.case.experiment} "
             f"({o.case.options.get('waveform', '')}) | {', '.join(sorted(o.case.expected)) or '-'}"
             f"{' + ' + ', '.join(o.case.unexplained) if o.case.unexplained else ''} | "
-            f"{', '.join(sorted(o.found)) or '-'} |"
+            f"{', '.join(sorted(o.found)) or '-'} | "
+            + "; ".join(f"{k} ~ {' / '.join(v)}" for k, v in sorted(o.ambiguous.items()))
+            + " |"
         )
     return "\n".join(lines) + "\n"
 
@@ -137,6 +147,7 @@ def main() -> int:
             "found": sorted(o.found),
             "params": o.params,
             "param_errors": o.param_errors,
+            "ambiguous_with": o.ambiguous,
             "unexplained_residual": o.unexplained,
             "residual_note": o.note,
             "error": o.error,

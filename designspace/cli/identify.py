@@ -90,6 +90,12 @@ def cmd_identify(args) -> int:
                 for k, v in e["params"].items()
             )
             print(f"+ {e['effect']}: {ps} (error drop {e['error_drop']:.0%})\n    {e['evidence']}")
+            if e["ambiguous_with"]:
+                print(
+                    f"    ambiguous with {' or '.join(e['ambiguous_with'])}: this log explains "
+                    "them equally well (designspace rig --suggest LOG.csv names an experiment "
+                    "that separates them)"
+                )
         print(
             "candidates: "
             + ", ".join(
@@ -168,18 +174,46 @@ def cmd_emps_report(args) -> int:
 
 
 def cmd_rig(args) -> int:
+    from ..errors import LogError
     from ..files import read_yaml
+    from ..identify.logs import read_log
     from ..identify.virtual_rig import PAPER_DESIGN1_RIG, write_experiment
 
+    if args.suggest:
+        from ..identify.experiment_design import suggest, suggestion_lines
+        from ..identify.selection import identify_logs
+
+        log = read_log(args.suggest)
+        if log.declared.mechanism == "linear_axis":
+            raise LogError(
+                f"{args.suggest}: --suggest: the virtual rig simulates seat mechanisms only"
+            )
+        for line in suggestion_lines(suggest(log, identify_logs([log]))):
+            print(line)
+        if not args.output:
+            return 0
+    if not args.output:
+        raise LogError("rig: give the output LOG.csv (or --suggest LOG.csv)")
+    declared = PAPER_DESIGN1_RIG
+    if args.like:
+        like = read_log(args.like)
+        if like.declared.mechanism == "linear_axis":
+            raise LogError(f"{args.like}: --like: the virtual rig simulates seat mechanisms only")
+        declared = like.declared.as_dict()
     effects = read_yaml(args.effects) if args.effects else {}
     kw = {
         k: v
-        for k, v in (("frequency_Hz", args.frequency_Hz), ("duration_s", args.duration_s))
+        for k, v in (
+            ("frequency_Hz", args.frequency_Hz),
+            ("duration_s", args.duration_s),
+            ("speed_rad_s", args.speed_rad_s),
+            ("waveform", args.waveform),
+        )
         if v is not None
     }
     path = write_experiment(
         args.output,
-        PAPER_DESIGN1_RIG,
+        declared,
         effects or {},
         experiment=args.experiment,
         seed=args.seed,
@@ -240,7 +274,18 @@ def register(sub) -> None:
     p.add_argument("--no-figures", action="store_true", help="the text only, no PNG figures")
     p.set_defaults(func=cmd_emps_report)
     p = sub.add_parser("rig", help="write a virtual-rig log of one experiment")
-    p.add_argument("output", metavar="LOG.csv")
+    p.add_argument("output", metavar="LOG.csv", nargs="?", default=None)
+    p.add_argument(
+        "--suggest",
+        default=None,
+        metavar="LOG.csv",
+        help="identify LOG.csv and, for each ambiguity, print the experiment that separates it",
+    )
+    p.add_argument(
+        "--like", default=None, metavar="LOG.csv", help="simulate the hardware this log declares"
+    )
+    p.add_argument("--waveform", default=None, choices=["sine", "multisine", "chirp"])
+    p.add_argument("--speed-rad-s", type=positive_float, default=None)
     p.add_argument(
         "--experiment",
         default="slow_sine",

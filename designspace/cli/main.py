@@ -226,7 +226,7 @@ def check_outputs(args) -> None:
         value = getattr(args, attr, None)
         if value:
             check_output_path(value, flag)
-    if getattr(args, "command", None) == "rig":
+    if getattr(args, "command", None) == "rig" and args.output:
         out = Path(args.output)
         if out.suffix != ".csv":
             raise OutputError(

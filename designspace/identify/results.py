@@ -58,6 +58,7 @@ def contract_json(diag: Diagnosis) -> dict:
                 "uncertainty": params(e.uncertainty),
                 "evidence": e.evidence,
                 "error_drop": float(e.error_drop),
+                "ambiguous_with": list(e.ambiguous_with),
             }
             for e in diag.effects_added
         ],

@@ -36,6 +36,7 @@ class Fitted:
     evidence: str
     error_drop: float
     score: float
+    ambiguous_with: list[str] = field(default_factory=list)  # equally good alternatives
 
 
 @dataclass
@@ -245,6 +246,44 @@ def _assemble(prob: Problem, accepted):
     return X, fixed
 
 
+AMBIGUITY_TOL = 0.01  # held-out RMS within 1 % (or half the sensor floor): equally good
+
+
+def _ambiguities(prob: Problem, accepted, tried) -> dict[str, list[str]]:
+    """For each accepted effect, the alternatives that explain the log as well: one candidate, or
+    two together, put in its place give a held-out RMS error within ``AMBIGUITY_TOL`` of the
+    accepted set's (or within half the sensor floor). Such a log cannot tell them apart."""
+    physical = [a for a in accepted if not a[0].nuisance]
+    if not physical:
+        return {}
+    names = {a[0].name for a in accepted}
+    alts = [t for t in tried if t[0].name not in names and not t[0].nuisance]
+    n = prob.n_eval
+    rms0 = math.sqrt(prob.cv_sse(*_assemble(prob, accepted)) / n)
+    tol = max(AMBIGUITY_TOL * rms0, 0.5 * prob.floor)
+    out: dict[str, list[str]] = {}
+    for i, (eff, _nl) in enumerate(accepted):
+        if eff.nuisance:
+            continue
+        rest = accepted[:i] + accepted[i + 1 :]
+        rms_without = math.sqrt(prob.cv_sse(*_assemble(prob, rest)) / n)
+        if rms_without - rms0 <= tol:
+            continue  # the effect barely matters: nothing to be ambiguous about
+        found = []
+        for a in alts:
+            if math.sqrt(prob.cv_sse(*_assemble(prob, rest + [a])) / n) - rms0 <= tol:
+                found.append(a[0].name)
+        if not found:
+            for j, a in enumerate(alts):
+                for b in alts[j + 1 :]:
+                    rms = math.sqrt(prob.cv_sse(*_assemble(prob, rest + [a, b])) / n)
+                    if rms - rms0 <= tol:
+                        found.append(f"{a[0].name}+{b[0].name}")
+        if found:
+            out[eff.name] = found
+    return out
+
+
 def _backward_eliminate(prob: Problem, accepted):
     """Drop, one at a time, any accepted effect whose removal costs less than ``MIN_GAIN`` of
     held-out error."""
@@ -291,6 +330,7 @@ def _diagnose_channel(ctxs, channel, names, diag):
     first_round: dict[str, float] = {}
     round_gain: dict[str, float] = {}  # held-out gain of each accepted effect when it was added
     last_gain: dict[str, float] = {}  # held-out gain in the last round a candidate was tried
+    last_nl: dict[str, float | None] = {}  # its nonlinear parameter then
     mech = get_mechanism(prob.ctxs[0].log.declared.mechanism)
     excluded = set(mech.excluded_effects)
     channel_word = mech.channel_names.get(channel, (channel,))[0]
@@ -319,6 +359,7 @@ def _diagnose_channel(ctxs, channel, names, diag):
             sse = prob.cv_sse(X, fixed)
             gain = 1 - sse / base_sse if base_sse > 0 else 0.0
             trials.append((gain, eff, nl, X, fixed))
+            last_nl[eff.name] = nl
             first_round.setdefault(eff.name, gain)
             last_gain[eff.name] = gain
         if not trials:
@@ -333,6 +374,7 @@ def _diagnose_channel(ctxs, channel, names, diag):
         pool = [e for e in pool if e.name != eff.name]
         base_X, base_fixed, base_sse = X, fixed, prob.cv_sse(X, fixed)
     accepted = _backward_eliminate(prob, accepted)
+    ambiguity = _ambiguities(prob, accepted, [(EFFECTS[n], v) for n, v in last_nl.items()])
     base_X, base_fixed = _assemble(prob, accepted)
     # final joint fit of the accepted effects, their parameters, uncertainty and error drop
     resid = prob.y - base_fixed
@@ -405,6 +447,7 @@ def _diagnose_channel(ctxs, channel, names, diag):
                 f"added ({first_round.get(eff.name, 0):.0%} on its own)",
                 drop,
                 first_round.get(eff.name, 0.0),
+                ambiguity.get(eff.name, []),
             )
         )
     for name, g in first_round.items():

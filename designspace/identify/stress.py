@@ -13,6 +13,7 @@ The benchmark ``benchmarks/bench_stress.py`` runs the cases and writes the figur
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -248,6 +249,28 @@ class Outcome:
     seconds: float
     error: str = ""
     param_errors: dict[str, float] = field(default_factory=dict)
+    ambiguous: dict[str, list[str]] = field(default_factory=dict)  # effect -> alternatives
+
+    @property
+    def exact(self) -> bool:
+        return not self.error and self.found == self.case.expected
+
+    @property
+    def covered(self) -> bool:
+        """The injected set is one of the explanations the loop reported as equivalent: each
+        effect found replaced by itself or by one of its reported alternatives."""
+        if self.error:
+            return False
+        if self.exact:
+            return True
+        options = [
+            [{e}] + [set(a.split("+")) for a in self.ambiguous.get(e, [])] for e in self.found
+        ]
+        return (
+            any(set().union(*combo) == self.case.expected for combo in itertools.product(*options))
+            if options
+            else not self.case.expected
+        )
 
 
 def judge(case: Case, js: Mapping[str, Any], seconds: float) -> Outcome:
@@ -292,6 +315,7 @@ def score(outcomes: Sequence[Outcome]) -> dict[str, Any]:
     exact = [o for o in ok if o.found == o.case.expected]
     errs = [v for o in exact for v in o.param_errors.values()]
     within = sum(1 for o in exact if all(v <= 0.10 for v in o.param_errors.values()))
+    ambiguous = [o for o in ok if o.ambiguous]
     disturbed = [o for o in ok if o.case.unexplained]
     clean = [o for o in ok if not o.case.unexplained]
     return {
@@ -302,6 +326,11 @@ def score(outcomes: Sequence[Outcome]) -> dict[str, Any]:
         "exact_share_standard_forms": _share(
             [o for o in ok if not o.case.alternative_forms], lambda o: o.found == o.case.expected
         ),
+        "exact_or_reported_ambiguous": _share(ok, lambda o: o.covered),
+        "wrong_and_not_reported_ambiguous": _share(ok, lambda o: not o.covered),
+        "ambiguity_reported": _share(ok, lambda o: bool(o.ambiguous)),
+        "ambiguity_reported_when_exact": _share(ambiguous, lambda o: o.exact),
+        "unambiguous_answers_exact": _share([o for o in ok if not o.ambiguous], lambda o: o.exact),
         "exact_with_params_within_10pct": within,
         "param_error_median": float(np.median(errs)) if errs else None,
         "param_error_p90": float(np.quantile(errs, 0.9)) if errs else None,

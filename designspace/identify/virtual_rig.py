@@ -91,6 +91,10 @@ def _truth(declared: Mapping[str, Any], effects: Mapping[str, Mapping[str, float
     }
 
 
+class OutOfTravel(ValueError):
+    """The simulated motion left the mechanism's travel (an excitation too large for the rig)."""
+
+
 class _Kinematics:
     """The rig's seat height as a function of the motor angle (true lever length), differentiated
     numerically.
@@ -108,7 +112,12 @@ class _Kinematics:
         self.y0 = self.y(0.0)
 
     def y(self, th):
-        return self.mechanism.seat_height_at_motor_angle(th, self.L, self.yc, self.lead)
+        try:
+            return self.mechanism.seat_height_at_motor_angle(th, self.L, self.yc, self.lead)
+        except ValueError:
+            raise OutOfTravel(
+                f"the motion reaches a motor angle of {th:.3g} rad, outside the mechanism's travel"
+            ) from None
 
     def derivs(self, th, h=1e-5):
         a, b, c = self.y(th - h), self.y(th), self.y(th + h)
