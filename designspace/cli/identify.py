@@ -38,6 +38,13 @@ def _windowed(logs, text):
     return [time_window(lg, t0, t1) for lg in logs]
 
 
+def _warn(warnings) -> None:
+    import sys
+
+    for w in warnings:
+        print(f"designspace: warning: {w}", file=sys.stderr)
+
+
 def _effect_list(text):
     from ..errors import LogError
     from ..identify.effects import EFFECTS
@@ -63,6 +70,7 @@ def cmd_identify(args) -> int:
     logs = _windowed([read_log(p) for p in args.logs], args.time_window)
     diag = identify_logs(logs, _effect_list(args.effects))
     js = contract_json(diag)
+    _warn(js["warnings"])
     if args.report:
         write_report(diag, Path(args.report))
     if args.update:
@@ -116,6 +124,7 @@ def cmd_validate(args) -> int:
     model = load_model(args.model)
     (log,) = _windowed([read_log(args.log)], args.time_window)
     res = validate_log(log, model, str(args.model))
+    _warn(res["warnings"])
     pred = res.pop("predictions")
     if args.predictions:
         import pandas as pd

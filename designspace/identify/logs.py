@@ -88,6 +88,7 @@ class RigLog:
     extra_columns: tuple[str, ...] = field(default=())
     sensors: Mapping[str, float] = field(default_factory=dict)  # optional sidecar resolutions
     window_s: tuple[float, float] | None = None  # the time window kept (None: the whole log)
+    warnings: tuple[str, ...] = ()  # plausibility warnings (the data may still be right)
 
     @property
     def n(self) -> int:
@@ -253,7 +254,7 @@ def read_log(csv_path: str | Path) -> RigLog:
         )
     _check_ranges(label, data, declared)
     sensors = _read_sensors(meta, str(sidecar_path(csv_path)))
-    return RigLog(
+    log = RigLog(
         csv_path,
         meta["experiment"],
         str(meta.get("description", "")),
@@ -263,6 +264,14 @@ def read_log(csv_path: str | Path) -> RigLog:
         tuple(c for c in header if c not in wanted),
         sensors,
     )
+    return _plausible(log)
+
+
+def _plausible(log: RigLog) -> RigLog:
+    from .plausibility import check_log
+
+    warnings = check_log(log)
+    return replace(log, warnings=tuple(warnings)) if warnings else log
 
 
 def _fast_read(csv_path: Path):
@@ -514,19 +523,21 @@ def read_axis_log(csv_path: Path, meta: Mapping[str, Any], mech: str) -> RigLog:
         "motor_angle_rad": x,
         "motor_speed_rad_s": np.gradient(x, t),
         "torque_ref_Nm": cols["force_N"],
-        "seat_position_m": x - x[0],
+        "seat_position_m": x.copy(),  # the same sensor: the position channel has nothing to add
     }
     if "axis_position_ref_m" in cols:
         data["angle_ref_rad"] = cols["axis_position_ref_m"]
-    return RigLog(
-        csv_path,
-        meta["experiment"],
-        str(meta.get("description", "")),
-        dict(meta.get("excitation") or {}),
-        declared,
-        data,
-        (),
-        _read_sensors(meta, side),
+    return _plausible(
+        RigLog(
+            csv_path,
+            meta["experiment"],
+            str(meta.get("description", "")),
+            dict(meta.get("excitation") or {}),
+            declared,
+            data,
+            (),
+            _read_sensors(meta, side),
+        )
     )
 
 

@@ -65,6 +65,7 @@ def contract_json(diag: Diagnosis) -> dict:
         "candidates": diag.candidates,
         "unexplained_residual": bool(diag.unexplained),
         "residual_note": diag.residual_note,
+        "warnings": list(diag.warnings),
     }
 
 

@@ -49,6 +49,7 @@ class Diagnosis:
     unexplained: bool = False
     residual_note: str = ""
     residuals_after: dict = field(default_factory=dict)
+    warnings: list[str] = field(default_factory=list)  # plausibility warnings on the logs
 
 
 def _blocks(n: int):
@@ -246,6 +247,8 @@ def _assemble(prob: Problem, accepted):
     return X, fixed
 
 
+LEFT_FLOOR_RATIO = 10.0  # a residual this far above the sensor floor ...
+LEFT_SHARE = 0.25  # ... that keeps this share of the declared model's error is never "explained"
 AMBIGUITY_TOL = 0.01  # held-out RMS within 1 % (or half the sensor floor): equally good
 
 
@@ -461,6 +464,12 @@ def _diagnose_channel(ctxs, channel, names, diag):
             }
         )
     diag.after[key] = _rms(resid[prob.mask])
+    left = diag.after[key] or 0.0
+    if left > LEFT_FLOOR_RATIO * prob.floor and left > LEFT_SHARE * (diag.before[key] or 0.0):
+        nuisance_notes.append(
+            f"the model leaves {left / diag.before[key]:.0%} of the declared model's "
+            f"{channel_word} error, {left / prob.floor:.0f} times the sensor floor"
+        )
     diag.residuals_after[channel] = (prob, resid)
     note = "; ".join(
         nuisance_notes + ([n] if (n := _structure(prob, resid, channel, channel_word)) else [])
@@ -474,8 +483,13 @@ def _diagnose_channel(ctxs, channel, names, diag):
 def diagnose(logs: Sequence[RigLog], candidates: Sequence[str] | None = None) -> Diagnosis:
     """Position channel first (kinematics); an accepted lever length rebuilds the model for the
     torque channel."""
+    from .plausibility import model_warnings
+
     ctxs = [nominal_context(lg) for lg in logs]
     diag = Diagnosis(ctxs)
+    diag.warnings = [w for lg in logs for w in lg.warnings] + [
+        w for c in ctxs for w in model_warnings(c)
+    ]
     names = list(candidates or EFFECTS)
     accepted = _diagnose_channel(ctxs, "position", names, diag) or []
     lever = next((nl for e, nl in accepted if e.name == "lever_length"), None)

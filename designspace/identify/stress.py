@@ -284,6 +284,11 @@ def judge(case: Case, js: Mapping[str, Any], seconds: float) -> Outcome:
     out = Outcome(
         case, found, params, bool(js["unexplained_residual"]), js["residual_note"], seconds
     )
+    out.ambiguous = {
+        e["effect"]: list(e["ambiguous_with"])
+        for e in js["effects_added"]
+        if e.get("ambiguous_with")
+    }
     if found == case.expected:
         for e, want in expected_params(case).items():
             for k, v in want.items():

@@ -25,6 +25,7 @@ from ..models.mechanisms import get_mechanism
 from .effects import EFFECTS
 from .logs import RigLog
 from .nominal import nominal_context
+from .plausibility import model_warnings
 from .results import contract_names
 from .selection import Diagnosis
 
@@ -178,6 +179,7 @@ def validate_log(log: RigLog, model: dict[str, Any], where: str = "model") -> di
         "relative_error_filtered_after": rel(after_p, ctx.smooth),
         "samples": int(log.n),
         "masked_samples": 0,
+        "warnings": list(log.warnings) + model_warnings(ctx),
         "predictions": {
             "time_s": np.asarray(log.data["time_s"], float),
             **{renamed[k]: v for k, v in after_p.items()},
