@@ -20,7 +20,7 @@ from ..errors import LogError
 from ..models.drive import nut_travel_per_motor_angle_m
 from ..models.mechanisms import get_mechanism
 
-LOCKED_MAX_TRAVEL_M = 2e-3  # a locked seat moves less than this (lock and drivetrain deflection)
+LOCKED_MAX_TRAVEL_M = 1e-3  # a locked seat moves less (paper 6.5.2: 0.23 mm of lock deflection)
 SCALE_TOL = 0.25  # a ratio between two channels that must agree may be off by 25 % at most
 MIN_CORRELATION = 0.8  # below this the two channels do not follow each other
 
