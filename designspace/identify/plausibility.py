@@ -132,9 +132,9 @@ def check_log(log) -> list[str]:
         scale, corr = _fit_scale(z_sub, z_pred)
         if corr < MIN_CORRELATION:
             raise LogError(
-                f"{label} column seat_position_m: does not follow the seat motion that the declared "
-                f"{d.mechanism} kinematics give from motor_angle_rad (correlation {corr:.2f}): the "
-                "wrong mechanism, a dead or swapped encoder?"
+                f"{label} column seat_position_m: does not follow the seat motion that the "
+                f"declared {d.mechanism} kinematics give from motor_angle_rad (correlation "
+                f"{corr:.2f}): the wrong mechanism, a dead or swapped encoder?"
             )
         if abs(math.log(abs(scale))) > math.log(1 + SCALE_TOL):
             cause = (
