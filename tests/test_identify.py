@@ -283,8 +283,15 @@ def test_update_writes_calibration_that_evaluate_uses(tmp_path, capsys):
         == 0
     )
     capsys.readouterr()
-    cal = yaml.safe_load(design.read_text())["calibration"]
+    text = design.read_text()
+    cal = yaml.safe_load(text)["calibration"]
     assert cal["torque_constant"]["K_m"] == pytest.approx(1.27, rel=0.05)
+    # the design's provenance comments and its layout survive the update
+    original = (ROOT / "designs" / "design1_scott_russell.yaml").read_text()
+    for line in original.splitlines():
+        if line.strip().startswith("#") or "# §" in line:
+            assert line in text, line
+    assert text.index("parts:") < text.index("geometry:") < text.index("calibration:")
     assert main(["evaluate", str(design), "--json"]) == 0
     after = json.loads(capsys.readouterr().out)
     ratio = np.array(after["envelope"]["force_max_N"]) / np.array(before["envelope"]["force_max_N"])

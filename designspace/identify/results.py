@@ -112,7 +112,36 @@ def calibrated(data: dict, diag: Diagnosis, log_names, source: str = "design") -
 
 
 def _update_locked(design_path: Path, diag, log_names) -> None:
-    from ..files import atomic_write_text, dump_yaml, read_yaml
+    from ..files import atomic_write_text, read_yaml
 
     data = calibrated(read_yaml(design_path), diag, log_names, str(design_path))
-    atomic_write_text(design_path, dump_yaml(data))
+    atomic_write_text(design_path, round_trip_update(design_path.read_text(), data["calibration"]))
+
+
+def round_trip_update(text: str, calibration: dict) -> str:
+    """``text`` (a design file) with its ``calibration`` section replaced, every comment, key
+    order and layout elsewhere kept (ruamel.yaml's round trip). Keys of an existing calibration
+    section are updated in place, so their comments stay too."""
+    import io
+
+    from ruamel.yaml import YAML
+
+    yaml = YAML(typ="rt")
+    yaml.preserve_quotes = True
+    yaml.width = 100
+    doc = yaml.load(text)
+    cal = doc.get("calibration")
+    if cal is None or not hasattr(cal, "items"):
+        doc["calibration"] = calibration
+    else:
+        for key, value in calibration.items():
+            if key in cal and hasattr(cal[key], "items") and isinstance(value, dict):
+                for k in [k for k in cal[key] if k not in value]:
+                    del cal[key][k]
+                for k, v in value.items():
+                    cal[key][k] = v
+            else:
+                cal[key] = value
+    buf = io.StringIO()
+    yaml.dump(doc, buf)
+    return buf.getvalue()
