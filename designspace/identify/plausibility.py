@@ -21,6 +21,7 @@ from ..models.drive import nut_travel_per_motor_angle_m
 from ..models.mechanisms import get_mechanism
 
 LOCKED_MAX_TRAVEL_M = 1e-3  # a locked seat moves less (paper 6.5.2: 0.23 mm of lock deflection)
+MIN_SAMPLES = 200  # fewer rows leave nothing to fit once the filter edges are dropped
 SCALE_TOL = 0.25  # a ratio between two channels that must agree may be off by 25 % at most
 MIN_CORRELATION = 0.8  # below this the two channels do not follow each other
 
@@ -63,6 +64,11 @@ def check_log(log) -> list[str]:
     th = np.asarray(data["motor_angle_rad"], float)
     tq = np.asarray(data["torque_ref_Nm"], float)
     warnings: list[str] = []
+    if len(t) < MIN_SAMPLES:
+        raise LogError(
+            f"{label}: only {len(t)} data rows; identification needs at least {MIN_SAMPLES} "
+            "(a few seconds of samples)"
+        )
     force = "force_N" if mech.axis_log else "torque_ref_Nm"
     angle = "axis_position_m" if mech.axis_log else "motor_angle_rad"
     if np.ptp(tq) == 0:
