@@ -20,7 +20,12 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from designspace.files import atomic_write_text, json_safe  # noqa: E402
-from designspace.identify.stress import draw_cases, judge, score  # noqa: E402
+from designspace.identify.stress import (  # noqa: E402
+    draw_cases,
+    judge,
+    score,
+    truth_ambiguities,
+)
 
 
 def run_case(case):
@@ -33,12 +38,15 @@ def run_case(case):
         path = simulate_case(case, Path(tmp) / f"case{case.index}.csv")
         t0 = time.perf_counter()
         try:
-            js = contract_json(identify_logs([read_log(path)]))
+            log = read_log(path)
+            js = contract_json(identify_logs([log]))
         except Exception as exc:  # noqa: BLE001 - a crash is a result of the stress test
             from designspace.identify.stress import Outcome
 
             return Outcome(case, set(), {}, False, "", 0.0, error=f"{type(exc).__name__}: {exc}")
-        return judge(case, js, time.perf_counter() - t0)
+        out = judge(case, js, time.perf_counter() - t0)
+        out.truth_ambiguous = truth_ambiguities(case, log)
+        return out
 
 
 def markdown(summary, outcomes, seed) -> str:
@@ -54,7 +62,16 @@ def markdown(summary, outcomes, seed) -> str:
         "torque-noise levels, and in about one case in six a disturbance no effect explains (a "
         "drift in time, a 50 Hz line).",
         "",
-        f"- exact effect sets: **{s['exact_sets']} of {s['cases'] - s['errors']} "
+        f"- **identifiable cases** (the injected set is not itself ambiguous on its log: no "
+        f"other candidate, fitted in an injected effect's place, explains the log as well; "
+        f"{s['identifiable_exact']['n']} cases): exact effect sets "
+        f"**{_pct(s['identifiable_exact']['share'])}**, exact or the truth among the "
+        "explanations reported as equivalent "
+        f"{_pct(s['identifiable_exact_or_reported_ambiguous']['share'])}",
+        f"- not identifiable ({s['not_identifiable_covered']['n']} cases): reported ambiguous "
+        f"or exact {_pct(s['not_identifiable_reported_ambiguous_or_exact']['share'])}, the truth "
+        f"among the reported explanations {_pct(s['not_identifiable_covered']['share'])}",
+        f"- exact effect sets over all cases: **{s['exact_sets']} of {s['cases'] - s['errors']} "
         f"({s['exact_share']:.1%})**; with the library's forms only: "
         f"{s['exact_share_standard_forms']['share']:.1%} of {s['exact_share_standard_forms']['n']}",
         f"- the injected set among the explanations reported as equivalent (`ambiguous_with`): "
@@ -91,10 +108,11 @@ def markdown(summary, outcomes, seed) -> str:
     wrong = [o for o in outcomes if not o.error and o.found != o.case.expected]
     lines += [
         "",
-        "## The cases it got wrong",
+        "## The cases it did not get exactly",
         "",
-        "| case | mechanism | experiment | injected | found |",
-        "|---:|---|---|---|---|",
+        "| case | mechanism | experiment | injected | found | reported as equivalent | "
+        "injected set equivalent to |",
+        "|---:|---|---|---|---|---|---|",
     ]
     for o in wrong:
         lines.append(
@@ -103,6 +121,8 @@ def markdown(summary, outcomes, seed) -> str:
             f"{' + ' + ', '.join(o.case.unexplained) if o.case.unexplained else ''} | "
             f"{', '.join(sorted(o.found)) or '-'} | "
             + "; ".join(f"{k} ~ {' / '.join(v)}" for k, v in sorted(o.ambiguous.items()))
+            + " | "
+            + "; ".join(f"{k} ~ {' / '.join(v)}" for k, v in sorted(o.truth_ambiguous.items()))
             + " |"
         )
     return "\n".join(lines) + "\n"
@@ -148,6 +168,7 @@ def main() -> int:
             "params": o.params,
             "param_errors": o.param_errors,
             "ambiguous_with": o.ambiguous,
+            "truth_ambiguous_with": o.truth_ambiguous,
             "unexplained_residual": o.unexplained,
             "residual_note": o.note,
             "error": o.error,

@@ -14,6 +14,7 @@ import pytest
 import yaml
 
 from designspace.catalogs import load_catalogs
+from designspace.cli import main
 from designspace.errors import CatalogError
 from designspace.files import write_json
 
@@ -180,3 +181,17 @@ def test_concurrent_updates_queue_on_the_folder_lock(tmp_path):
     assert proc.wait(timeout=120) == 0, proc.stderr.read()
     cal = yaml.safe_load(design.read_text())["calibration"]
     assert cal["torque_constant"] == {"K_m": 1.1} and "coulomb" in cal  # neither update lost
+
+
+def test_a_log_too_large_for_memory_is_refused_before_reading(tmp_path, capsys):
+    """A 10-million-row log is refused from its size alone, with how to split it."""
+    from designspace.identify.virtual_rig import PAPER_DESIGN1_RIG, write_experiment
+
+    log = write_experiment(tmp_path / "big.csv", PAPER_DESIGN1_RIG, None, duration_s=1.0)
+    line = log.read_text().splitlines()[1]
+    with open(log, "r+b") as fh:  # a sparse file as long as 10 million such rows
+        fh.truncate(10_000_000 * (len(line) + 1))
+    code = main(["identify", str(log), "--json"])
+    err = capsys.readouterr().err.strip()
+    assert code == 2 and "\n" not in err
+    assert "rows" in err and "split it into files" in err and "big.csv" in err

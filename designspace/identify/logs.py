@@ -212,6 +212,34 @@ def _read_sensors(meta: Mapping[str, Any], label: str) -> dict[str, float]:
     return out
 
 
+MAX_LOG_ROWS = 2_000_000  # about 17 minutes at 2 kHz
+BYTES_PER_ROW = 1500  # peak memory of read + identification per row (benchmarks/bench_identify.py)
+
+
+def estimated_rows(csv_path: Path) -> int:
+    """Rows of a CSV estimated from its size and the length of its first lines (no full read)."""
+    size = csv_path.stat().st_size
+    with open(csv_path, "rb") as fh:
+        head = fh.read(1 << 16)
+    lines = head.count(b"\n")
+    if lines < 2:
+        return lines
+    return int(size / (len(head) / lines))
+
+
+def _check_size(csv_path: Path) -> None:
+    """Refuse, before reading it, a log whose identification would not fit the memory bound."""
+    rows = estimated_rows(csv_path)
+    if rows > MAX_LOG_ROWS:
+        raise LogError(
+            f"{csv_path}: about {rows:,} rows ({csv_path.stat().st_size / 1e6:.0f} MB); "
+            f"identification needs about {BYTES_PER_ROW} bytes per row, so logs are limited to "
+            f"{MAX_LOG_ROWS:,} rows (about {MAX_LOG_ROWS * BYTES_PER_ROW / 1e9:.0f} GB): split it "
+            "into files of at most that many rows, each with a copy of the sidecar, and identify "
+            "them together"
+        )
+
+
 def read_log(csv_path: str | Path) -> RigLog:
     """Read and validate a rig log: ``NAME.csv`` and its sidecar ``NAME.yaml``.
 
@@ -237,6 +265,7 @@ def read_log(csv_path: str | Path) -> RigLog:
     label = str(csv_path)
     if not csv_path.is_file():
         raise LogError(f"{label}: file not found")
+    _check_size(csv_path)
     meta, declared = _read_sidecar(sidecar_path(csv_path))
     if get_mechanism(declared.mechanism).axis_log:
         return read_axis_log(csv_path, meta, declared.mechanism)

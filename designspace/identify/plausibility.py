@@ -95,17 +95,19 @@ def check_log(log) -> list[str]:
     if mech.axis_log:
         return warnings  # the speed is derived from the position: nothing to compare it with
     # the logged speed against the angle's rate of change
+    # compared as displacements: the speed integrated over time_s against the angle travelled
+    # (differentiating a quantised angle would bias the comparison on small, slow motions)
     w = np.asarray(data["motor_speed_rad_s"], float)
-    w_diff = np.gradient(th, t)
-    scale, corr = _fit_scale(w, w_diff)
+    travelled = np.concatenate([[0.0], np.cumsum(0.5 * (w[1:] + w[:-1]) * np.diff(t))])
+    scale, corr = _fit_scale(travelled, th - th[0])
     if (
         math.isfinite(scale)
         and corr > MIN_CORRELATION
         and abs(math.log(abs(scale))) > math.log(1 + SCALE_TOL)
     ):
         raise LogError(
-            f"{label} column motor_speed_rad_s: {scale:.4g} times the rate of change of "
-            f"motor_angle_rad over time_s ({_cause(scale)})"
+            f"{label} column motor_speed_rad_s: integrated over time_s it travels {scale:.4g} "
+            f"times the change of motor_angle_rad ({_cause(scale)})"
         )
     if np.ptp(w) == 0:
         raise LogError(
@@ -113,7 +115,7 @@ def check_log(log) -> list[str]:
         )
     if corr <= MIN_CORRELATION:
         warnings.append(
-            f"{label}: motor_speed_rad_s does not follow the rate of change of motor_angle_rad "
+            f"{label}: motor_speed_rad_s integrated over time_s does not follow motor_angle_rad "
             f"(correlation {corr:.2f}): a time_s or speed column from another source?"
         )
     # the seat position against what the declared kinematics make of the angle

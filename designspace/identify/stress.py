@@ -250,6 +250,7 @@ class Outcome:
     error: str = ""
     param_errors: dict[str, float] = field(default_factory=dict)
     ambiguous: dict[str, list[str]] = field(default_factory=dict)  # effect -> alternatives
+    truth_ambiguous: dict[str, list[str]] = field(default_factory=dict)  # of the injected set
 
     @property
     def exact(self) -> bool:
@@ -298,6 +299,49 @@ def judge(case: Case, js: Mapping[str, Any], seconds: float) -> Outcome:
     return out
 
 
+def truth_ambiguities(case: Case, log) -> dict[str, list[str]]:
+    """Whether the injected set itself is ambiguous on its log, independently of what the loop
+    selected: the injected effects are fitted (each nonlinear parameter by its own grid search)
+    and the same swap test as the loop's (:func:`~.selection._ambiguities`) asks whether another
+    candidate explains the log as well. A case with an answer here is not identifiable from
+    its log alone."""
+    from ..models.mechanisms import get_mechanism
+    from .effects import EFFECTS
+    from .nominal import nominal_context
+    from .selection import Problem, _ambiguities, _best_nl
+
+    lever = case.effects.get("lever_length", {}).get("lever_length_m")
+    ctxs = [nominal_context(log, lever)]
+    excluded = set(get_mechanism(log.declared.mechanism).excluded_effects)
+    out: dict[str, list[str]] = {}
+    for channel in ("position", "torque"):
+        prob = Problem(ctxs, channel)
+        if not prob.ctxs:
+            continue
+        zero = np.zeros_like(prob.y)
+
+        def nl_of(eff, prob=prob, zero=zero):
+            if eff.name == "lever_length":
+                return lever
+            return _best_nl(prob, eff, None, zero)
+
+        pool = [
+            e
+            for e in EFFECTS.values()
+            if e.channel == channel
+            and e.name not in excluded
+            and not e.nuisance
+            and (not e.experiments or log.experiment in e.experiments)
+        ]
+        truth = [(e, nl_of(e)) for e in pool if e.name in case.effects]
+        if not truth or any(e.nonlinear is not None and nl is None for e, nl in truth):
+            continue
+        tried = [(e, nl_of(e)) for e in pool if e.name not in case.effects]
+        tried = [(e, nl) for e, nl in tried if e.nonlinear is None or nl is not None]
+        out.update(_ambiguities(prob, truth, tried))
+    return out
+
+
 def score(outcomes: Sequence[Outcome]) -> dict[str, Any]:
     """Confusion table per effect, exact-set accuracy, parameter errors and the flags."""
     ok = [o for o in outcomes if not o.error]
@@ -321,6 +365,8 @@ def score(outcomes: Sequence[Outcome]) -> dict[str, Any]:
     errs = [v for o in exact for v in o.param_errors.values()]
     within = sum(1 for o in exact if all(v <= 0.10 for v in o.param_errors.values()))
     ambiguous = [o for o in ok if o.ambiguous]
+    identifiable = [o for o in ok if not o.truth_ambiguous]
+    not_identifiable = [o for o in ok if o.truth_ambiguous]
     disturbed = [o for o in ok if o.case.unexplained]
     clean = [o for o in ok if not o.case.unexplained]
     return {
@@ -331,6 +377,12 @@ def score(outcomes: Sequence[Outcome]) -> dict[str, Any]:
         "exact_share_standard_forms": _share(
             [o for o in ok if not o.case.alternative_forms], lambda o: o.found == o.case.expected
         ),
+        "identifiable_exact": _share(identifiable, lambda o: o.exact),
+        "identifiable_exact_or_reported_ambiguous": _share(identifiable, lambda o: o.covered),
+        "not_identifiable_reported_ambiguous_or_exact": _share(
+            not_identifiable, lambda o: bool(o.ambiguous) or o.exact
+        ),
+        "not_identifiable_covered": _share(not_identifiable, lambda o: o.covered),
         "exact_or_reported_ambiguous": _share(ok, lambda o: o.covered),
         "wrong_and_not_reported_ambiguous": _share(ok, lambda o: not o.covered),
         "ambiguity_reported": _share(ok, lambda o: bool(o.ambiguous)),
