@@ -79,6 +79,12 @@ def test_design_explorer_page():
         str(ROOT / "app" / "pages" / "1_Design_explorer.py"), default_timeout=60
     ).run()
     assert not at.exception, at.exception
+    # by default the other bundled design is drawn alongside, checks side by side
+    both = at.dataframe[0].value
+    assert {"design1_scott_russell_edited", "design2_kempe"} <= set(both.columns)
+    compare = next(s for s in at.sidebar.selectbox if s.label == "Compare with")
+    compare.set_value("nothing").run()
+    assert not at.exception, at.exception
     table = at.dataframe[0].value
     assert "spring stress at largest deflection (Eq. 11 with q)" in set(table["check"])
     assert not table["passed"].iloc[0]  # the failed check comes first, and the banner names it
@@ -118,14 +124,28 @@ def test_identification_page_with_a_virtual_rig_log():
     assert not at.exception, at.exception
     assert "coulomb" in set(at.dataframe[0].value["effect"])
     labels = [b.label for b in at.get("download_button")]
-    assert {"Identification report (JSON)", "Parameters (CSV)", "Calibrated design (YAML)"} <= set(
-        labels
-    )
+    assert {
+        "Identification report (JSON)",
+        "Parameters (CSV)",
+        "Calibrated design (YAML)",
+        "Fitted model (YAML, for validate)",
+    } <= set(labels)
     # the error fell: the metric's delta is negative and shown as good (inverse colours)
     torque = next(m for m in at.metric if m.label.startswith("torque"))
-    assert (
-        torque.value.endswith("N m") and "before:" in torque.label and torque.delta.startswith("-")
-    )
+    assert torque.value.endswith("N m") and "declared model" in torque.label
+    assert torque.delta.startswith("-")
+
+
+def test_identification_page_with_the_emps_real_log():
+    at = AppTest.from_file(
+        str(ROOT / "app" / "pages" / "3_Identification.py"), default_timeout=120
+    ).run()
+    at.radio[0].set_value("EMPS real log (a ball-screw axis)").run()
+    assert not at.exception, at.exception
+    effects = set(at.dataframe[0].value["effect"])
+    assert {"coulomb", "viscous", "inertia", "viscous_asymmetry"} <= effects
+    force = next(m for m in at.metric if m.label.startswith("force"))
+    assert force.value.endswith(" N") and force.delta.startswith("-")
 
 
 def test_an_upload_is_named_in_errors_and_leaves_no_temp_folder(tmp_path):

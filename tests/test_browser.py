@@ -152,3 +152,63 @@ def test_search_page_pick_and_download(server, browser, tmp_path):
     res = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
     assert res.returncode == 0, res.stderr
     assert not errors, errors
+
+
+def test_ride_page_changes_with_the_road(server, browser):
+    base, _ = server
+    errors = []
+    page = _page(browser, errors)
+    page.goto(base + "/Ride_comfort")
+    page.wait_for_selector("text=Ride comfort", timeout=120_000)
+    _wait_idle(page, plots=2)
+    page.screenshot(path=str(SHOTS / "ride_comfort.png"), full_page=True)
+    text_before = page.locator("[data-testid='stMain']").inner_text()
+    page.locator("[data-testid='stSidebar'] [data-testid='stSelectbox']").first.click()
+    page.locator("[role='option']").filter(has_text="E").first.click()
+    _wait_idle(page, plots=2)
+    assert page.locator("[data-testid='stMain']").inner_text() != text_before
+    assert not errors, errors
+
+
+def test_identification_upload_and_fitted_model_download(server, browser, tmp_path):
+    """Upload a log pair, download the fitted model, and apply it with ``validate``."""
+    from designspace.identify.virtual_rig import PAPER_DESIGN1_RIG, write_experiment
+
+    log = write_experiment(
+        tmp_path / "uploaded_run.csv",
+        PAPER_DESIGN1_RIG,
+        {"coulomb": {"coulomb_Nm": 0.1}},
+        duration_s=10.0,
+        frequency_Hz=0.1,
+        seed=3,
+    )
+    base, _ = server
+    errors = []
+    page = _page(browser, errors)
+    page.goto(base + "/Identification")
+    page.wait_for_selector("text=Identification from rig logs", timeout=120_000)
+    _wait_idle(page)
+    page.get_by_text("upload CSV + YAML").click()
+    _wait_idle(page)
+    inputs = page.locator("input[type='file']")
+    inputs.nth(0).set_input_files(str(log))
+    inputs.nth(1).set_input_files(str(log.with_suffix(".yaml")))
+    page.wait_for_selector("text=Effects added", timeout=120_000)
+    _wait_idle(page, plots=1)
+    page.screenshot(path=str(SHOTS / "identification.png"), full_page=True)
+    with page.expect_download() as dl:
+        page.get_by_text("Fitted model (YAML, for validate)").click()
+    model = tmp_path / "model.yaml"
+    dl.value.save_as(model)
+    assert yaml.safe_load(model.read_text())["effects"][0]["effect"] == "coulomb"
+    cmd = [sys.executable, "-m", "designspace.cli", "validate", str(log), "--model", str(model)]
+    res = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+    assert res.returncode == 0 and "fitted model" in res.stdout, res.stderr
+    # a broken upload is named by its file name and the page keeps working
+    bad = tmp_path / "broken.csv"
+    bad.write_bytes(b"\x1f\x8b\x08\x00 not text")
+    inputs.nth(0).set_input_files(str(bad))
+    page.wait_for_selector("text=broken.csv", timeout=60_000)
+    _wait_idle(page)
+    assert "Traceback" not in page.locator("[data-testid='stMain']").inner_text()
+    assert not errors, errors

@@ -13,7 +13,12 @@ from designspace.design.evaluate import evaluate
 from designspace.design.export import export_dict
 from designspace.design.schema import design_from_dict, load_design
 from designspace.errors import DesignspaceError
-from designspace.reporting.figures import checks_frame, envelope_figure, failed_checks
+from designspace.reporting.figures import (
+    checks_frame,
+    compare_checks_frame,
+    envelope_figure,
+    failed_checks,
+)
 
 ROOT = Path(__file__).resolve().parents[2]
 st.set_page_config(page_title="Design explorer", layout="wide")
@@ -59,11 +64,34 @@ base["masses"]["seat_mass_kg"] = sb.slider(
     "Seat mass m_sd [kg]", 50.0, 250.0, base["masses"]["seat_mass_kg"], 5.0
 )
 base["name"] = base["name"] + "_edited"
+compare = sb.selectbox(
+    "Compare with",
+    ["nothing"] + [f.name for f in files],
+    index=1
+    + [f.name for f in files].index(
+        next((f.name for f in files if f.name != base_name), base_name)
+    ),
+    help="draw another bundled design (unchanged) dashed on the same charts, checks side by side",
+)
+
+
+@st.cache_data(max_entries=64)
+def _evaluate(design_json: str):
+    """Evaluation cached on the frozen design values (the JSON of the validated design)."""
+    import json
+
+    d = design_from_dict(json.loads(design_json), "edited design")
+    return d, evaluate(d, None, cats)
+
 
 try:
-    design = design_from_dict(base, "edited design")
+    checked = design_from_dict(base, "edited design")
     with st.spinner("Evaluating"):
-        ev = evaluate(design, None, cats)
+        design, ev = _evaluate(checked.model_dump_json())
+        other = None
+        if compare != "nothing":
+            ref = load_design(ROOT / "designs" / compare)
+            other = (ref.name, _evaluate(ref.model_dump_json())[1])
 except DesignspaceError as exc:
     st.error(str(exc))
     st.stop()
@@ -73,9 +101,27 @@ failed = failed_checks(ev)
     f"{len(ev.checks)} checks, {len(failed)} required check(s) failed"
     + (": " + "; ".join(failed) if failed else "")
 )
-st.dataframe(checks_frame(ev), hide_index=True, width="stretch")
+if other is None:
+    st.dataframe(checks_frame(ev), hide_index=True, width="stretch")
+else:
+    st.caption(f"Solid: {design.name}; dashed: {other[0]}.")
+    st.dataframe(
+        compare_checks_frame({design.name: ev, other[0]: other[1]}),
+        hide_index=True,
+        width="stretch",
+    )
+others = None if other is None else {other[0]: other[1].envelope}
 for col, panel in zip(st.columns(3), ("force", "accel", "frequency")):
-    col.plotly_chart(envelope_figure(panel, ev.envelope, ev.requirements), width="stretch")
+    col.plotly_chart(
+        envelope_figure(
+            panel,
+            ev.envelope,
+            ev.requirements,
+            name=None if other is None else design.name,
+            others=others,
+        ),
+        width="stretch",
+    )
 st.download_button(
     "Download design (YAML, with provenance)",
     yaml.safe_dump(export_dict(design, None, cats), sort_keys=False),

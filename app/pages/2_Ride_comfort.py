@@ -48,11 +48,12 @@ sb = st.sidebar
 road = sb.selectbox("ISO 8608 road class", list("ABCDE"), index=2)
 speed = sb.slider("Speed [m/s]", 5.0, 40.0, 15.0, 1.0)
 n_q = sb.slider("q values", 6, 60, 20)
-corr = sb.selectbox(
-    "Rear road input",
-    ["delay", "none", "same"],
-    help="delayed copy (exact), uncorrelated, or delay ignored",
-)
+REAR = {
+    "delay": "the front profile, delayed by wheelbase / speed (exact)",
+    "none": "an independent profile (uncorrelated)",
+    "same": "the front profile at the same instant (delay ignored)",
+}
+corr = sb.selectbox("Rear road input", list(REAR), format_func=REAR.get)
 measure = sb.selectbox("Comfort measure", list(MEASURES), format_func=MEASURES.get)
 
 
@@ -111,7 +112,8 @@ st.subheader("Cosine bump")
 c1, c2, c3 = st.columns(3)
 height = c1.slider("Bump height [cm]", 1.0, 15.0, 10.0, 0.5) / 100
 freq = c2.slider("Bump frequency [Hz]", 0.5, 15.0, 10.0, 0.5)
-scaling = c3.selectbox("Read the paper's q as", ["per_g2", "si"])
+Q_READING = {"per_g2": "q / g^2 (weights per g squared)", "si": "as printed (SI, 1/s^4)"}
+scaling = c3.selectbox("Read the paper's q as", list(Q_READING), format_func=Q_READING.get)
 
 
 @st.cache_data

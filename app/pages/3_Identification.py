@@ -16,6 +16,7 @@ from designspace.files import dump_yaml, json_safe, read_yaml
 from designspace.identify.logs import read_log, read_log_bytes
 from designspace.identify.results import calibrated, contract_json
 from designspace.identify.selection import identify_logs
+from designspace.identify.validation import model_dict, model_yaml, validate_log
 from designspace.identify.virtual_rig import PAPER_DESIGN1_RIG, STANDARD_CASES, write_experiment
 from designspace.reporting.figures import residual_figure
 from designspace.reporting.format import fmt
@@ -37,7 +38,28 @@ def _example(case: str):
         return read_log(path)
 
 
-source = st.radio("Log", ["virtual-rig example", "upload CSV + YAML"], horizontal=True)
+EMPS = Path(__file__).resolve().parents[2] / "examples" / "emps" / "emps_estimation.csv"
+SOURCES = ["virtual-rig example", "EMPS real log (a ball-screw axis)", "upload CSV + YAML"]
+
+
+@st.cache_resource(max_entries=8)
+def _identify_cached(key: str, _log):
+    return identify_logs([_log])
+
+
+def _identify(log):
+    """One identification per log content (cached on the log's bytes, not on its path)."""
+    import hashlib
+
+    h = hashlib.sha256()
+    for k in sorted(log.data):
+        h.update(k.encode())
+        h.update(log.data[k].tobytes())
+    h.update(repr(log.declared).encode() + log.experiment.encode())
+    return _identify_cached(h.hexdigest(), log)
+
+
+source = st.radio("Log", SOURCES, horizontal=True)
 log = None
 try:
     if source == "upload CSV + YAML":
@@ -45,13 +67,20 @@ try:
         up_yaml = st.file_uploader("NAME.yaml", type=["yaml", "yml"])
         if up_csv and up_yaml:
             log = read_log_bytes(up_csv.name, up_csv.getvalue(), up_yaml.name, up_yaml.getvalue())
+    elif source == SOURCES[1]:
+        st.caption(
+            "The EMPS benchmark's estimation log (Janot, Gautier, Brunot 2019), read through the "
+            "column map of examples/emps/emps_estimation.yaml; see docs/emps.md for the comparison "
+            "with the published reference model."
+        )
+        log = read_log(EMPS)
     else:
         case = st.selectbox("Effect injected on the virtual rig", ["(none)"] + list(STANDARD_CASES))
         with st.spinner("Simulating the rig"):
             log = _example(case)
     if log is not None:
         with st.spinner("Identifying"):
-            diag = identify_logs([log])
+            diag = _identify(log)
 except DesignspaceError as exc:
     st.error(str(exc))
     st.stop()
@@ -61,18 +90,21 @@ if log is None:
     st.stop()
 
 js = contract_json(diag)
-units = {"torque_rms_Nm": "N m", "position_rms_m": "m"}
-cols = st.columns(len(units))
-for col, (key, unit) in zip(cols, units.items()):
+UNITS = {"torque_rms_Nm": "N m", "force_rms_N": "N", "position_rms_m": "m"}
+for w in js["warnings"]:
+    st.warning(w.replace(str(log.csv_path), log.csv_path.name))
+keys = [k for k in js["before"] if js["before"][k] is not None]
+cols = st.columns(max(len(keys), 1))
+for col, key in zip(cols, keys):
+    unit = UNITS.get(key, "")
     before, after = js["before"][key], js["after"][key]
-    if before is None:
-        col.metric(key.replace("_", " "), "not measured")
-        continue
+    word = key.split("_")[0]
     col.metric(
-        f"{key.split('_')[0]} RMS error, after (before: {fmt(before)} {unit})",
+        f"{word} RMS error: declared model {fmt(before)} {unit}, fitted model",
         f"{fmt(after)} {unit}",
-        delta=f"{fmt(after - before)} {unit}",
+        delta=f"{(after - before) / before:+.0%}" if before else None,
         delta_color="inverse",
+        help="RMS of measured minus predicted on the samples the loop fits; a fall is good",
     )
 if js["effects_added"]:
     st.subheader("Effects added")
@@ -83,6 +115,7 @@ if js["effects_added"]:
                     "effect": e["effect"],
                     "parameters": ", ".join(f"{k} = {fmt(v)}" for k, v in e["params"].items()),
                     "error drop": f"{e['error_drop']:.0%}",
+                    "equally good alternatives": " or ".join(e["ambiguous_with"]) or "none",
                     "evidence": e["evidence"],
                 }
                 for e in js["effects_added"]
@@ -93,14 +126,23 @@ if js["effects_added"]:
     )
 else:
     st.info("No effect added: the declared model explains the log.")
+ambiguous = [e for e in js["effects_added"] if e["ambiguous_with"]]
+if ambiguous:
+    st.warning(
+        "This log cannot tell some effects apart: "
+        + "; ".join(f"{e['effect']} or {' or '.join(e['ambiguous_with'])}" for e in ambiguous)
+        + ". `designspace rig --suggest LOG.csv` names an experiment that separates them."
+    )
 if js["unexplained_residual"]:
-    st.warning(js["residual_note"])
+    st.warning(
+        "Unexplained residual: " + js["residual_note"].replace(str(log.csv_path), log.csv_path.name)
+    )
 st.plotly_chart(residual_figure(diag), width="stretch")
 st.subheader("Candidates (held-out score)")
 st.dataframe(pd.DataFrame(js["candidates"]), hide_index=True, width="stretch")
 
 st.subheader("Downloads")
-c1, c2, c3 = st.columns(3)
+c1, c2, c3, c4 = st.columns(4)
 c1.download_button(
     "Identification report (JSON)",
     json.dumps(json_safe(js), indent=1),
@@ -118,6 +160,12 @@ c2.download_button(
     file_name=f"{log.csv_path.stem}_parameters.csv",
     mime="text/csv",
 )
+c4.download_button(
+    "Fitted model (YAML, for validate)",
+    model_yaml(diag),
+    file_name=f"{log.csv_path.stem}_model.yaml",
+    mime="application/x-yaml",
+)
 designs = sorted(p.name for p in DESIGNS_DIR.glob("*.yaml"))
 target = c3.selectbox("Design to calibrate", designs)
 try:
@@ -130,3 +178,36 @@ try:
     )
 except DesignspaceError as exc:
     c3.error(str(exc))
+
+st.subheader("Validate on a second log")
+st.caption(
+    "Apply the fitted model, without refitting, to another log of the same hardware: the error "
+    "of the declared and of the fitted model on every sample (nothing masked)."
+)
+v_csv = st.file_uploader("second NAME.csv", type=["csv"], key="v_csv")
+v_yaml = st.file_uploader("second NAME.yaml", type=["yaml", "yml"], key="v_yaml")
+if v_csv and v_yaml:
+    try:
+        other = read_log_bytes(v_csv.name, v_csv.getvalue(), v_yaml.name, v_yaml.getvalue())
+        res = validate_log(other, model_dict(diag), "fitted model")
+    except DesignspaceError as exc:
+        st.error(str(exc))
+    else:
+        res.pop("predictions")
+        rows = [
+            {
+                "channel": k.split("_")[0],
+                "declared model RMS": f"{fmt(b)} {UNITS.get(k, '')}",
+                "fitted model RMS": f"{fmt(res['after'][k])} {UNITS.get(k, '')}",
+                "relative error, declared": f"{res['relative_error_before'][k]:.2%}",
+                "relative error, fitted": f"{res['relative_error_after'][k]:.2%}",
+                "relative error, fitted (filtered)": (
+                    f"{res['relative_error_filtered_after'][k]:.2%}"
+                ),
+            }
+            for k, b in res["before"].items()
+            if b is not None
+        ]
+        st.dataframe(pd.DataFrame(rows), hide_index=True, width="stretch")
+        for w in res["warnings"]:
+            st.warning(w)

@@ -120,20 +120,36 @@ _ENVELOPE_PANELS = {
 }
 
 
-def envelope_figure(panel: str, envelope: dict, requirements, name: str | None = None):
+def envelope_figure(
+    panel: str,
+    envelope: dict,
+    requirements,
+    name: str | None = None,
+    others: dict | None = None,
+):
     """One envelope over the stroke (force, acceleration or drivetrain mode) and its requirement.
 
     ``envelope`` is :func:`designspace.design.evaluate.envelope` output (or its JSON form);
-    ``requirements`` a :class:`~designspace.design.schema.Requirements`.
+    ``requirements`` a :class:`~designspace.design.schema.Requirements`; ``others`` maps the
+    names of designs to compare with to their envelopes (drawn dashed, same colours per trace).
     """
     import plotly.graph_objects as go
 
     title, y_title, traces, req_attr, scale = _ENVELOPE_PANELS[panel]
-    pos_mm = np.asarray(envelope["seat_position_m"], dtype=float) * 1e3
     fig = go.Figure()
-    for key, label in traces:
-        y = np.asarray(envelope[key], dtype=float) * scale
-        fig.add_scatter(x=pos_mm, y=y, name=label if name is None else f"{name}: {label}")
+    colours = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd")
+    for dash, (nm, env) in zip(
+        ("solid", "dash", "dot", "dashdot"), [(name, envelope), *(others or {}).items()]
+    ):
+        pos_mm = np.asarray(env["seat_position_m"], dtype=float) * 1e3
+        for (key, label), colour in zip(traces, colours):
+            y = np.asarray(env[key], dtype=float) * scale
+            fig.add_scatter(
+                x=pos_mm,
+                y=y,
+                name=label if nm is None else f"{nm}: {label}",
+                line={"dash": dash, "color": colour},
+            )
     fig.add_hline(
         y=getattr(requirements, req_attr) * scale, line_dash="dash", annotation_text="requirement"
     )
@@ -141,6 +157,30 @@ def envelope_figure(panel: str, envelope: dict, requirements, name: str | None =
         title=title, xaxis_title="seat position from centre [mm]", yaxis_title=y_title
     )
     return fig
+
+
+def compare_checks_frame(evaluations: dict):
+    """Several evaluations' checks side by side: one row per check, value and pass per design,
+    the checks that any design fails first."""
+    import pandas as pd
+
+    from .format import fmt
+
+    names = list(evaluations)
+    first = evaluations[names[0]]
+    rows = []
+    for i, c in enumerate(first.checks):
+        row = {"check": c.name, "unit": c.unit, "limit": fmt(c.as_dict()["limit"])}
+        failed = False
+        for n in names:
+            other = evaluations[n].checks[i] if i < len(evaluations[n].checks) else None
+            ok = other is not None and other.name == c.name
+            row[n] = f"{fmt(other.value)} {'pass' if other.passed else 'FAIL'}" if ok else "-"
+            failed |= ok and not other.passed and other.severity == "required"
+        row["_k"] = not failed
+        rows.append(row)
+    df = pd.DataFrame(rows)
+    return df.sort_values("_k", kind="stable").drop(columns="_k").reset_index(drop=True)
 
 
 def checks_frame(evaluation):

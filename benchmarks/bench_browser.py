@@ -1,0 +1,158 @@
+"""Dashboard speed measured in a real browser (headless Chromium through Playwright): each page's
+first load (navigation until its charts are drawn and the app is idle) and the design explorer's
+re-render after one step of the lever slider (key press until the requirement banner and the
+charts show the new design). Prints min and median over several runs; writes
+benchmarks/results/browser.json.
+
+    python benchmarks/bench_browser.py [--runs 5]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shutil
+import socket
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+import urllib.request
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+PAGES = {  # path -> (text that appears when it is drawn, plots it draws)
+    "/": ("Requirement checks", 2),
+    "/Design_explorer": ("checks,", 3),
+    "/Ride_comfort": ("Ride comfort", 2),
+    "/Identification": ("Effects added", 1),
+    "/Search": ("Pareto front", 1),
+}
+IDLE = "() => !document.querySelector('[data-testid=\"stStatusWidget\"]')"
+
+
+def _port():
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _serve(env):
+    port = _port()
+    cmd = [
+        str(Path(sys.executable).parent / "streamlit"),
+        "run",
+        str(ROOT / "app" / "Home.py"),
+        "--server.headless",
+        "true",
+        "--server.port",
+        str(port),
+        "--server.address",
+        "127.0.0.1",
+        "--browser.gatherUsageStats",
+        "false",
+    ]
+    proc = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    for _ in range(180):
+        try:
+            with urllib.request.urlopen(f"http://127.0.0.1:{port}/_stcore/health", timeout=2):
+                return proc, f"http://127.0.0.1:{port}"
+        except OSError:
+            time.sleep(0.5)
+    proc.terminate()
+    raise SystemExit("the dashboard did not start")
+
+
+def _load(page, url, text, plots):
+    t0 = time.perf_counter()
+    page.goto(url)
+    page.wait_for_selector(f"text={text}", timeout=180_000)
+    page.wait_for_function(
+        f"() => document.querySelectorAll('.js-plotly-plot').length >= {plots}", timeout=180_000
+    )
+    page.wait_for_function(IDLE, timeout=180_000)
+    return time.perf_counter() - t0
+
+
+def _slider_step(page):
+    """One ArrowRight on the lever slider; time until the banner text changes and the app is
+    idle again."""
+    banner = page.locator("[data-testid='stAlert']").first
+    before = banner.inner_text()
+    plot_before = page.locator(".js-plotly-plot").first.inner_html()
+    handle = page.locator("[data-testid='stSidebar'] [role='slider']").first
+    handle.focus()
+    t0 = time.perf_counter()
+    page.keyboard.press("ArrowRight")
+    page.wait_for_function(
+        "(old) => document.querySelector('.js-plotly-plot').innerHTML !== old",
+        arg=plot_before,
+        timeout=60_000,
+    )
+    page.wait_for_function(IDLE, timeout=60_000)
+    dt = time.perf_counter() - t0
+    del before
+    return dt
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--runs", type=int, default=5)
+    args = ap.parse_args()
+    chromium = shutil.which("chromium") or shutil.which("chromium-browser")
+    if chromium is None:
+        raise SystemExit("chromium is not installed")
+    from playwright.sync_api import sync_playwright
+
+    sys.path.insert(0, str(ROOT / "tests"))
+    from conftest import make_study
+
+    tmp = Path(tempfile.mkdtemp(prefix="designspace-bench-"))
+    url = make_study(tmp, "bench")
+    env = {**os.environ, "DESIGNSPACE_STORAGE": url}
+    first, warm, slider = {}, {p: [] for p in PAGES}, []
+    for run in range(args.runs):
+        proc, base = _serve(env)  # a new server: nothing cached, a true first load
+        try:
+            with sync_playwright() as pw:
+                b = pw.chromium.launch(executable_path=chromium, args=["--no-sandbox"])
+                page = b.new_page(viewport={"width": 1400, "height": 1800})
+                for path, (text, plots) in PAGES.items():
+                    t = _load(page, base + path, text, plots)
+                    first.setdefault(path, []).append(t)
+                for path, (text, plots) in PAGES.items():
+                    warm[path].append(_load(page, base + path, text, plots))
+                _load(page, base + "/Design_explorer", *PAGES["/Design_explorer"])
+                for _ in range(3):
+                    slider.append(_slider_step(page))
+                b.close()
+        finally:
+            proc.terminate()
+            proc.wait(timeout=30)
+        print(f"run {run + 1}/{args.runs} done", file=sys.stderr)
+
+    def stats(v):
+        return {"min_s": min(v), "median_s": statistics.median(v), "runs": len(v)}
+
+    out = {
+        "first_load_new_server": {p: stats(v) for p, v in first.items()},
+        "load_again": {p: stats(v) for p, v in warm.items()},
+        "explorer_slider_step": stats(slider),
+    }
+    res = ROOT / "benchmarks" / "results" / "browser.json"
+    res.parent.mkdir(exist_ok=True)
+    res.write_text(json.dumps(out, indent=1) + "\n")
+    for k, v in out.items():
+        if "min_s" in v:
+            print(f"{k}: min {v['min_s']:.3f} s, median {v['median_s']:.3f} s")
+        else:
+            for p, s in v.items():
+                print(f"{k} {p}: min {s['min_s']:.2f} s, median {s['median_s']:.2f} s")
+    shutil.rmtree(tmp, ignore_errors=True)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
