@@ -78,7 +78,9 @@ def _columns(ctx, parts):
 
 def _separation(ctx, effect, nl, coef, alternative, others, noise) -> float:
     m = valid_mask(ctx, EFFECTS[effect].channel)
-    sig = np.asarray(EFFECTS[effect].columns(ctx, nl), float) @ np.atleast_1d(coef)
+    X = np.asarray(EFFECTS[effect].columns(ctx, nl), float)
+    coef = np.ravel(coef)
+    sig = X[:, 0] if EFFECTS[effect].fixed or coef.size == 0 else X @ coef
     sig = ctx.smooth(sig)
     A = _columns(ctx, alternative + others)
     if A.shape[1]:

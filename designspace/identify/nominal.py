@@ -22,6 +22,7 @@ from .logs import DEFAULT_ENCODER_COUNTS, DEFAULT_POSITION_RESOLUTION_M, RigLog
 
 SG_WINDOW = 41  # Savitzky-Golay window [samples]: 20 ms at 2 kHz
 SG_ORDER = 3
+REVERSAL_SHARE = 0.02  # around reversals, speeds below this share of the peak are left out
 
 
 def _sg(x, dt, deriv=0, window=SG_WINDOW):
@@ -176,7 +177,8 @@ def valid_mask(c: Context, channel: str = "position"):
             # around reversals the friction flips below the encoder's resolution (stick-slip): leave
             # it out
             slow = max(
-                3 * stick_speed_rad_s(c.dt, c.encoder_counts), 0.02 * float(np.max(np.abs(c.w_f)))
+                3 * stick_speed_rad_s(c.dt, c.encoder_counts),
+                REVERSAL_SHARE * float(np.max(np.abs(c.w_f))),
             )
         moving = np.abs(c.w_f) > slow
         # widen the standstill intervals by half a filter window: the filtered signals smear them

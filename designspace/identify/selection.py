@@ -23,6 +23,7 @@ from .nominal import Context, noise_floor, nominal_context, valid_mask
 
 N_BLOCKS = 10  # time blocks; even blocks train, odd blocks test, and the reverse
 MIN_GAIN = 0.05  # an effect must remove at least 5 % of the held-out squared error
+NOISE_STOP = 1.5  # stop when the held-out RMS error is within 1.5 x the sensor floor
 PICKUP_RATIO = 40.0  # a spectral line this far above its neighbourhood counts as structure
 
 
@@ -370,7 +371,7 @@ def _diagnose_channel(ctxs, channel, names, diag):
         gain, eff, nl, X, fixed = _parsimonious(trials, prob)
         heldout_rms = math.sqrt(base_sse / prob.n_eval)
         rms_drop = heldout_rms * (1 - math.sqrt(max(0.0, 1 - gain)))
-        if gain < MIN_GAIN or heldout_rms < 2 * prob.floor or rms_drop < 0.5 * prob.floor:
+        if gain < MIN_GAIN or heldout_rms < NOISE_STOP * prob.floor or rms_drop < 0.5 * prob.floor:
             break  # nothing that generalises, or nothing above the sensors' resolution
         accepted.append((eff, nl))
         round_gain[eff.name] = gain

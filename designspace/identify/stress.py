@@ -339,6 +339,27 @@ def truth_ambiguities(case: Case, log) -> dict[str, list[str]]:
         tried = [(e, nl_of(e)) for e in pool if e.name not in case.effects]
         tried = [(e, nl) for e, nl in tried if e.nonlinear is None or nl is not None]
         out.update(_ambiguities(prob, truth, tried))
+        out.update(_undetectable(prob, truth))
+    return out
+
+
+def _undetectable(prob, truth) -> dict[str, list[str]]:
+    """Injected effects that the log cannot show: left out of the injected set, the held-out
+    error grows by less than the loop's acceptance thresholds (``MIN_GAIN`` of the squared error,
+    half the sensor floor in RMS), say a Stribeck curve that lives below the speeds the log keeps
+    (standstill and reversals are left out)."""
+    from .selection import MIN_GAIN, _assemble
+
+    n = prob.n_eval
+    full = prob.cv_sse(*_assemble(prob, truth))
+    out = {}
+    for i, (eff, _nl) in enumerate(truth):
+        rest = truth[:i] + truth[i + 1 :]
+        without = prob.cv_sse(*_assemble(prob, rest))
+        gain = 1 - full / without if without > 0 else 0.0
+        drop = math.sqrt(without / n) - math.sqrt(full / n)
+        if gain < MIN_GAIN or drop < 0.5 * prob.floor:
+            out[eff.name] = ["(undetectable on this log)"]
     return out
 
 
