@@ -22,11 +22,20 @@ def _js(*paths):
 def test_payload_on_a_slow_sine_is_ambiguous_and_the_suggested_experiment_separates_it(
     tmp_path, capsys, monkeypatch
 ):
-    """m y'' is -m omega^2 y on a single sine: a payload and a spring explain it equally well. The
-    loop says so, ``rig --suggest`` names an experiment, and with that log the payload stands
-    alone."""
+    """m y'' is -m omega^2 y on a single sine: on a seat with springs installed, a payload and a
+    spring that is weaker than declared explain it equally well. The loop says so, ``rig
+    --suggest`` names an experiment, and with that log the payload stands alone."""
     eff = {"payload": {"seat_payload_kg": 5.0}}
-    sine = write_experiment(tmp_path / "sine.csv", PAPER_DESIGN1_RIG, eff, duration_s=20.0, seed=3)
+    sprung = {**PAPER_DESIGN1_RIG, "spring_stiffness_N_m": 9230.0, "spring_preload_N": 400.0}
+    sine = write_experiment(
+        tmp_path / "sine.csv",
+        sprung,
+        eff,
+        experiment="spring",
+        frequency_Hz=0.05,
+        duration_s=20.0,
+        seed=3,
+    )
     js = _js(sine)
     (payload,) = [e for e in js["effects_added"] if e["effect"] == "payload"]
     assert "spring" in payload["ambiguous_with"]
@@ -43,6 +52,16 @@ def test_payload_on_a_slow_sine_is_ambiguous_and_the_suggested_experiment_separa
     added = {e["effect"]: e for e in both["effects_added"]}
     assert set(added) == {"payload"} and added["payload"]["ambiguous_with"] == []
     assert added["payload"]["params"]["seat_payload_kg"] == pytest.approx(5.0, rel=0.02)
+
+
+def test_without_springs_the_equivalent_spring_would_be_negative_and_is_refused(tmp_path):
+    """On a seat without springs the spring that mimics a payload has a negative stiffness:
+    physics, not the log, rules it out, so the payload is not reported ambiguous with it."""
+    eff = {"payload": {"seat_payload_kg": 5.0}}
+    sine = write_experiment(tmp_path / "sine.csv", PAPER_DESIGN1_RIG, eff, duration_s=20.0, seed=3)
+    (payload,) = [e for e in _js(sine)["effects_added"] if e["effect"] == "payload"]
+    assert "spring" not in payload["ambiguous_with"]
+    assert payload["params"]["seat_payload_kg"] == pytest.approx(5.0, rel=0.02)
 
 
 def test_a_clean_log_reports_no_ambiguity_and_suggest_says_so(tmp_path, capsys):

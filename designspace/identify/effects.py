@@ -161,7 +161,19 @@ def _viscous_columns(c, nl):
 
 
 def _viscous_params(p, nl, c):
-    return {"viscous_Nm_s_rad": p[0], "viscous_Nm_per_100rpm": p[0] * 100 * 2 * math.pi / 60}
+    return {
+        "viscous_Nm_s_rad": p[0],
+        "viscous_Nm_per_100rpm": p[0] * 100 * 2 * math.pi / 60,
+        "total_viscous_Nm_s_rad": c.log.declared.viscous_Nm_s_rad + p[0],
+    }
+
+
+def _viscous_valid(q):
+    return q["total_viscous_Nm_s_rad"] >= 0  # friction dissipates: never a negative coefficient
+
+
+def _coulomb_valid(q):
+    return q["total_coulomb_Nm"] >= 0
 
 
 def _stribeck_columns(c, nl):
@@ -254,7 +266,15 @@ def _spring_columns(c, nl):
 
 
 def _spring_params(p, nl, c):
-    return {"stiffness_N_m": p[0], "preload_N": p[1]}
+    return {
+        "stiffness_N_m": p[0],
+        "preload_N": p[1],
+        "total_stiffness_N_m": c.log.declared.spring_stiffness_N_m + p[0],
+    }
+
+
+def _spring_valid(q):
+    return q["total_stiffness_N_m"] >= 0  # springs push back: no negative installed stiffness
 
 
 def _delay_columns(c, nl):
@@ -355,11 +375,17 @@ register_effect(
         "a step with the sign of the motor speed",
         _coulomb_columns,
         _coulomb_params,
+        valid=_coulomb_valid,
     )
 )
 register_effect(
     Effect(
-        "viscous", "torque", "proportional to the motor speed", _viscous_columns, _viscous_params
+        "viscous",
+        "torque",
+        "proportional to the motor speed",
+        _viscous_columns,
+        _viscous_params,
+        valid=_viscous_valid,
     )
 )
 register_effect(
@@ -446,6 +472,7 @@ register_effect(
         "a force that grows with the seat position, referred through the ratio",
         _spring_columns,
         _spring_params,
+        valid=_spring_valid,
     )
 )
 register_effect(

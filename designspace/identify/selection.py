@@ -288,6 +288,27 @@ def _ambiguities(prob: Problem, accepted, tried) -> dict[str, list[str]]:
     return out
 
 
+def _drop_unphysical(prob: Problem, accepted):
+    """Refit the accepted effects jointly and drop, one at a time, any whose fitted parameters
+    leave their physical range: no coefficient outside it is ever reported as an effect."""
+    accepted = list(accepted)
+    while accepted:
+        X, fixed = _assemble(prob, accepted)
+        coef = prob.fit(X, fixed)
+        col, bad = 0, None
+        for i, (eff, nl) in enumerate(accepted):
+            w = 0 if eff.fixed else prob.columns(eff, nl).shape[1]
+            if w and eff.valid is not None:
+                if not eff.valid(eff.to_params(coef[col : col + w], nl, prob.ctxs[0])):
+                    bad = i
+                    break
+            col += w
+        if bad is None:
+            return accepted
+        accepted.pop(bad)
+    return accepted
+
+
 def _backward_eliminate(prob: Problem, accepted):
     """Drop, one at a time, any accepted effect whose removal costs less than ``MIN_GAIN`` of
     held-out error."""
@@ -377,7 +398,7 @@ def _diagnose_channel(ctxs, channel, names, diag):
         round_gain[eff.name] = gain
         pool = [e for e in pool if e.name != eff.name]
         base_X, base_fixed, base_sse = X, fixed, prob.cv_sse(X, fixed)
-    accepted = _backward_eliminate(prob, accepted)
+    accepted = _drop_unphysical(prob, _backward_eliminate(prob, accepted))
     ambiguity = _ambiguities(prob, accepted, [(EFFECTS[n], v) for n, v in last_nl.items()])
     base_X, base_fixed = _assemble(prob, accepted)
     # final joint fit of the accepted effects, their parameters, uncertainty and error drop
