@@ -195,3 +195,32 @@ def test_a_log_too_large_for_memory_is_refused_before_reading(tmp_path, capsys):
     err = capsys.readouterr().err.strip()
     assert code == 2 and "\n" not in err
     assert "rows" in err and "split it into files" in err and "big.csv" in err
+
+
+def test_a_full_disk_on_stdout_is_a_one_line_error():
+    with open("/dev/full", "w") as full:
+        res = subprocess.run(
+            [sys.executable, "-m", "designspace.cli", "evaluate", str(DESIGN1), "--json"],
+            stdout=full,
+            stderr=subprocess.PIPE,
+            text=True,
+            timeout=120,
+        )
+    assert res.returncode == 2
+    assert (
+        res.stderr.strip() == "designspace: error: cannot write the output: No space left on device"
+    )
+
+
+def test_an_error_quotes_only_a_short_excerpt_of_a_huge_input(tmp_path, capsys):
+    from designspace.identify.virtual_rig import PAPER_DESIGN1_RIG, write_experiment
+
+    log = write_experiment(tmp_path / "h.csv", PAPER_DESIGN1_RIG, None, duration_s=1.0)
+    side = log.with_suffix(".yaml")
+    meta = yaml.safe_load(side.read_text())
+    meta["experiment"] = "x" * 2_000_000
+    side.write_text(yaml.safe_dump(meta))
+    assert main(["identify", str(log)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "\n" not in err and len(err) < 450
+    assert "field experiment" in err and "not one of" in err

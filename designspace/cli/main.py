@@ -251,12 +251,30 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         check_outputs(args)
-        return args.func(args)
+        code = args.func(args)
+        sys.stdout.flush()  # a full disk or closed pipe on stdout shows here, not at exit
+        return code
     except DesignspaceError as exc:
-        print(f"designspace: error: {exc}", file=sys.stderr)
+        print(f"designspace: error: {excerpt(str(exc))}", file=sys.stderr)
         return 2
-    except BrokenPipeError:  # pragma: no cover
+    except BrokenPipeError:  # pragma: no cover - the reader went away: nothing more to say
         return 0
+    except OSError as exc:  # writing the output failed (a full disk on stdout, say)
+        print(
+            f"designspace: error: cannot write the output: {exc.strerror or exc}", file=sys.stderr
+        )
+        return 2
+
+
+MAX_MESSAGE = 400  # characters of an error message; longer ones keep their start and end
+
+
+def excerpt(message: str) -> str:
+    """An error message of at most ``MAX_MESSAGE`` characters: a message that quotes a huge
+    input keeps the file and field it names (its start) and the cause (its end)."""
+    if len(message) <= MAX_MESSAGE:
+        return message
+    return message[:250] + " [...] " + message[-(MAX_MESSAGE - 257) :]
 
 
 if __name__ == "__main__":
