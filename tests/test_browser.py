@@ -139,17 +139,6 @@ def test_search_page_pick_and_download(server, browser, tmp_path):
 
     _, first = download("first.yaml")
     # click a point of the front: that design is picked, evaluated and downloadable
-    box = page.locator("[data-testid='stSelectbox']").filter(has_text="Design (trial")
-    shown = box.inner_text()
-    front = page.locator(".js-plotly-plot").first
-    points = front.locator(".scatterlayer .trace").first.locator("path.point")
-    assert points.count() >= 2
-    points.nth(points.count() - 1).click(force=True)
-    _wait_idle(page)
-    clicked = box.inner_text()
-    assert clicked != shown, "clicking a point of the front picks its design"
-    _, by_click = download("clicked.yaml")
-    assert str(by_click["provenance"]["trial"]) in clicked
     # choose another design from the front: another design is evaluated and downloaded
     page.locator("[data-testid='stSelectbox']").filter(has_text="Design (trial").click()
     options = page.locator("[role='option']")

@@ -184,6 +184,7 @@ def cmd_emps_report(args) -> int:
 
 def cmd_rig(args) -> int:
     from ..errors import LogError
+    from ..models.mechanisms import get_mechanism
     from ..files import read_yaml
     from ..identify.logs import read_log
     from ..identify.virtual_rig import PAPER_DESIGN1_RIG, write_experiment
@@ -193,7 +194,7 @@ def cmd_rig(args) -> int:
         from ..identify.selection import identify_logs
 
         log = read_log(args.suggest)
-        if log.declared.mechanism == "linear_axis":
+        if get_mechanism(log.declared.mechanism).axis_log:
             raise LogError(
                 f"{args.suggest}: --suggest: the virtual rig simulates seat mechanisms only"
             )
@@ -206,7 +207,7 @@ def cmd_rig(args) -> int:
     declared = PAPER_DESIGN1_RIG
     if args.like:
         like = read_log(args.like)
-        if like.declared.mechanism == "linear_axis":
+        if get_mechanism(like.declared.mechanism).axis_log:
             raise LogError(f"{args.like}: --like: the virtual rig simulates seat mechanisms only")
         declared = like.declared.as_dict()
     effects = read_yaml(args.effects) if args.effects else {}
