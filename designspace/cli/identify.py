@@ -184,10 +184,10 @@ def cmd_emps_report(args) -> int:
 
 def cmd_rig(args) -> int:
     from ..errors import LogError
-    from ..models.mechanisms import get_mechanism
     from ..files import read_yaml
     from ..identify.logs import read_log
     from ..identify.virtual_rig import PAPER_DESIGN1_RIG, write_experiment
+    from ..models.mechanisms import get_mechanism
 
     if args.suggest:
         from ..identify.experiment_design import suggest, suggestion_lines
