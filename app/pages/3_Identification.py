@@ -102,7 +102,11 @@ for col, key in zip(cols, keys):
     col.metric(
         f"{word} RMS error: declared model {fmt(before)} {unit}, fitted model",
         f"{fmt(after)} {unit}",
-        delta=f"{(after - before) / before:+.0%}" if before else None,
+        delta=(
+            f"{(after - before) / before:+.0%}"
+            if before and abs(after - before) > 0.005 * before
+            else None  # no change: no arrow
+        ),
         delta_color="inverse",
         help="RMS of measured minus predicted on the samples the loop fits; a fall is good",
     )
