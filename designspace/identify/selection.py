@@ -111,15 +111,15 @@ class Problem:
         ill-conditioned."""
         if X is None or X.shape[1] == 0:
             return np.zeros(0)
-        Xr = X[rows]
+        Xr, yr = (X, y) if rows is None else (X[rows], y[rows])
         A = Xr.T @ Xr
-        b = Xr.T @ y[rows]
+        b = Xr.T @ yr
         try:
             if np.linalg.cond(A) < 1e10:
                 return np.linalg.solve(A, b)
         except np.linalg.LinAlgError:
             pass
-        coef, *_ = np.linalg.lstsq(Xr, y[rows], rcond=None)
+        coef, *_ = np.linalg.lstsq(Xr, yr, rcond=None)
         return coef
 
     def cv_sse(self, X, fixed):
@@ -151,14 +151,18 @@ def _best_nl(prob: Problem, effect: Effect, base_X, base_fixed):
     if effect.prescreen is not None:
         grid = effect.prescreen(prob, base_X, base_fixed, grid, tr)
 
+    # the training rows once: each grid value then only builds its own columns on them
+    Xb = None if base_X is None else base_X[tr]
+    yb = (prob.y - base_fixed)[tr]
+
     def train_sse(v):
-        col = prob.columns(effect, v)
-        X, fixed = (
-            (base_X, base_fixed + col[:, 0]) if effect.fixed else (_with(base_X, col), base_fixed)
-        )
-        y = prob.y - fixed
-        coef = prob.solve(X, y, tr)
-        r = y[tr] - (X[tr] @ coef if coef.size else 0.0)
+        col = prob.columns(effect, v)[tr]
+        if effect.fixed:
+            X, y = Xb, yb - col[:, 0]
+        else:
+            X, y = (col if Xb is None else np.column_stack([Xb, col])), yb
+        coef = prob.solve(X, y, None) if X is not None else np.zeros(0)
+        r = y - (X @ coef if coef.size else 0.0)
         return float(np.sum(r**2))
 
     scores = [train_sse(v) for v in grid]
@@ -250,6 +254,7 @@ def _assemble(prob: Problem, accepted):
 
 LEFT_FLOOR_RATIO = 10.0  # a residual this far above the sensor floor ...
 LEFT_SHARE = 0.25  # ... that keeps this share of the declared model's error is never "explained"
+PAIR_POOL = 6  # two-effect alternatives are sought among the six best single ones
 AMBIGUITY_TOL = 0.01  # held-out RMS within 1 % (or half the sensor floor): equally good
 
 
@@ -273,13 +278,17 @@ def _ambiguities(prob: Problem, accepted, tried) -> dict[str, list[str]]:
         rms_without = math.sqrt(prob.cv_sse(*_assemble(prob, rest)) / n)
         if rms_without - rms0 <= tol:
             continue  # the effect barely matters: nothing to be ambiguous about
-        found = []
+        found, single = [], []
         for a in alts:
-            if math.sqrt(prob.cv_sse(*_assemble(prob, rest + [a])) / n) - rms0 <= tol:
+            rms = math.sqrt(prob.cv_sse(*_assemble(prob, rest + [a])) / n)
+            single.append((rms, a))
+            if rms - rms0 <= tol:
                 found.append(a[0].name)
         if not found:
-            for j, a in enumerate(alts):
-                for b in alts[j + 1 :]:
+            # pairs among the alternatives that came closest on their own
+            best = [a for _, a in sorted(single, key=lambda t: t[0])[:PAIR_POOL]]
+            for j, a in enumerate(best):
+                for b in best[j + 1 :]:
                     rms = math.sqrt(prob.cv_sse(*_assemble(prob, rest + [a, b])) / n)
                     if rms - rms0 <= tol:
                         found.append(f"{a[0].name}+{b[0].name}")
