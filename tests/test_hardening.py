@@ -224,3 +224,19 @@ def test_an_error_quotes_only_a_short_excerpt_of_a_huge_input(tmp_path, capsys):
     err = capsys.readouterr().err.strip()
     assert "\n" not in err and len(err) < 450
     assert "field experiment" in err and "not one of" in err
+
+
+@pytest.mark.parametrize(
+    "text,expect",
+    [
+        ("", "empty"),
+        ("x: " + "[" * 500 + "]" * 500 + "\n", "nested deeper than 40 levels"),
+        ("a: &a [*a]\n", "a: Extra inputs are not permitted"),
+    ],
+)
+def test_empty_deep_and_recursive_requirements_are_one_line_errors(tmp_path, capsys, text, expect):
+    req = tmp_path / "r.yaml"
+    req.write_text(text)
+    assert main(["evaluate", str(DESIGN1), "--requirements", str(req), "--json"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert expect in err and "r.yaml" in err and "\n" not in err

@@ -290,7 +290,7 @@ def load_design(path: str | Path) -> Design:
 
 def requirements_from_dict(data: Any, source: str = "<requirements>") -> Requirements:
     if data is None:
-        data = {}
+        raise DesignError(f"{source}: empty (a requirements file is a mapping of quantities)")
     if not isinstance(data, dict):
         raise DesignError(f"{source}: expected a mapping at the top level")
     try:
