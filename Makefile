@@ -41,6 +41,7 @@ bench: $(STAMP)
 	$(PY) benchmarks/bench_identify.py
 	$(PY) benchmarks/bench_search.py
 	$(PY) benchmarks/bench_stress.py
+	$(PY) benchmarks/bench_browser.py
 
 clean:
 	rm -rf $(VENV)

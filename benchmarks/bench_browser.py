@@ -27,7 +27,7 @@ PAGES = {  # path -> (text that appears when it is drawn, plots it draws)
     "/": ("Requirement checks", 2),
     "/Design_explorer": ("checks,", 3),
     "/Ride_comfort": ("Ride comfort", 2),
-    "/Identification": ("Effects added", 1),
+    "/Identification": ("Candidates (held-out score)", 1),
     "/Search": ("Pareto front", 1),
 }
 IDLE = "() => !document.querySelector('[data-testid=\"stStatusWidget\"]')"
@@ -82,7 +82,9 @@ def _slider_step(page):
     banner = page.locator("[data-testid='stAlert']").first
     before = banner.inner_text()
     plot_before = page.locator(".js-plotly-plot").first.inner_html()
-    handle = page.locator("[data-testid='stSidebar'] [role='slider']").first
+    handle = page.locator(
+        "[data-testid='stSidebar'] [data-testid='stSlider'] input[type='range']"
+    ).first
     handle.focus()
     t0 = time.perf_counter()
     page.keyboard.press("ArrowRight")
