@@ -114,7 +114,7 @@ def test_home_and_explorer_pages(server, browser):
     page.screenshot(path=str(SHOTS / "home.png"), full_page=True)
     page.goto(base + "/Design_explorer")
     page.wait_for_selector("text=checks,", timeout=120_000)
-    _wait_idle(page, plots=3)
+    _wait_idle(page, plots=1)
     before = page.locator("[data-testid='stAlert']").first.inner_text()
     page.screenshot(path=str(SHOTS / "design_explorer.png"), full_page=True)
     assert before

@@ -16,7 +16,7 @@ from designspace.errors import DesignspaceError
 from designspace.reporting.figures import (
     checks_frame,
     compare_checks_frame,
-    envelope_figure,
+    envelopes_figure,
     failed_checks,
 )
 
@@ -111,17 +111,12 @@ else:
         width="stretch",
     )
 others = None if other is None else {other[0]: other[1].envelope}
-for col, panel in zip(st.columns(3), ("force", "accel", "frequency")):
-    col.plotly_chart(
-        envelope_figure(
-            panel,
-            ev.envelope,
-            ev.requirements,
-            name=None if other is None else design.name,
-            others=others,
-        ),
-        width="stretch",
-    )
+st.plotly_chart(
+    envelopes_figure(
+        ev.envelope, ev.requirements, name=None if other is None else design.name, others=others
+    ),
+    width="stretch",
+)
 st.download_button(
     "Download design (YAML, with provenance)",
     yaml.safe_dump(export_dict(design, None, cats), sort_keys=False),

@@ -159,6 +159,37 @@ def envelope_figure(
     return fig
 
 
+def envelopes_figure(envelope: dict, requirements, name: str | None = None, others=None):
+    """The three envelope panels (force, acceleration, drivetrain mode) side by side in one
+    figure: one chart to redraw when a slider moves, instead of three."""
+    from plotly.subplots import make_subplots
+
+    panels = ("force", "accel", "frequency")
+    fig = make_subplots(rows=1, cols=3, subplot_titles=[_ENVELOPE_PANELS[p][0] for p in panels])
+    for col, panel in enumerate(panels, start=1):
+        single = envelope_figure(panel, envelope, requirements, name=name, others=others)
+        for tr in single.data:
+            tr.legendgroup = tr.name
+            tr.showlegend = col == 1 or panel == "frequency"
+            fig.add_trace(tr, row=1, col=col)
+        req = _ENVELOPE_PANELS[panel]
+        fig.add_hline(
+            y=getattr(requirements, req[3]) * req[4],
+            line_dash="dash",
+            annotation_text="requirement",
+            row=1,
+            col=col,
+        )
+        fig.update_xaxes(title_text="seat position from centre [mm]", row=1, col=col)
+        fig.update_yaxes(title_text=req[1], row=1, col=col)
+    fig.update_layout(
+        height=480,
+        margin={"l": 60, "r": 20, "t": 60, "b": 130},
+        legend={"orientation": "h", "y": -0.28, "x": 0},
+    )
+    return fig
+
+
 def compare_checks_frame(evaluations: dict):
     """Several evaluations' checks side by side: one row per check, value and pass per design,
     the checks that any design fails first."""
