@@ -5,6 +5,7 @@ from __future__ import annotations
 import streamlit as st
 
 from designspace.reporting.figures import scenario_figure, tradeoff_figure
+from designspace.reporting.glossary import tip
 from designspace.ride.control import PAPER_Q, controller_gain, q_from_paper
 from designspace.ride.model import ride_parameters
 from designspace.ride.scenarios import bump_scenario, simulate
@@ -47,7 +48,7 @@ MEASURES = {
 sb = st.sidebar
 road = sb.selectbox("ISO 8608 road class", list("ABCDE"), index=2)
 speed = sb.slider("Speed [m/s]", 5.0, 40.0, 15.0, 1.0)
-n_q = sb.slider("q values", 6, 60, 20)
+n_q = sb.slider("q values", 6, 60, 20, help=tip("q", "FAS", "FASr", "PAS"))
 REAR = {
     "delay": "the front profile, delayed by wheelbase / speed (exact)",
     "none": "an independent profile (uncorrelated)",
@@ -113,7 +114,9 @@ c1, c2, c3 = st.columns(3)
 height = c1.slider("Bump height [cm]", 1.0, 15.0, 10.0, 0.5) / 100
 freq = c2.slider("Bump frequency [Hz]", 0.5, 15.0, 10.0, 0.5)
 Q_READING = {"per_g2": "q / g^2 (weights per g squared)", "si": "as printed (SI, 1/s^4)"}
-scaling = c3.selectbox("Read the paper's q as", list(Q_READING), format_func=Q_READING.get)
+scaling = c3.selectbox(
+    "Read the paper's q as", list(Q_READING), format_func=Q_READING.get, help=tip("q")
+)
 
 
 @st.cache_data

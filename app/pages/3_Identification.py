@@ -20,6 +20,7 @@ from designspace.identify.validation import model_dict, model_yaml, validate_log
 from designspace.identify.virtual_rig import PAPER_DESIGN1_RIG, STANDARD_CASES, write_experiment
 from designspace.reporting.figures import residual_figure
 from designspace.reporting.format import fmt
+from designspace.reporting.glossary import tip
 
 st.set_page_config(page_title="Identification", layout="wide")
 st.title("Identification from rig logs")
@@ -127,6 +128,9 @@ if js["effects_added"]:
         ),
         hide_index=True,
         width="stretch",
+        column_config={
+            "parameters": st.column_config.TextColumn("parameters", help="SI units; " + tip("K_m"))
+        },
     )
 else:
     st.info("No effect added: the declared model explains the log.")
