@@ -1,8 +1,7 @@
 """Dashboard speed measured in a real browser (headless Chromium through Playwright): each page's
 first load (navigation until its charts are drawn and the app is idle) and the design explorer's
-re-render after one step of the lever slider (key press until the requirement banner and the
-charts show the new design). Prints min and median over several runs; writes
-benchmarks/results/browser.json.
+re-render after one step of the lever slider (key press until the chart shows the new design).
+Prints min and median over several runs; writes benchmarks/results/browser.json.
 
     python benchmarks/bench_browser.py [--runs 5]
 """
@@ -11,15 +10,11 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import shutil
-import socket
 import statistics
-import subprocess
 import sys
 import tempfile
 import time
-import urllib.request
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -31,38 +26,6 @@ PAGES = {  # path -> (text that appears when it is drawn, plots it draws)
     "/Search": ("Pareto front", 1),
 }
 IDLE = "() => !document.querySelector('[data-testid=\"stStatusWidget\"]')"
-
-
-def _port():
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-def _serve(env):
-    port = _port()
-    cmd = [
-        str(Path(sys.executable).parent / "streamlit"),
-        "run",
-        str(ROOT / "app" / "Home.py"),
-        "--server.headless",
-        "true",
-        "--server.port",
-        str(port),
-        "--server.address",
-        "127.0.0.1",
-        "--browser.gatherUsageStats",
-        "false",
-    ]
-    proc = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    for _ in range(180):
-        try:
-            with urllib.request.urlopen(f"http://127.0.0.1:{port}/_stcore/health", timeout=2):
-                return proc, f"http://127.0.0.1:{port}"
-        except OSError:
-            time.sleep(0.5)
-    proc.terminate()
-    raise SystemExit("the dashboard did not start")
 
 
 def _load(page, url, text, plots):
@@ -77,10 +40,8 @@ def _load(page, url, text, plots):
 
 
 def _slider_step(page):
-    """One ArrowRight on the lever slider; time until the banner text changes and the app is
-    idle again."""
-    banner = page.locator("[data-testid='stAlert']").first
-    before = banner.inner_text()
+    """One ArrowRight on the lever slider; time until the envelope chart is redrawn and the app
+    is idle again."""
     plot_before = page.locator(".js-plotly-plot").first.inner_html()
     handle = page.locator(
         "[data-testid='stSidebar'] [data-testid='stSlider'] input[type='range']"
@@ -94,9 +55,7 @@ def _slider_step(page):
         timeout=60_000,
     )
     page.wait_for_function(IDLE, timeout=60_000)
-    dt = time.perf_counter() - t0
-    del before
-    return dt
+    return time.perf_counter() - t0
 
 
 def main() -> int:
@@ -109,30 +68,25 @@ def main() -> int:
     from playwright.sync_api import sync_playwright
 
     sys.path.insert(0, str(ROOT / "tests"))
-    from conftest import make_study
+    from conftest import make_study, serve_dashboard
 
     tmp = Path(tempfile.mkdtemp(prefix="designspace-bench-"))
     url = make_study(tmp, "bench")
-    env = {**os.environ, "DESIGNSPACE_STORAGE": url}
+    env_extra = {"DESIGNSPACE_STORAGE": url}
     first, warm, slider = {}, {p: [] for p in PAGES}, []
     for run in range(args.runs):
-        proc, base = _serve(env)  # a new server: nothing cached, a true first load
-        try:
-            with sync_playwright() as pw:
-                b = pw.chromium.launch(executable_path=chromium, args=["--no-sandbox"])
-                page = b.new_page(viewport={"width": 1400, "height": 1800})
-                for path, (text, plots) in PAGES.items():
-                    t = _load(page, base + path, text, plots)
-                    first.setdefault(path, []).append(t)
-                for path, (text, plots) in PAGES.items():
-                    warm[path].append(_load(page, base + path, text, plots))
-                _load(page, base + "/Design_explorer", *PAGES["/Design_explorer"])
-                for _ in range(3):
-                    slider.append(_slider_step(page))
-                b.close()
-        finally:
-            proc.terminate()
-            proc.wait(timeout=30)
+        # a new server each run: nothing cached, a true first load
+        with serve_dashboard(env_extra, timeout_s=180) as base, sync_playwright() as pw:
+            b = pw.chromium.launch(executable_path=chromium, args=["--no-sandbox"])
+            page = b.new_page(viewport={"width": 1400, "height": 1800})
+            for path, (text, plots) in PAGES.items():
+                first.setdefault(path, []).append(_load(page, base + path, text, plots))
+            for path, (text, plots) in PAGES.items():
+                warm[path].append(_load(page, base + path, text, plots))
+            _load(page, base + "/Design_explorer", *PAGES["/Design_explorer"])
+            for _ in range(3):
+                slider.append(_slider_step(page))
+            b.close()
         print(f"run {run + 1}/{args.runs} done", file=sys.stderr)
 
     def stats(v):

@@ -1,16 +1,11 @@
 """Dashboard: the first page renders the bundled designs, and `make run`'s command serves it."""
 
 import json
-import os
-import socket
-import subprocess
-import sys
-import time
 import urllib.request
 from pathlib import Path
 
 import pytest
-from conftest import make_study
+from conftest import make_study, serve_dashboard
 from streamlit.testing.v1 import AppTest
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -25,53 +20,12 @@ def test_home_page_lists_designs_and_checks():
     assert "spindle load factor C_dyn / F_act,req" in set(checks["name"])
 
 
-def _free_port():
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
 @pytest.mark.slow
 def test_streamlit_serves_the_page():
-    port = _free_port()
-    exe = Path(sys.executable).parent / "streamlit"
-    proc = subprocess.Popen(
-        [
-            str(exe),
-            "run",
-            str(ROOT / "app" / "Home.py"),
-            "--server.headless",
-            "true",
-            "--server.port",
-            str(port),
-            "--server.address",
-            "127.0.0.1",
-            "--browser.gatherUsageStats",
-            "false",
-        ],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.STDOUT,
-        env={**os.environ, "PYTHONUNBUFFERED": "1"},
-    )
-    try:
-        deadline = time.time() + 60
-        body = None
-        while time.time() < deadline:
-            try:
-                with urllib.request.urlopen(
-                    f"http://127.0.0.1:{port}/_stcore/health", timeout=2
-                ) as r:
-                    if r.status == 200:
-                        with urllib.request.urlopen(f"http://127.0.0.1:{port}/", timeout=5) as page:
-                            body = page.read().decode()
-                        break
-            except OSError:
-                time.sleep(0.5)
-        assert body is not None, "streamlit did not answer within 60 s"
-        assert "<html" in body.lower()
-    finally:
-        proc.terminate()
-        proc.wait(timeout=20)
+    with serve_dashboard(timeout_s=60) as base:
+        with urllib.request.urlopen(f"{base}/", timeout=5) as page:
+            body = page.read().decode()
+    assert "<html" in body.lower()
 
 
 def test_design_explorer_page():

@@ -5,16 +5,13 @@ input changes the result, and a design picked on the Search page downloads as a 
 
 import os
 import shutil
-import socket
 import subprocess
 import sys
-import time
-import urllib.request
 from pathlib import Path
 
 import pytest
 import yaml
-from conftest import make_study
+from conftest import make_study, serve_dashboard
 
 pytestmark = pytest.mark.slow
 ROOT = Path(__file__).resolve().parent.parent
@@ -37,43 +34,13 @@ def _need_browser():
         )
 
 
-def _free_port():
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
 @pytest.fixture(scope="module")
 def server(tmp_path_factory):
     _need_browser()
     d = tmp_path_factory.mktemp("browser")
     url = make_study(d, "browser")
-    port = _free_port()
-    env = {**os.environ, "DESIGNSPACE_STORAGE": url, "PYTHONUNBUFFERED": "1"}
-    cmd = [
-        str(Path(sys.executable).parent / "streamlit"),
-        "run",
-        str(ROOT / "app" / "Home.py"),
-        "--server.headless",
-        "true",
-        "--server.port",
-        str(port),
-        "--server.address",
-        "127.0.0.1",
-        "--browser.gatherUsageStats",
-        "false",
-    ]
-    proc = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    deadline = time.time() + 90
-    while time.time() < deadline:
-        try:
-            with urllib.request.urlopen(f"http://127.0.0.1:{port}/_stcore/health", timeout=2):
-                break
-        except OSError:
-            time.sleep(0.5)
-    yield f"http://127.0.0.1:{port}", d
-    proc.terminate()
-    proc.wait(timeout=30)
+    with serve_dashboard({"DESIGNSPACE_STORAGE": url}) as base:
+        yield base, d
 
 
 @pytest.fixture(scope="module")

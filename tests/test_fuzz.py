@@ -124,10 +124,12 @@ def test_fuzzed_design_files(tmp_path, capsys, data):
     _assert_promise(code, cap.out, cap.err, "fuzz_design.yaml")
     code2 = main(["export", str(path), "-o", str(out_file)])
     cap2 = capsys.readouterr()
-    assert code2 == code or code2 in (0, 2)
+    assert code2 in (0, 2) and "Traceback" not in cap2.err
     if code2 == 2:
         assert not out_file.exists(), "nothing half-written"
-        assert "fuzz_design.yaml" in cap2.err
+        assert "fuzz_design.yaml" in cap2.err and "\n" not in cap2.err.strip()
+    else:
+        assert yaml.safe_load(out_file.read_text()), "an export that succeeded wrote the design"
     assert _digest(path) == before
     assert not list(tmp_path.glob("*.tmp*")), "temporary files cleaned up"
 
@@ -181,7 +183,7 @@ def test_fuzzed_catalogue_cells(tmp_path, row, col, cell):
     df.loc[row % len(df), c] = cell
     df.to_csv(cat / CATALOGUE, index=False)
     try:
-        cats = load_catalogs(cat)
+        load_catalogs(cat)
     except DesignspaceError as exc:
         msg = str(exc)
         assert "\n" not in msg and CATALOGUE in msg, msg
@@ -194,7 +196,6 @@ def test_fuzzed_catalogue_cells(tmp_path, row, col, cell):
         assert "_" not in cell and "," not in cell and not cell.lower().startswith("0x")
     if spec is not None and spec.get("required") and not cell.strip():
         pytest.fail(f"a required cell {c} left empty was accepted")
-    assert cats["servomotors"] is not None
 
 
 SCHEMA = yaml.safe_load((DEFAULT_DIR / "schema.yaml").read_text())

@@ -170,9 +170,8 @@ def cmd_emps_report(args) -> int:
 
     if args.write_doc:
         check_output_path(args.write_doc, "--write-doc")
-    steps = iter(range(1, 100))
     with progress("EMPS fits and validations") as update:
-        study = run_study(progress=(lambda m: update(next(steps), 5, m)) if update else None)
+        study = run_study(progress=update)
     if args.write_doc:
         write_emps_doc(Path(args.write_doc), study, figures=not args.no_figures)
     else:

@@ -283,6 +283,16 @@ def read_log(csv_path: str | Path) -> RigLog:
         )
     _check_ranges(label, data, declared)
     sensors = _read_sensors(meta, str(sidecar_path(csv_path)))
+    return _checked_log(
+        csv_path, meta, declared, data, tuple(c for c in header if c not in wanted), sensors
+    )
+
+
+def _checked_log(csv_path, meta, declared, data, extra_columns, sensors) -> RigLog:
+    """The RigLog of a read sidecar and columns, after the plausibility checks (which raise, or
+    leave their warnings on the log)."""
+    from .plausibility import check_log
+
     log = RigLog(
         csv_path,
         meta["experiment"],
@@ -290,15 +300,9 @@ def read_log(csv_path: str | Path) -> RigLog:
         dict(meta.get("excitation") or {}),
         declared,
         data,
-        tuple(c for c in header if c not in wanted),
+        extra_columns,
         sensors,
     )
-    return _plausible(log)
-
-
-def _plausible(log: RigLog) -> RigLog:
-    from .plausibility import check_log
-
     warnings = check_log(log)
     return replace(log, warnings=tuple(warnings)) if warnings else log
 
@@ -556,18 +560,7 @@ def read_axis_log(csv_path: Path, meta: Mapping[str, Any], mech: str) -> RigLog:
     }
     if "axis_position_ref_m" in cols:
         data["angle_ref_rad"] = cols["axis_position_ref_m"]
-    return _plausible(
-        RigLog(
-            csv_path,
-            meta["experiment"],
-            str(meta.get("description", "")),
-            dict(meta.get("excitation") or {}),
-            declared,
-            data,
-            (),
-            _read_sensors(meta, side),
-        )
-    )
+    return _checked_log(csv_path, meta, declared, data, (), _read_sensors(meta, side))
 
 
 MIN_WINDOW_SAMPLES = 200  # a time window shorter than this leaves too little to fit or judge

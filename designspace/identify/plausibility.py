@@ -19,6 +19,7 @@ import numpy as np
 from ..errors import LogError
 from ..models.drive import nut_travel_per_motor_angle_m
 from ..models.mechanisms import get_mechanism
+from .logs import DEFAULT_ENCODER_COUNTS, DEFAULT_POSITION_RESOLUTION_M
 
 LOCKED_MAX_TRAVEL_M = 1e-3  # a locked seat moves less (paper 6.5.2: 0.23 mm of lock deflection)
 MIN_SAMPLES = 200  # fewer rows leave nothing to fit once the filter edges are dropped
@@ -75,7 +76,7 @@ def check_log(log) -> list[str]:
         raise LogError(
             f"{label} column {force}: constant ({tq[0]:g}) over the whole log: a dead channel?"
         )
-    quantum = 2 * math.pi / float(log.sensors.get("encoder_counts_per_rev", 131072.0))
+    quantum = 2 * math.pi / float(log.sensors.get("encoder_counts_per_rev", DEFAULT_ENCODER_COUNTS))
     moving = np.ptp(th) > 4 * quantum
     if log.experiment == "locked":
         # locked: the seat is held (paper 6.5.2: 0.23 mm of lock deflection at the peak force)
@@ -130,7 +131,7 @@ def check_log(log) -> list[str]:
         0.0, d.lever_length_m, d.central_height_m, d.screw_lead_m
     )
     z_sub = z[:: max(1, len(th) // 4000)][: len(z_pred)]
-    res = float(log.sensors.get("seat_position_resolution_m", 2e-6))
+    res = float(log.sensors.get("seat_position_resolution_m", DEFAULT_POSITION_RESOLUTION_M))
     if np.ptp(z_pred) > 200 * res:
         if np.ptp(z_sub) <= 2 * res:
             raise LogError(

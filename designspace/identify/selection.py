@@ -549,11 +549,6 @@ def _clean(d: Mapping[str, Any]) -> dict:
 STRUCTURE_GAIN = 0.10  # a basis that removes this share of the held-out residual is structure
 
 
-def _per_log(prob: Problem, fn) -> np.ndarray:
-    """Columns built log by log (each on its own time or travel range), stacked."""
-    return np.concatenate([np.asarray(fn(c), float) for c in prob.ctxs], axis=0)
-
-
 def _unit(x):
     lo, hi = float(np.min(x)), float(np.max(x))
     return 2 * (x - lo) / (hi - lo) - 1 if hi > lo else 0 * x
@@ -609,11 +604,11 @@ def _dependence(prob: Problem, resid: np.ndarray, channel: str) -> list[str]:
     base = prob.cv_sse(ones, fixed)
     notes = []
     for name, (fn, meaning) in DEPENDENCE_BASES.items():
-        raw = _per_log(prob, fn)
-        X = np.column_stack(
+        # built log by log (each on its own time and travel), smoothed as the effect columns are
+        X = np.concatenate(
             [
-                np.concatenate([c.smooth(col[s:e]) for c, (s, e) in zip(prob.ctxs, _spans(prob))])
-                for col in raw.T
+                np.column_stack([c.smooth(col) for col in np.asarray(fn(c), float).T])
+                for c in prob.ctxs
             ]
         )
         X = X[:, np.std(X[m], axis=0) > 0]
@@ -627,11 +622,6 @@ def _dependence(prob: Problem, resid: np.ndarray, channel: str) -> list[str]:
                 f"{name} removes {gain:.0%} of it on held-out blocks"
             )
     return notes
-
-
-def _spans(prob: Problem):
-    starts = np.cumsum([0] + [len(c.t) for c in prob.ctxs])
-    return list(zip(starts[:-1], starts[1:]))
 
 
 def _structure(prob: Problem, resid: np.ndarray, channel: str, word: str = "") -> str:

@@ -49,10 +49,16 @@ def _reference_terms(model: dict) -> list[str]:
 def run_study(
     log_path: Path = EMPS_LOG,
     reference_path: Path = EMPS_REFERENCE,
-    progress: Callable[[str], None] | None = None,
+    progress: Callable[[int, int, str], None] | None = None,
 ) -> RealLogStudy:
-    """Run every fit and validation the report shows."""
-    say = progress or (lambda _m: None)
+    """Run every fit and validation the report shows; ``progress(done, total, what)`` is told
+    before each of the four stages."""
+    steps = iter(range(4))
+
+    def say(what):
+        if progress is not None:
+            progress(next(steps), 4, what)
+
     log = read_log(log_path)
     ref_model = load_model(reference_path)
     terms = _reference_terms(ref_model)
@@ -266,8 +272,8 @@ def residual_figures(study: RealLogStudy) -> dict:
         m = prob.mask
         t = np.concatenate([c.t for c in prob.ctxs])
         fig = go.Figure()
-        base_prob, base = study.reference.residuals_after["torque"]
-        if key == "full":
+        if key == "full":  # the reference terms' residual behind, on the same samples
+            base = study.reference.residuals_after["torque"][1]
             fig.add_scatter(
                 x=t[m][::4],
                 y=base[m][::4],
