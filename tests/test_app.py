@@ -94,6 +94,8 @@ def test_identification_page_with_a_virtual_rig_log():
 
 
 def test_identification_page_with_the_emps_real_log():
+    if not (ROOT / "examples" / "emps" / "emps_estimation.csv").exists():
+        pytest.skip("the EMPS log is not beside the checkout (../shared/data/emps/)")
     at = AppTest.from_file(
         str(ROOT / "app" / "pages" / "3_Identification.py"), default_timeout=120
     ).run()
