@@ -14,7 +14,7 @@ $(STAMP): requirements.lock pyproject.toml
 	touch $(STAMP)
 
 run: $(STAMP)
-	$(VENV)/bin/streamlit run app/Home.py --server.headless true --server.port $${PORT:-8501}
+	$(PY) app/serve.py --server.headless true --server.port $${PORT:-8501}
 
 test: $(STAMP)
 	$(PY) -m pytest tests

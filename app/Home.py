@@ -14,7 +14,8 @@ import streamlit as st
 from designspace.catalogs import load_catalogs
 from designspace.design.evaluate import evaluate
 from designspace.design.schema import load_design, load_requirements
-from designspace.reporting.figures import envelope_figure
+from designspace.reporting.figures import envelopes_figure
+from designspace.reporting.format import fmt
 
 ROOT = Path(__file__).resolve().parent.parent
 DESIGNS = sorted((ROOT / "designs").glob("*.yaml"))
@@ -54,7 +55,7 @@ with st.spinner("Evaluating the bundled designs"):
         )
 
 st.subheader("Bundled designs")
-st.dataframe(pd.DataFrame(summary), hide_index=True, use_container_width=True)
+st.dataframe(pd.DataFrame(summary), hide_index=True, width="stretch")
 
 choice = st.selectbox("Design", list(results))
 res = results[choice]
@@ -62,8 +63,11 @@ st.subheader(f"Requirement checks: {choice}")
 checks = pd.DataFrame(res["checks"])[
     ["name", "value", "limit", "unit", "passed", "severity", "note"]
 ]
-st.dataframe(checks, hide_index=True, use_container_width=True)
+for column in ("value", "limit"):  # a range limit reads "lo to hi"; numbers to meaningful digits
+    checks[column] = checks[column].map(
+        lambda v: " to ".join(fmt(x) for x in v) if isinstance(v, (list, tuple)) else fmt(v)
+    )
+st.dataframe(checks, hide_index=True, width="stretch")
 
 req = load_requirements(None)
-for panel in ("force", "accel"):
-    st.plotly_chart(envelope_figure(panel, res["envelope"], req), use_container_width=True)
+st.plotly_chart(envelopes_figure(res["envelope"], req), width="stretch", key="envelopes")

@@ -19,11 +19,11 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 PAGES = {  # path -> (text that appears when it is drawn, plots it draws)
-    "/": ("Requirement checks", 2),
+    "/": ("Requirement checks", 1),
     "/Design_explorer": ("checks,", 1),
     "/Ride_comfort": ("Ride comfort", 2),
     "/Identification": ("Candidates (held-out score)", 1),
-    "/Search": ("Pareto front", 1),
+    "/Search": ("Pareto front", 3),
 }
 IDLE = "() => !document.querySelector('[data-testid=\"stStatusWidget\"]')"
 

@@ -73,7 +73,7 @@ def serve_dashboard(env_extra: dict | None = None, timeout_s: float = 90.0):
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         port = s.getsockname()[1]
-    cmd = [str(Path(sys.executable).parent / "streamlit"), "run", str(ROOT / "app" / "Home.py")]
+    cmd = [sys.executable, str(ROOT / "app" / "serve.py")]
     cmd += ["--server.headless", "true", "--server.port", str(port)]
     cmd += ["--server.address", "127.0.0.1", "--browser.gatherUsageStats", "false"]
     env = {**os.environ, "PYTHONUNBUFFERED": "1", **(env_extra or {})}

@@ -76,7 +76,7 @@ def test_home_and_explorer_pages(server, browser):
     page = _page(browser, errors)
     page.goto(base + "/")
     page.wait_for_selector("text=Requirement checks", timeout=120_000)
-    _wait_idle(page, plots=2)
+    _wait_idle(page, plots=1)
     SHOTS.mkdir(parents=True, exist_ok=True)
     page.screenshot(path=str(SHOTS / "home.png"), full_page=True)
     page.goto(base + "/Design_explorer")
@@ -94,7 +94,7 @@ def test_search_page_pick_and_download(server, browser, tmp_path):
     page = _page(browser, errors)
     page.goto(base + "/Search")
     page.wait_for_selector("text=Pareto front of browser", timeout=120_000)
-    _wait_idle(page, plots=5)
+    _wait_idle(page, plots=3)
     page.screenshot(path=str(SHOTS / "search.png"), full_page=True)
 
     def download(name):
@@ -105,13 +105,28 @@ def test_search_page_pick_and_download(server, browser, tmp_path):
         return path, yaml.safe_load(path.read_text())
 
     _, first = download("first.yaml")
-    # click a point of the front: that design is picked, evaluated and downloadable
-    # choose another design from the front: another design is evaluated and downloaded
-    page.locator("[data-testid='stSelectbox']").filter(has_text="Design (trial").click()
-    options = page.locator("[role='option']")
-    assert options.count() >= 2
-    chosen = int(options.nth(options.count() - 1).inner_text())
-    options.nth(options.count() - 1).click()
+    # click a point of the front (a real mouse: move onto it, then press): that design is
+    # picked, evaluated and downloadable
+    front = page.locator(".js-plotly-plot").first
+    points = front.locator(".scatterlayer .trace").first.locator(".point")
+    assert points.count() >= 2
+    trials = front.evaluate("(gd) => Array.from(gd._fullData[0].customdata).map(Number)")
+    i = next(j for j, t in enumerate(trials) if t != first["provenance"]["trial"])
+    front.scroll_into_view_if_needed()
+    page.wait_for_timeout(300)
+    box = points.nth(i).bounding_box()
+    x, y = box["x"] + box["width"] / 2, box["y"] + box["height"] / 2
+    page.mouse.move(x - 15, y - 15)
+    page.mouse.move(x, y, steps=5)
+    page.wait_for_timeout(300)
+    page.mouse.down()
+    page.mouse.up()
+    chosen = trials[i]
+    page.wait_for_function(
+        "(v) => document.querySelector('input[aria-label^=\"Design (trial\"]').value === v",
+        arg=str(chosen),
+        timeout=60_000,
+    )
     _wait_idle(page)
     path, data = download("picked.yaml")
     assert data["provenance"]["study"] == "browser" and data["provenance"]["trial"] == chosen

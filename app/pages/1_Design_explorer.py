@@ -30,10 +30,16 @@ def _catalogs():
     return load_catalogs()
 
 
+@st.cache_data(max_entries=16)
+def _bundled(name: str, mtime_ns: int) -> dict:
+    """A bundled design's values (cached on the file's name and modification time)."""
+    return load_design(ROOT / "designs" / name).model_dump(mode="json")
+
+
 cats = _catalogs()
 files = sorted((ROOT / "designs").glob("*.yaml"))
 base_name = st.sidebar.selectbox("Start from", [f.name for f in files])
-base = load_design(ROOT / "designs" / base_name).model_dump(mode="json")
+base = _bundled(base_name, (ROOT / "designs" / base_name).stat().st_mtime_ns)
 
 sb = st.sidebar
 g, sp, parts = base["geometry"], base["spring"], base["parts"]
@@ -84,13 +90,24 @@ def _evaluate(design_json: str):
     return d, evaluate(d, None, cats)
 
 
+@st.cache_data(max_entries=64)
+def _export_yaml(design_json: str) -> str:
+    """The design's YAML with provenance (cached as the evaluation is)."""
+    import json
+
+    d = design_from_dict(json.loads(design_json), "edited design")
+    return yaml.safe_dump(export_dict(d, None, cats), sort_keys=False)
+
+
 try:
     checked = design_from_dict(base, "edited design")
     with st.spinner("Evaluating"):
         design, ev = _evaluate(checked.model_dump_json())
         other = None
         if compare != "nothing":
-            ref = load_design(ROOT / "designs" / compare)
+            ref = design_from_dict(
+                _bundled(compare, (ROOT / "designs" / compare).stat().st_mtime_ns), compare
+            )
             other = (ref.name, _evaluate(ref.model_dump_json())[1])
 except DesignspaceError as exc:
     st.error(str(exc))
@@ -116,10 +133,11 @@ st.plotly_chart(
         ev.envelope, ev.requirements, name=None if other is None else design.name, others=others
     ),
     width="stretch",
+    key="envelopes",
 )
 st.download_button(
     "Download design (YAML, with provenance)",
-    yaml.safe_dump(export_dict(design, None, cats), sort_keys=False),
+    _export_yaml(checked.model_dump_json()),
     file_name=f"{design.name}.yaml",
     mime="application/x-yaml",
 )

@@ -4,17 +4,12 @@ from __future__ import annotations
 
 import streamlit as st
 
+from designspace.reporting import precompute
 from designspace.reporting.figures import scenario_figure, tradeoff_figure
 from designspace.reporting.glossary import tip
-from designspace.ride.control import PAPER_Q, controller_gain, q_from_paper
 from designspace.ride.model import ride_parameters
-from designspace.ride.scenarios import bump_scenario, simulate
-from designspace.ride.tradeoff import (
-    PAPER_SEAT_DAMPING_N_S_M,
-    comfort_tradeoff,
-    default_q_grid,
-    tradeoff_summary,
-)
+
+RIDE, BUMP = precompute.RIDE_DEFAULTS, precompute.BUMP_DEFAULTS
 
 st.set_page_config(page_title="Ride comfort", layout="wide")
 st.title("Ride comfort: half-car + seat with LQR")
@@ -46,23 +41,25 @@ MEASURES = {
     "msdv_1h_m_s15": "motion-sickness dose value over one hour [m/s^1.5]",
 }
 sb = st.sidebar
-road = sb.selectbox("ISO 8608 road class", list("ABCDE"), index=2)
-speed = sb.slider("Speed [m/s]", 5.0, 40.0, 15.0, 1.0)
-n_q = sb.slider("q values", 6, 60, 20, help=tip("q", "FAS", "FASr", "PAS"))
+road = sb.selectbox("ISO 8608 road class", list("ABCDE"), index="ABCDE".index(RIDE["road"]))
+speed = sb.slider("Speed [m/s]", 5.0, 40.0, RIDE["speed_m_s"], 1.0)
+n_q = sb.slider("q values", 6, 60, RIDE["n_q"], help=tip("q", "FAS", "FASr", "PAS"))
 REAR = {
     "delay": "the front profile, delayed by wheelbase / speed (exact)",
     "none": "an independent profile (uncorrelated)",
     "same": "the front profile at the same instant (delay ignored)",
 }
-corr = sb.selectbox("Rear road input", list(REAR), format_func=REAR.get)
+corr = sb.selectbox(
+    "Rear road input", list(REAR), index=list(REAR).index(RIDE["correlation"]), format_func=REAR.get
+)
 measure = sb.selectbox("Comfort measure", list(MEASURES), format_func=MEASURES.get)
 
 
 @st.cache_data
 def _sweep(road, speed, n_q, corr):
-    p = ride_parameters(speed_m_s=speed)
-    df = comfort_tradeoff(p, road, default_q_grid(n_q), correlation=corr)
-    return df, tradeoff_summary(df, p, road)
+    """A copy per session of the process-wide sweep (computed before the server starts for the
+    defaults)."""
+    return precompute.ride_sweep(road, speed, n_q, corr)
 
 
 with st.spinner("Covariance sweep"):
@@ -111,24 +108,21 @@ with st.expander("All figures of the sweep (JSON)"):
 
 st.subheader("Cosine bump")
 c1, c2, c3 = st.columns(3)
-height = c1.slider("Bump height [cm]", 1.0, 15.0, 10.0, 0.5) / 100
-freq = c2.slider("Bump frequency [Hz]", 0.5, 15.0, 10.0, 0.5)
+height = c1.slider("Bump height [cm]", 1.0, 15.0, BUMP["height_m"] * 100, 0.5) / 100
+freq = c2.slider("Bump frequency [Hz]", 0.5, 15.0, BUMP["frequency_Hz"], 0.5)
 Q_READING = {"per_g2": "q / g^2 (weights per g squared)", "si": "as printed (SI, 1/s^4)"}
 scaling = c3.selectbox(
-    "Read the paper's q as", list(Q_READING), format_func=Q_READING.get, help=tip("q")
+    "Read the paper's q as",
+    list(Q_READING),
+    index=list(Q_READING).index(BUMP["q_reading"]),
+    format_func=Q_READING.get,
+    help=tip("q"),
 )
 
 
 @st.cache_data
 def _bump(speed, height, freq, scaling):
-    p = ride_parameters(speed_m_s=speed)
-    sims = {}
-    for ctrl, q in (("PAS", None), ("FAS", PAPER_Q["FAS"]), ("FASr", PAPER_Q["FASr"])):
-        pp = p.with_(seat_damping_N_s_m=PAPER_SEAT_DAMPING_N_S_M[0]) if ctrl == "PAS" else p
-        K = controller_gain(pp, ctrl, None if q is None else q_from_paper(q, scaling))
-        t, fr, rr = bump_scenario(pp, height, frequency_Hz=freq)
-        sims[ctrl] = simulate(pp, K, t, fr, rr)
-    return sims
+    return precompute.ride_bump(speed, height, freq, scaling)
 
 
 with st.spinner("Simulating"):

@@ -4,7 +4,6 @@ lacks, and download the report, the parameters and a calibrated design."""
 from __future__ import annotations
 
 import json
-import tempfile
 from pathlib import Path
 
 import pandas as pd
@@ -15,9 +14,9 @@ from designspace.errors import DesignspaceError
 from designspace.files import dump_yaml, json_safe, read_yaml
 from designspace.identify.logs import read_log, read_log_bytes
 from designspace.identify.results import calibrated, contract_json
-from designspace.identify.selection import identify_logs
 from designspace.identify.validation import model_dict, model_yaml, validate_log
-from designspace.identify.virtual_rig import PAPER_DESIGN1_RIG, STANDARD_CASES, write_experiment
+from designspace.identify.virtual_rig import STANDARD_CASES
+from designspace.reporting import precompute
 from designspace.reporting.figures import residual_figure
 from designspace.reporting.format import fmt
 from designspace.reporting.glossary import tip
@@ -26,38 +25,14 @@ st.set_page_config(page_title="Identification", layout="wide")
 st.title("Identification from rig logs")
 
 
-@st.cache_resource
-def _example(case: str):
-    """A virtual-rig log of one standard case, read into memory (its files are not kept)."""
-    effects, exp, kw = (
-        ({}, "slow_sine", {"duration_s": 20.0}) if case == "(none)" else STANDARD_CASES[case][:3]
-    )
-    with tempfile.TemporaryDirectory(prefix="designspace-rig-") as d:
-        path = write_experiment(
-            Path(d) / f"{case.strip('()')}.csv", PAPER_DESIGN1_RIG, effects, experiment=exp, **kw
-        )
-        return read_log(path)
+_example = precompute.virtual_rig_example  # process-wide, computed before the server starts
 
 
 EMPS = Path(__file__).resolve().parents[2] / "examples" / "emps" / "emps_estimation.csv"
 SOURCES = ["virtual-rig example", "EMPS real log (a ball-screw axis)", "upload CSV + YAML"]
 
 
-@st.cache_resource(max_entries=8)
-def _identify_cached(key: str, _log):
-    return identify_logs([_log])
-
-
-def _identify(log):
-    """One identification per log content (cached on the log's bytes, not on its path)."""
-    import hashlib
-
-    h = hashlib.sha256()
-    for k in sorted(log.data):
-        h.update(k.encode())
-        h.update(log.data[k].tobytes())
-    h.update(repr(log.declared).encode() + log.experiment.encode())
-    return _identify_cached(h.hexdigest(), log)
+_identify = precompute.identified  # one identification per log content, not per path
 
 
 source = st.radio("Log", SOURCES, horizontal=True)
@@ -76,7 +51,8 @@ try:
         )
         log = read_log(EMPS)
     else:
-        case = st.selectbox("Effect injected on the virtual rig", ["(none)"] + list(STANDARD_CASES))
+        cases = [precompute.EXAMPLE_DEFAULT] + list(STANDARD_CASES)
+        case = st.selectbox("Effect injected on the virtual rig", cases)
         with st.spinner("Simulating the rig"):
             log = _example(case)
     if log is not None:

@@ -17,7 +17,12 @@ from designspace.design.evaluate import evaluate
 from designspace.design.schema import requirements_from_dict
 from designspace.errors import DesignspaceError
 from designspace.files import load_yaml_text
-from designspace.reporting.figures import checks_frame, envelope_figure, failed_checks
+from designspace.reporting.figures import (
+    checks_frame,
+    envelopes_figure,
+    failed_checks,
+    parallel_coordinates_figure,
+)
 from designspace.reporting.search_report import front_frame, front_rows, trial_design, trial_export
 from designspace.search import jobs
 from designspace.search.problem import LABELS, OBJECTIVES
@@ -163,15 +168,11 @@ fig.update_layout(
 )
 event = st.plotly_chart(fig, width="stretch", on_select="rerun", key="front")
 st.plotly_chart(
-    go.Figure(
-        go.Parcoords(
-            line={"color": df["cost_index"], "colorscale": "Viridis"},
-            dimensions=[{"label": LABELS[k], "values": df[k]} for k in OBJECTIVES]
-            + [
-                {"label": "lever [mm]", "values": df["lever_length_m"] * 1e3},
-                {"label": "lowest seat [mm]", "values": df["seat_height_low_m"] * 1e3},
-            ],
-        )
+    parallel_coordinates_figure(
+        df,
+        [(k, LABELS[k], 1.0) for k in OBJECTIVES]
+        + [("lever_length_m", "lever [mm]", 1e3), ("seat_height_low_m", "lowest seat [mm]", 1e3)],
+        colour_by="cost_index",
     ),
     width="stretch",
 )
@@ -197,8 +198,7 @@ failed = failed_checks(ev)
     "every required check passes" if not failed else "failed: " + "; ".join(failed)
 )
 st.dataframe(checks_frame(ev), hide_index=True, width="stretch")
-for col, panel in zip(st.columns(3), ("force", "accel", "frequency")):
-    col.plotly_chart(envelope_figure(panel, ev.envelope, ev.requirements), width="stretch")
+st.plotly_chart(envelopes_figure(ev.envelope, ev.requirements), width="stretch", key="envelopes")
 st.download_button(
     "Download this design (YAML, with provenance)",
     yaml.safe_dump(trial_export(study, trial, cats, problem), sort_keys=False),

@@ -120,6 +120,70 @@ _ENVELOPE_PANELS = {
 }
 
 
+_COLOURS = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd")
+_DASHES = ("solid", "dash", "dot", "dashdot")
+
+
+def _envelope_traces(panel, envelope, name, others, axes: str = ""):
+    """The traces of one envelope panel as plain plotly dicts (``axes``: "" or "2", "3", ... for
+    a subplot's axes)."""
+    _, _, traces, _, scale = _ENVELOPE_PANELS[panel]
+    out = []
+    for dash, (nm, env) in zip(_DASHES, [(name, envelope), *(others or {}).items()]):
+        pos_mm = (np.asarray(env["seat_position_m"], dtype=float) * 1e3).tolist()
+        for (key, label), colour in zip(traces, _COLOURS):
+            out.append(
+                {
+                    "type": "scatter",
+                    "mode": "lines",
+                    "x": pos_mm,
+                    "y": (np.asarray(env[key], dtype=float) * scale).tolist(),
+                    "name": label if nm is None else f"{nm}: {label}",
+                    "line": {"dash": dash, "color": colour},
+                    "xaxis": "x" + axes,
+                    "yaxis": "y" + axes,
+                }
+            )
+    return out
+
+
+def _requirement_line(panel, requirements, axes: str = ""):
+    """The requirement as a dashed horizontal line across the panel, with its label."""
+    _, _, _, req_attr, scale = _ENVELOPE_PANELS[panel]
+    y = float(getattr(requirements, req_attr)) * scale
+    xref = f"x{axes} domain"
+    shape = {
+        "type": "line",
+        "xref": xref,
+        "yref": "y" + axes,
+        "x0": 0,
+        "x1": 1,
+        "y0": y,
+        "y1": y,
+        "line": {"dash": "dash", "color": "#444", "width": 1.5},
+    }
+    note = {
+        "text": "requirement",
+        "xref": xref,
+        "yref": "y" + axes,
+        "x": 1,
+        "y": y,
+        "xanchor": "right",
+        "yanchor": "bottom",
+        "showarrow": False,
+    }
+    return shape, note
+
+
+def _figure(spec: dict):
+    """A plotly Figure from a spec built here, without plotly's per-property validation (tens of
+    milliseconds a chart: the explorer redraws on every slider step). The tests validate every
+    such spec in full (``go.Figure(fig.to_dict())``)."""
+    import plotly.graph_objects as go
+
+    return go.Figure(spec, _validate=False)
+
+
 def envelope_figure(
     panel: str,
     envelope: dict,
@@ -133,61 +197,67 @@ def envelope_figure(
     ``requirements`` a :class:`~designspace.design.schema.Requirements`; ``others`` maps the
     names of designs to compare with to their envelopes (drawn dashed, same colours per trace).
     """
-    import plotly.graph_objects as go
-
-    title, y_title, traces, req_attr, scale = _ENVELOPE_PANELS[panel]
-    fig = go.Figure()
-    colours = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd")
-    for dash, (nm, env) in zip(
-        ("solid", "dash", "dot", "dashdot"), [(name, envelope), *(others or {}).items()]
-    ):
-        pos_mm = np.asarray(env["seat_position_m"], dtype=float) * 1e3
-        for (key, label), colour in zip(traces, colours):
-            y = np.asarray(env[key], dtype=float) * scale
-            fig.add_scatter(
-                x=pos_mm,
-                y=y,
-                name=label if nm is None else f"{nm}: {label}",
-                line={"dash": dash, "color": colour},
-            )
-    fig.add_hline(
-        y=getattr(requirements, req_attr) * scale, line_dash="dash", annotation_text="requirement"
+    title, y_title, _, _, _ = _ENVELOPE_PANELS[panel]
+    shape, note = _requirement_line(panel, requirements)
+    return _figure(
+        {
+            "data": _envelope_traces(panel, envelope, name, others),
+            "layout": {
+                "title": {"text": title},
+                "xaxis": {"title": {"text": "seat position from centre [mm]"}},
+                "yaxis": {"title": {"text": y_title}},
+                "shapes": [shape],
+                "annotations": [note],
+            },
+        }
     )
-    fig.update_layout(
-        title=title, xaxis_title="seat position from centre [mm]", yaxis_title=y_title
-    )
-    return fig
 
 
 def envelopes_figure(envelope: dict, requirements, name: str | None = None, others=None):
     """The three envelope panels (force, acceleration, drivetrain mode) side by side in one
     figure: one chart to redraw when a slider moves, instead of three."""
-    from plotly.subplots import make_subplots
-
     panels = ("force", "accel", "frequency")
-    fig = make_subplots(rows=1, cols=3, subplot_titles=[_ENVELOPE_PANELS[p][0] for p in panels])
-    for col, panel in enumerate(panels, start=1):
-        single = envelope_figure(panel, envelope, requirements, name=name, others=others)
-        for tr in single.data:
-            tr.legendgroup = tr.name
-            tr.showlegend = col == 1 or panel == "frequency"
-            fig.add_trace(tr, row=1, col=col)
-        req = _ENVELOPE_PANELS[panel]
-        fig.add_hline(
-            y=getattr(requirements, req[3]) * req[4],
-            line_dash="dash",
-            annotation_text="requirement",
-            row=1,
-            col=col,
+    gap = 0.07
+    width = (1 - gap * (len(panels) - 1)) / len(panels)
+    data, shapes, notes, layout = [], [], [], {}
+    for i, panel in enumerate(panels):
+        axes = "" if i == 0 else str(i + 1)
+        title, y_title = _ENVELOPE_PANELS[panel][:2]
+        for tr in _envelope_traces(panel, envelope, name, others, axes):
+            tr["legendgroup"] = tr["name"]
+            tr["showlegend"] = i == 0 or panel == "frequency"
+            data.append(tr)
+        shape, note = _requirement_line(panel, requirements, axes)
+        shapes.append(shape)
+        notes.append(note)
+        x0 = i * (width + gap)
+        layout[f"xaxis{axes}"] = {
+            "domain": [x0, x0 + width],
+            "anchor": "y" + axes,
+            "title": {"text": "seat position from centre [mm]"},
+        }
+        layout[f"yaxis{axes}"] = {"anchor": "x" + axes, "title": {"text": y_title}}
+        notes.append(  # the panel's title above it
+            {
+                "text": title,
+                "xref": "paper",
+                "yref": "paper",
+                "x": x0 + width / 2,
+                "y": 1.0,
+                "xanchor": "center",
+                "yanchor": "bottom",
+                "showarrow": False,
+                "font": {"size": 16},
+            }
         )
-        fig.update_xaxes(title_text="seat position from centre [mm]", row=1, col=col)
-        fig.update_yaxes(title_text=req[1], row=1, col=col)
-    fig.update_layout(
+    layout.update(
+        shapes=shapes,
+        annotations=notes,
         height=480,
         margin={"l": 60, "r": 20, "t": 60, "b": 130},
         legend={"orientation": "h", "y": -0.28, "x": 0},
     )
-    return fig
+    return _figure({"data": data, "layout": layout})
 
 
 def compare_checks_frame(evaluations: dict):
@@ -243,3 +313,75 @@ def checks_frame(evaluation):
 def failed_checks(evaluation) -> list[str]:
     """Names of the required checks an evaluation fails (for a banner)."""
     return [c.name for c in evaluation.checks if not c.passed and c.severity == "required"]
+
+
+def parallel_coordinates_figure(df, dimensions, colour_by: str, hover: str = "trial"):
+    """Parallel coordinates drawn as SVG lines (plotly's ``parcoords`` draws through WebGL, which
+    costs seconds in a browser without a GPU): one line per row of ``df``, each axis scaled to
+    its column's range with the range written at both ends, lines coloured by ``colour_by``
+    (Viridis) and the row's ``hover`` column shown on hover.
+
+    ``dimensions`` is a list of ``(column, label, scale)``: the axis shows ``column * scale``.
+    """
+    from plotly.colors import sample_colorscale
+
+    cols = [(c, label, s, np.asarray(df[c], dtype=float) * s) for c, label, s in dimensions]
+    spans = [(float(np.nanmin(v)), float(np.nanmax(v))) for *_, v in cols]
+    cv = np.asarray(df[colour_by], dtype=float)
+    lo_c, hi_c = float(np.nanmin(cv)), float(np.nanmax(cv))
+    where = (cv - lo_c) / (hi_c - lo_c) if hi_c > lo_c else np.zeros_like(cv)
+    colours = sample_colorscale("Viridis", np.clip(np.nan_to_num(where), 0, 1).tolist())
+    xs = list(range(len(cols)))
+    data = []
+    for i in range(len(df)):
+        ys, raw = [], []
+        for (_, _, _, v), (lo, hi) in zip(cols, spans):
+            ys.append(float((v[i] - lo) / (hi - lo)) if hi > lo else 0.5)
+            raw.append(f"{v[i]:.4g}")
+        data.append(
+            {
+                "type": "scatter",
+                "mode": "lines+markers",
+                "x": xs,
+                "y": ys,
+                "line": {"color": colours[i], "width": 2},
+                "marker": {"size": 5, "color": colours[i]},
+                "customdata": raw,
+                "name": f"{hover} {df[hover].iloc[i]}",
+                "hovertemplate": "%{customdata}<extra>%{fullData.name}</extra>",
+                "showlegend": False,
+            }
+        )
+    notes = []
+    for x, (_, _, _, _), (lo, hi) in zip(xs, cols, spans):
+        for y, val, anchor in ((0, lo, "top"), (1, hi, "bottom")):
+            notes.append(
+                {
+                    "x": x,
+                    "y": y,
+                    "text": f"{val:.4g}",
+                    "showarrow": False,
+                    "yanchor": anchor,
+                    "font": {"size": 11},
+                }
+            )
+    shapes = [
+        {"type": "line", "x0": x, "x1": x, "y0": 0, "y1": 1, "line": {"color": "#888"}} for x in xs
+    ]
+    layout = {
+        "xaxis": {
+            "tickvals": xs,
+            "ticktext": [label for _, label, _, _ in cols],
+            "range": [-0.3, len(cols) - 0.7],
+            "showgrid": False,
+            "zeroline": False,
+        },
+        "yaxis": {"visible": False, "range": [-0.12, 1.12]},
+        "shapes": shapes,
+        "annotations": notes,
+        "height": 420,
+        "margin": {"l": 30, "r": 30, "t": 40, "b": 60},
+        "title": {"text": f"The front on every objective (colour: {colour_by})"},
+        "hovermode": "closest",
+    }
+    return _figure({"data": data, "layout": layout})

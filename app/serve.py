@@ -1,0 +1,38 @@
+"""``make run``'s entry: compute what the pages' first visits need, then serve the dashboard.
+
+The models, plotly and the catalogues are imported and the ride sweep, the bump responses and the
+default identification example are computed (:func:`designspace.reporting.precompute.warm`) in
+this process before Streamlit starts in it, so that the server answers its health check only once
+a first visit no longer waits for them. Arguments are Streamlit's own (``--server.port 8501``).
+
+    python app/serve.py [streamlit options]
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+
+HOME = Path(__file__).resolve().parent / "Home.py"
+
+
+def main(argv: list[str]) -> None:
+    sys.path.insert(0, str(HOME.parent.parent))
+    from designspace.reporting.precompute import warm
+
+    t0 = time.perf_counter()
+    warm(lambda text: print(f"designspace: {text}", file=sys.stderr, flush=True))
+    print(
+        f"designspace: ready in {time.perf_counter() - t0:.1f} s; starting the dashboard",
+        file=sys.stderr,
+        flush=True,
+    )
+    from streamlit.web import cli
+
+    sys.argv = ["streamlit", "run", str(HOME), *argv]
+    cli.main()
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])

@@ -1,0 +1,120 @@
+"""What the dashboard's pages compute on a first visit, memoised in the process, and computed once
+before the server takes visitors (:func:`warm`, called by ``app/serve.py``, ``make run``'s entry).
+
+The pages call these functions (inside their own ``st.cache_*`` wrappers, which hand each session
+its own copy); the defaults here are the pages' widget defaults, so the first visit of the ride
+page and of the identification page finds its results already computed.
+"""
+
+from __future__ import annotations
+
+import functools
+import hashlib
+import tempfile
+import threading
+from collections import OrderedDict
+from pathlib import Path
+
+# the ride page's widget defaults (its road, speed, sweep size, rear input; its bump)
+RIDE_DEFAULTS = {"road": "C", "speed_m_s": 15.0, "n_q": 20, "correlation": "delay"}
+BUMP_DEFAULTS = {"height_m": 0.10, "frequency_Hz": 10.0, "q_reading": "per_g2"}
+EXAMPLE_DEFAULT = "(none)"  # the identification page's default virtual-rig case
+
+
+@functools.lru_cache(maxsize=32)
+def ride_sweep(road: str, speed_m_s: float, n_q: int, correlation: str):
+    """The comfort-stroke sweep (PAS, FAS, FASr) and its summary for one road and speed."""
+    from ..ride.model import ride_parameters
+    from ..ride.tradeoff import comfort_tradeoff, default_q_grid, tradeoff_summary
+
+    p = ride_parameters(speed_m_s=speed_m_s)
+    df = comfort_tradeoff(p, road, default_q_grid(n_q), correlation=correlation)
+    return df, tradeoff_summary(df, p, road)
+
+
+@functools.lru_cache(maxsize=32)
+def ride_bump(speed_m_s: float, height_m: float, frequency_Hz: float, q_reading: str):
+    """Time responses of the three seats to a cosine bump, at the paper's q values."""
+    from ..ride.control import PAPER_Q, controller_gain, q_from_paper
+    from ..ride.model import ride_parameters
+    from ..ride.scenarios import bump_scenario, simulate
+    from ..ride.tradeoff import PAPER_SEAT_DAMPING_N_S_M
+
+    p = ride_parameters(speed_m_s=speed_m_s)
+    sims = {}
+    for ctrl, q in (("PAS", None), ("FAS", PAPER_Q["FAS"]), ("FASr", PAPER_Q["FASr"])):
+        pp = p.with_(seat_damping_N_s_m=PAPER_SEAT_DAMPING_N_S_M[0]) if ctrl == "PAS" else p
+        K = controller_gain(pp, ctrl, None if q is None else q_from_paper(q, q_reading))
+        t, fr, rr = bump_scenario(pp, height_m, frequency_Hz=frequency_Hz)
+        sims[ctrl] = simulate(pp, K, t, fr, rr)
+    return sims
+
+
+@functools.lru_cache(maxsize=16)
+def virtual_rig_example(case: str):
+    """A virtual-rig log of one standard case (``"(none)"``: no effect), read into memory; its
+    files are written to a temporary folder that is removed at once."""
+    from ..identify.logs import read_log
+    from ..identify.virtual_rig import PAPER_DESIGN1_RIG, STANDARD_CASES, write_experiment
+
+    effects, exp, kw = (
+        ({}, "slow_sine", {"duration_s": 20.0}) if case == "(none)" else STANDARD_CASES[case][:3]
+    )
+    with tempfile.TemporaryDirectory(prefix="designspace-rig-") as d:
+        path = write_experiment(
+            Path(d) / f"{case.strip('()')}.csv", PAPER_DESIGN1_RIG, effects, experiment=exp, **kw
+        )
+        return read_log(path)
+
+
+def log_key(log) -> str:
+    """A log's content as a key: its columns, declared model and experiment (not its path)."""
+    h = hashlib.sha256()
+    for k in sorted(log.data):
+        h.update(k.encode())
+        h.update(log.data[k].tobytes())
+    h.update(repr(log.declared).encode() + log.experiment.encode())
+    return h.hexdigest()
+
+
+_IDENTIFIED: OrderedDict = OrderedDict()
+_IDENTIFIED_MAX = 8
+_LOCK = threading.Lock()
+
+
+def identified(log):
+    """The identification of one log (:func:`designspace.identify.selection.identify_logs`),
+    memoised on the log's content; the last eight are kept."""
+    from ..identify.selection import identify_logs
+
+    key = log_key(log)
+    with _LOCK:
+        if key in _IDENTIFIED:
+            _IDENTIFIED.move_to_end(key)
+            return _IDENTIFIED[key]
+    diag = identify_logs([log])
+    with _LOCK:
+        _IDENTIFIED[key] = diag
+        while len(_IDENTIFIED) > _IDENTIFIED_MAX:
+            _IDENTIFIED.popitem(last=False)
+    return diag
+
+
+def warm(progress=None) -> None:
+    """Import what the pages import and compute their first-visit results (the ride sweep and
+    bump at the page defaults, the default identification example). ``progress(text)`` is told
+    each stage."""
+    say = progress or (lambda _text: None)
+    say("importing the models and plotly")
+    import plotly.graph_objects  # noqa: F401
+
+    from ..catalogs import load_catalogs
+    from ..design import evaluate  # noqa: F401
+    from ..search import jobs  # noqa: F401
+
+    load_catalogs()
+    say("computing the ride page's sweep and bump")
+    ride_sweep(**RIDE_DEFAULTS)
+    ride_bump(RIDE_DEFAULTS["speed_m_s"], **BUMP_DEFAULTS)
+    say("identifying the default virtual-rig example")
+    identified(virtual_rig_example(EXAMPLE_DEFAULT))

@@ -1,0 +1,77 @@
+"""The envelope figures are built as plain plotly specs (no per-property validation, for speed):
+here every spec is validated in full, and the traces carry the evaluation's numbers."""
+
+from __future__ import annotations
+
+import numpy as np
+import plotly.graph_objects as go
+import pytest
+
+from designspace.catalogs import load_catalogs
+from designspace.constants import GRAVITY_M_S2
+from designspace.design.evaluate import evaluate
+from designspace.design.paper import DESIGNS_DIR
+from designspace.design.schema import load_design
+from designspace.reporting.figures import envelope_figure, envelopes_figure
+
+
+@pytest.fixture(scope="module")
+def evaluations():
+    cats = load_catalogs()
+    return [
+        evaluate(load_design(DESIGNS_DIR / f), None, cats)
+        for f in ("design1_scott_russell.yaml", "design2_kempe.yaml")
+    ]
+
+
+def test_envelope_specs_are_valid_plotly(evaluations):
+    e1, e2 = evaluations
+    for fig in [
+        envelopes_figure(e1.envelope, e1.requirements),
+        envelopes_figure(e1.envelope, e1.requirements, name="one", others={"two": e2.envelope}),
+        *(
+            envelope_figure(p, e1.envelope, e1.requirements)
+            for p in ("force", "accel", "frequency")
+        ),
+    ]:
+        go.Figure(fig.to_dict())  # raises on any invalid property
+
+
+def test_envelope_traces_carry_the_evaluation(evaluations):
+    e1, e2 = evaluations
+    fig = envelopes_figure(e1.envelope, e1.requirements, name="one", others={"two": e2.envelope})
+    d = go.Figure(fig.to_dict())
+    by_name = {(t.name, t.xaxis): t for t in d.data}
+    # the acceleration panel (second axes) in g, the positions in mm
+    acc = by_name[("one: max torque", "x2")]
+    np.testing.assert_allclose(acc.y, np.asarray(e1.envelope["accel_max_m_s2"]) / GRAVITY_M_S2)
+    np.testing.assert_allclose(acc.x, np.asarray(e1.envelope["seat_position_m"]) * 1e3)
+    other = by_name[("two: max torque", "x")]
+    assert other.line.dash == "dash"
+    np.testing.assert_allclose(other.y, e2.envelope["force_max_N"])
+    # one requirement line per panel at the requirement's value
+    ys = sorted(s.y0 for s in d.layout.shapes)
+    req = e1.requirements
+    expected = sorted([req.seat_force_N, req.seat_accel_m_s2 / GRAVITY_M_S2, req.bandwidth_Hz])
+    np.testing.assert_allclose(ys, expected)
+    # three panels side by side, not overlapping
+    doms = [d.layout[k].domain for k in ("xaxis", "xaxis2", "xaxis3")]
+    assert all(a[1] < b[0] for a, b in zip(doms, doms[1:]))
+
+
+def test_parallel_coordinates_scale_each_axis_to_its_range():
+    import pandas as pd
+
+    from designspace.reporting.figures import parallel_coordinates_figure
+
+    df = pd.DataFrame({"trial": [3, 7, 9], "mass": [10.0, 20.0, 15.0], "lever_m": [0.2, 0.3, 0.1]})
+    fig = parallel_coordinates_figure(
+        df, [("mass", "mass [kg]", 1.0), ("lever_m", "lever [mm]", 1e3)], colour_by="mass"
+    )
+    d = go.Figure(fig.to_dict())  # a valid plotly spec
+    assert [t.name for t in d.data] == ["trial 3", "trial 7", "trial 9"]
+    np.testing.assert_allclose([t.y for t in d.data], [[0, 0.5], [1, 1], [0.5, 0]])
+    assert d.data[0].customdata[1] == "200"  # the axis in the scaled unit (mm)
+    texts = {a.text for a in d.layout.annotations}
+    assert {"10", "20", "100", "300"} <= texts  # each axis's range at its ends
+    assert d.data[0].line.color != d.data[1].line.color  # coloured by the column
