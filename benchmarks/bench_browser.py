@@ -1,7 +1,9 @@
 """Dashboard speed measured in a real browser (headless Chromium through Playwright): each page's
 first load (navigation until its charts are drawn and the app is idle) and the design explorer's
-re-render after one step of the lever slider (key press until the chart shows the new design).
-Prints min and median over several runs; writes benchmarks/results/browser.json.
+re-render after one step of the lever slider (key press until the chart shows the new design),
+beside the same step on a page that holds nothing but a slider and its value as text (what
+Streamlit itself costs in this browser: the floor under any page). Prints min and median over
+several runs; writes benchmarks/results/browser.json.
 
     python benchmarks/bench_browser.py [--runs 5]
 """
@@ -58,6 +60,61 @@ def _slider_step(page):
     return time.perf_counter() - t0
 
 
+FLOOR_PAGE = """import streamlit as st
+v = st.sidebar.slider("Lever length [mm]", 100.0, 400.0, 200.0, 1.0)
+st.markdown(f"**value {v}**")
+"""
+
+
+def _floor_steps(chromium: str, folder: Path, runs: int) -> list[float]:
+    """The slider step on a page with only a slider and a text (Streamlit's own round trip)."""
+    import socket
+    import subprocess
+    import urllib.request
+
+    from playwright.sync_api import sync_playwright
+
+    script = folder / "floor.py"
+    script.write_text(FLOOR_PAGE)
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    exe = str(Path(sys.executable).parent / "streamlit")
+    cmd = [exe, "run", str(script), "--server.headless", "true", "--server.port", str(port)]
+    cmd += ["--browser.gatherUsageStats", "false"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    base, out = f"http://127.0.0.1:{port}", []
+    try:
+        for _ in range(240):
+            try:
+                with urllib.request.urlopen(f"{base}/_stcore/health", timeout=2):
+                    break
+            except OSError:
+                time.sleep(0.5)
+        with sync_playwright() as pw:
+            b = pw.chromium.launch(executable_path=chromium, args=["--no-sandbox"])
+            page = b.new_page(viewport={"width": 1400, "height": 1800})
+            page.goto(base)
+            page.wait_for_selector("text=value", timeout=120_000)
+            page.wait_for_timeout(1000)
+            for _ in range(3 * runs):
+                before = page.locator("strong").first.inner_text()
+                page.locator("[data-testid='stSidebar'] input[type='range']").first.focus()
+                t0 = time.perf_counter()
+                page.keyboard.press("ArrowRight")
+                page.wait_for_function(
+                    "(old) => document.querySelector('strong').innerText !== old", arg=before
+                )
+                page.wait_for_function(IDLE, timeout=60_000)
+                out.append(time.perf_counter() - t0)
+                page.wait_for_timeout(300)
+            b.close()
+    finally:
+        proc.terminate()
+        proc.wait(timeout=30)
+    return out
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--runs", type=int, default=5)
@@ -96,6 +153,7 @@ def main() -> int:
         "first_load_new_server": {p: stats(v) for p, v in first.items()},
         "load_again": {p: stats(v) for p, v in warm.items()},
         "explorer_slider_step": stats(slider),
+        "streamlit_floor_slider_step": stats(_floor_steps(chromium, tmp, args.runs)),
     }
     res = ROOT / "benchmarks" / "results" / "browser.json"
     res.parent.mkdir(exist_ok=True)

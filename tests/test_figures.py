@@ -75,3 +75,17 @@ def test_parallel_coordinates_scale_each_axis_to_its_range():
     texts = {a.text for a in d.layout.annotations}
     assert {"10", "20", "100", "300"} <= texts  # each axis's range at its ends
     assert d.data[0].line.color != d.data[1].line.color  # coloured by the column
+
+
+def test_display_points_keep_every_peak():
+    from designspace.reporting.figures import display_points
+
+    t = np.linspace(0, 10, 20001)
+    y = np.sin(2 * np.pi * 3 * t) * np.exp(-0.2 * t)
+    y[12345] = 5.0  # a one-sample spike
+    xs, ys = display_points(t, y, 1000)
+    assert len(xs) <= 1002 and np.all(np.diff(xs) > 0)
+    assert ys.max() == 5.0 and ys.min() == y.min()
+    # short series are drawn as they are
+    xs, ys = display_points(t[:50], y[:50], 1000)
+    np.testing.assert_array_equal(ys, y[:50])

@@ -56,7 +56,11 @@ PAPER_DESIGN1_RIG = {
 }
 
 
-def _truth(declared: Mapping[str, Any], effects: Mapping[str, Mapping[str, float]]):
+def _truth(
+    declared: Mapping[str, Any],
+    effects: Mapping[str, Mapping[str, float]],
+    default_sigma0: float = 2.0e4,
+):
     e = {k: dict(v) for k, v in (effects or {}).items()}
 
     def g(name, key, default):
@@ -77,7 +81,7 @@ def _truth(declared: Mapping[str, Any], effects: Mapping[str, Mapping[str, float
         "delta": g("stribeck", "exponent", 2.0),
         "Fj": g("position_friction", "seat_friction_N", 0.0),
         "b": g("viscous", "viscous_Nm_s_rad", 0.0),
-        "sigma0": g("presliding", "sigma0_Nm_rad", 2.0e4),
+        "sigma0": g("presliding", "sigma0_Nm_rad", default_sigma0),
         "Acog": g("cogging", "amplitude_Nm", 0.0),
         "ncog": g("cogging", "periods_per_rev", 1.0),
         "phcog": g("cogging", "phase_rad", 0.0),
@@ -158,17 +162,24 @@ def simulate_experiment(
     speed_noise_rad_s: float = 0.005,
     torque_noise_Nm: float = 0.0,
     waveform: str = "sine",
+    encoder_counts: float = ENCODER_COUNTS,
+    torque_max_Nm: float = 14.2,
+    default_sigma0_Nm_rad: float = 2.0e4,
 ) -> dict[str, np.ndarray]:
     """Run one experiment and return the logged columns (SI).
 
     ``waveform`` shapes the position reference of the sine-type experiments: ``sine`` (at
     ``frequency_Hz``), ``multisine`` (``frequency_Hz`` and its 3rd and 7th harmonics, amplitudes
     1, 1/3, 1/7) or ``chirp`` (a sweep from ``frequency_Hz`` to 10 times it over the log).
-    ``torque_noise_Nm`` adds white noise of that RMS to the logged torque.
+    ``torque_noise_Nm`` adds white noise of that RMS to the logged torque. ``encoder_counts``
+    (per revolution), ``torque_max_Nm`` (the drive's limit) and ``default_sigma0_Nm_rad`` (the
+    drivetrain's presliding stiffness when no presliding effect is injected) size the drive: a
+    linear axis (:func:`write_experiment`) runs through the same equations with its position as
+    the angle and its force as the torque.
     """
     if waveform not in WAVEFORMS:
         raise ValueError(f"waveform {waveform!r} is not one of {', '.join(WAVEFORMS)}")
-    tr = _truth(declared, effects or {})
+    tr = _truth(declared, effects or {}, default_sigma0_Nm_rad)
     kin = _Kinematics(declared, tr["L"])
     k = kin.k
     rng = np.random.default_rng(seed)
@@ -187,12 +198,12 @@ def simulate_experiment(
     )
     wc = 250.0
     Kv, Ti, Kp = Jm * wc, 4.0 / wc, wc / 6.0
-    tau_max = 7.1 * 2
+    tau_max = torque_max_Nm
     locked = experiment == "locked"
     delay_n = int(round(tr["delay"] / dt))
     buf = [0.0] * delay_n  # dead time in substeps (empty buffer: no delay)
     th, w, alpha, F, integ, s_gap = 0.0, 0.0, 0.0, 0.0, 0.0, 1.0
-    q = 2 * math.pi / ENCODER_COUNTS
+    q = 2 * math.pi / encoder_counts
     out = {
         c: np.empty(n)
         for c in (
@@ -318,6 +329,8 @@ def write_experiment(
     """Simulate and write ``path`` (.csv) and its sidecar; ``declared`` defaults to Design 1 on the
     rig."""
     declared = dict(declared or PAPER_DESIGN1_RIG)
+    if get_mechanism(declared["mechanism"]).axis_log:
+        return _write_axis_experiment(path, declared, effects, experiment, description, **kw)
     data = simulate_experiment(declared, effects, experiment=experiment, **kw)
     excitation = {"kind": "none"}
     if experiment in ("slow_sine", "spring", "presliding", "free"):
@@ -339,6 +352,78 @@ def write_experiment(
         "declared": declared,
     }
     return write_log(path, data, sidecar)
+
+
+# ----------------------------------------------------------------------------- linear axis
+# An EMPS-like axis (../shared/data/emps/README: a carriage of about 90 kg on a ball screw,
+# horizontal, position quantum 5e-8 m), declared as a linear-axis log declares it (rig-log-format.md,
+# "Linear axes and logs from elsewhere"); the numbers are of that size, not the benchmark's own.
+LINEAR_AXIS_RIG = {
+    "mechanism": "linear_axis",
+    "moving_mass_kg": 90.0,
+    "gravity_along_axis_m_s2": 0.0,
+    "coulomb_friction_N": 0.0,
+    "viscous_N_s_m": 0.0,
+    "force_gain": 1.0,
+}
+AXIS_POSITION_QUANTUM_M = 5e-8
+# what the axis's drive and experiments look like (forces in N, positions in m, speeds in m/s)
+AXIS_OPTIONS = {
+    "encoder_counts": 2 * math.pi / AXIS_POSITION_QUANTUM_M,
+    "torque_max_Nm": 800.0,
+    "default_sigma0_Nm_rad": 1.0e7,  # presliding within ~2 um when none is injected
+    "amplitude_rad": 0.10,  # sine amplitude: 0.1 m
+    "speed_rad_s": 0.2,  # speed steps: 0.2 m/s
+}
+
+
+def _axis_as_drive(axis: Mapping[str, Any]) -> dict[str, Any]:
+    """A linear axis as the simulator's ratio-1 drive: 1 m of travel per rad (a lead of 2 pi m),
+    the moving mass as the seat mass, the force gain as the torque constant."""
+    return {
+        "mechanism": axis["mechanism"],
+        "lever_length_m": 1e3,
+        "central_height_m": 1.0,
+        "screw_lead_m": 2 * math.pi,
+        "carrier_mass_kg": 0.0,
+        "seat_mass_kg": float(axis["moving_mass_kg"]),
+        "drive_inertia_kg_m2": 1e-9,
+        "torque_constant": float(axis["force_gain"]),
+        "spring_stiffness_N_m": float(axis.get("spring_stiffness_N_m", 0.0)),
+        "spring_preload_N": float(axis.get("spring_preload_N", 0.0)),
+        "coulomb_friction_Nm": float(axis["coulomb_friction_N"]),
+        "gravity_m_s2": float(axis["gravity_along_axis_m_s2"]),
+    }
+
+
+def _write_axis_experiment(path, axis, effects, experiment, description, **kw) -> Path:
+    """A linear-axis log: time, axis position, force and the position reference, with the
+    axis's sidecar (declared moving mass, friction, force gain; the position quantum)."""
+    opts = {**AXIS_OPTIONS, **kw}
+    data = simulate_experiment(_axis_as_drive(axis), effects, experiment=experiment, **opts)
+    cols = {
+        "time_s": data["time_s"],
+        "axis_position_m": data["motor_angle_rad"],
+        "force_N": data["torque_ref_Nm"],
+        "axis_position_ref_m": data["angle_ref_rad"],
+    }
+    excitation = {"kind": "none"}
+    if experiment in ("slow_sine", "free"):
+        kind = opts.get("waveform", "sine")
+        excitation = {"kind": kind, "base_frequency_Hz": opts.get("frequency_Hz", 0.05)}
+    elif experiment == "speed_step":
+        excitation = {"kind": "step", "speed_m_s": opts["speed_rad_s"]}
+    sidecar = {
+        "experiment": experiment,
+        "description": description or f"virtual rig, linear axis: {experiment}",
+        "excitation": excitation,
+        "declared": dict(axis),
+        "sensors": {
+            "encoder_counts_per_rev": float(opts["encoder_counts"]),
+            "seat_position_resolution_m": AXIS_POSITION_QUANTUM_M,
+        },
+    }
+    return write_log(path, cols, sidecar)
 
 
 W_PER_100RPM = 100 * 2 * math.pi / 60

@@ -33,6 +33,29 @@ def tradeoff_figure(df, measure: str = "rms_seat_accel_m_s2"):
     return fig
 
 
+DISPLAY_POINTS = 600  # a time response is drawn with at most this many points per trace
+
+
+def display_points(x, y, max_points: int = DISPLAY_POINTS):
+    """``(x, y)`` thinned for drawing, keeping every bucket's minimum and maximum in time order,
+    so that no peak of the response is lost (min-max decimation); short series pass unchanged."""
+    x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+    n = len(y)
+    if n <= max_points:
+        return x, y
+    buckets = max(1, max_points // 2)
+    edges = np.linspace(0, n, buckets + 1).astype(int)
+    idx = []
+    for lo, hi in zip(edges[:-1], edges[1:]):
+        if hi <= lo:
+            continue
+        seg = y[lo:hi]
+        a, b = lo + int(np.argmin(seg)), lo + int(np.argmax(seg))
+        idx.extend(sorted({a, b}))
+    idx = np.asarray(sorted(set(idx + [0, n - 1])))
+    return x[idx], y[idx]
+
+
 def scenario_figure(sims: dict):
     """The eight panels of the paper's Figures 4-5 for several controllers (``{name:
     DataFrame}``)."""
@@ -51,9 +74,10 @@ def scenario_figure(sims: dict):
     fig = make_subplots(rows=4, cols=2, subplot_titles=[p[1] for p in panels])
     for j, (name, df) in enumerate(sims.items()):
         for i, (col, _) in enumerate(panels):
+            xs, ys = display_points(df["time_s"], df[col])
             fig.add_scatter(
-                x=df["time_s"],
-                y=df[col],
+                x=xs,
+                y=ys,
                 name=name,
                 legendgroup=name,
                 showlegend=(i == 0),
