@@ -18,6 +18,11 @@ def test_home_page_lists_designs_and_checks():
     assert set(table["design file"]) == {p.name for p in (ROOT / "designs").glob("*.yaml")}
     checks = at.dataframe[1].value
     assert "spindle load factor C_dyn / F_act,req" in set(checks["name"])
+    other = [o for o in at.selectbox[0].options if o != at.selectbox[0].value][0]
+    at.selectbox[0].set_value(other).run()  # another design: its own checks
+    assert not at.exception, at.exception
+    assert at.subheader[1].value.endswith(other)
+    assert not at.dataframe[1].value["value"].equals(checks["value"])
 
 
 @pytest.mark.slow
@@ -70,6 +75,46 @@ def test_ride_page():
     rougher = json.loads(at.json[0].value)
     assert rougher["road_class"] == "D"
     assert rougher["best_passive"]["rms_stroke_m"] > summary["best_passive"]["rms_stroke_m"]
+
+
+def test_ride_requirements_go_to_the_explorer():
+    """The ride page derives requirements from its bump (the CLI's function); one click puts them
+    in the session, and the explorer then checks against them, and can return to Table 1."""
+    from designspace.catalogs import load_catalogs
+    from designspace.design.evaluate import evaluate
+    from designspace.design.schema import load_design, requirements_from_dict
+    from designspace.reporting.figures import failed_checks
+
+    at = AppTest.from_file(str(ROOT / "app" / "pages" / "2_Ride_comfort.py"), default_timeout=120)
+    at.run()
+    table = next(d.value for d in at.dataframe if "paper's Table 1" in d.value.columns)
+    assert (
+        len(table) == 5
+        and table["derived (peak x 1.25)"].str.endswith(("mm", "m/s", "m/s^2", "N")).all()
+    )
+    at.button[0].click().run()
+    assert not at.exception, at.exception
+    req = at.session_state["requirements"]
+    assert req["source"].startswith("ride page: FASr")
+    fas = at.radio[0].set_value("FAS").run()
+    assert not fas.exception
+    at.button[0].click().run()
+    assert at.session_state["requirements"]["source"].startswith("ride page: FAS ")
+    req = at.session_state["requirements"]
+
+    ex = AppTest.from_file(str(ROOT / "app" / "pages" / "1_Design_explorer.py"), default_timeout=60)
+    ex.session_state["requirements"] = req
+    ex.run()
+    assert not ex.exception, ex.exception
+    assert req["source"] in ex.info[0].value
+    design = load_design(ROOT / "designs" / "design1_scott_russell.yaml")
+    design = design.model_copy(update={"name": design.name + "_edited"})
+    expected = failed_checks(evaluate(design, requirements_from_dict(req), load_catalogs()))
+    banner = (ex.warning or ex.success)[0].value
+    assert f"{len(expected)} required check(s) failed" in banner
+    assert all(name in banner for name in expected)
+    ex.button[0].click().run()  # back to the paper's Table 1
+    assert "requirements" not in ex.session_state and not ex.info
 
 
 def test_identification_page_with_a_virtual_rig_log():

@@ -11,7 +11,7 @@ import yaml
 from designspace.catalogs import load_catalogs
 from designspace.design.evaluate import evaluate
 from designspace.design.export import export_dict
-from designspace.design.schema import design_from_dict, load_design
+from designspace.design.schema import design_from_dict, load_design, requirements_from_dict
 from designspace.errors import DesignspaceError
 from designspace.reporting.figures import (
     checks_frame,
@@ -82,12 +82,30 @@ compare = sb.selectbox(
 
 
 @st.cache_data(max_entries=64)
-def _evaluate(design_json: str):
-    """Evaluation cached on the frozen design values (the JSON of the validated design)."""
+def _evaluate(design_json: str, requirements_json: str | None = None):
+    """Evaluation cached on the frozen design values (the JSON of the validated design) and the
+    requirements (None: the paper's Table 1)."""
     import json
 
     d = design_from_dict(json.loads(design_json), "edited design")
-    return d, evaluate(d, None, cats)
+    req = (
+        None
+        if requirements_json is None
+        else requirements_from_dict(json.loads(requirements_json), "the ride page's requirements")
+    )
+    return d, evaluate(d, req, cats)
+
+
+ride_req = st.session_state.get("requirements")
+req_json = None
+if ride_req:
+    import json
+
+    req_json = json.dumps(ride_req, sort_keys=True)
+    st.info(f"Requirements: {ride_req.get('source', 'from the ride page')}.")
+    if st.button("Back to the paper's Table 1"):
+        del st.session_state["requirements"]
+        st.rerun()
 
 
 @st.cache_data(max_entries=64)
@@ -102,13 +120,13 @@ def _export_yaml(design_json: str) -> str:
 try:
     checked = design_from_dict(base, "edited design")
     with st.spinner("Evaluating"):
-        design, ev = _evaluate(checked.model_dump_json())
+        design, ev = _evaluate(checked.model_dump_json(), req_json)
         other = None
         if compare != "nothing":
             ref = design_from_dict(
                 _bundled(compare, (ROOT / "designs" / compare).stat().st_mtime_ns), compare
             )
-            other = (ref.name, _evaluate(ref.model_dump_json())[1])
+            other = (ref.name, _evaluate(ref.model_dump_json(), req_json)[1])
 except DesignspaceError as exc:
     st.error(str(exc))
     st.stop()

@@ -4,10 +4,12 @@ from __future__ import annotations
 
 import streamlit as st
 
+from designspace.design.schema import load_requirements
 from designspace.reporting import precompute
 from designspace.reporting.figures import scenario_figure, tradeoff_figure
 from designspace.reporting.glossary import tip
 from designspace.ride.model import ride_parameters
+from designspace.ride.scenarios import requirements_from_simulations
 
 RIDE, BUMP = precompute.RIDE_DEFAULTS, precompute.BUMP_DEFAULTS
 
@@ -128,3 +130,49 @@ def _bump(speed, height, freq, scaling):
 with st.spinner("Simulating"):
     sims = _bump(speed, height, freq, scaling)
 st.plotly_chart(scenario_figure(sims), width="stretch")
+
+st.subheader("Actuator requirements from this bump")
+RESERVE = 1.25
+ctrl = st.radio(
+    "For the seat", ["FASr", "FAS"], horizontal=True, help=tip("FAS", "FASr"), key="req_ctrl"
+)
+derived, peaks = requirements_from_simulations(
+    {ctrl: sims[ctrl]},
+    RESERVE,
+    source=f"ride page: {ctrl} on a {height * 100:g} cm, {freq:g} Hz bump at {speed:g} m/s "
+    f"(q read as {scaling})",
+)
+table1 = load_requirements(None)
+def _value(v, scale, unit):
+    return "-" if v is None else f"{v * scale:.4g} {unit}"
+
+
+REQ_ROWS = [  # field, label, unit, scale
+    ("stroke_m", "stroke (peak to peak)", "mm", 1e3),
+    ("seat_speed_m_s", "seat speed", "m/s", 1.0),
+    ("seat_accel_m_s2", "seat acceleration", "m/s^2", 1.0),
+    ("seat_force_N", "seat force", "N", 1.0),
+    ("seat_force_rms_N", "RMS seat force", "N", 1.0),
+]
+st.dataframe(
+    [
+        {
+            "requirement": label,
+            f"derived (peak x {RESERVE:g})": _value(getattr(derived, f), k, unit),
+            "paper's Table 1": _value(getattr(table1, f), k, unit),
+        }
+        for f, label, unit, k in REQ_ROWS
+    ],
+    hide_index=True,
+    width="stretch",
+)
+st.caption(
+    "`designspace requirements --from-ride` derives them from several bumps and a stochastic "
+    "road as well (docs/ride.md)."
+)
+if st.button("Use these requirements in the explorer and the search", type="primary"):
+    st.session_state["requirements"] = derived.model_dump(mode="json")
+    st.success(
+        "The design explorer now checks designs against these requirements, and a new study on "
+        "the search page uses them (each page can return to the paper's Table 1)."
+    )

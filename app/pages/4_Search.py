@@ -16,7 +16,7 @@ from designspace.catalogs import load_catalogs
 from designspace.design.evaluate import evaluate
 from designspace.design.schema import requirements_from_dict
 from designspace.errors import DesignspaceError
-from designspace.files import load_yaml_text
+from designspace.files import atomic_write_text, load_yaml_text
 from designspace.reporting.figures import (
     checks_frame,
     envelopes_figure,
@@ -68,16 +68,28 @@ with sb.expander("Start a new study", expanded=not studies):
     trials = st.number_input("Trials", min_value=10, max_value=20000, value=300, step=50)
     seed = st.number_input("Seed", min_value=0, max_value=10**6, value=0)
     up = st.file_uploader("Requirements (YAML; default: the paper's Table 1)", type=["yaml", "yml"])
+    ride_req = st.session_state.get("requirements")
+    if ride_req and up is None:
+        st.caption(f"Requirements: {ride_req.get('source', 'from the ride page')}.")
+        if st.button("Use the paper's Table 1 instead"):
+            del st.session_state["requirements"]
+            st.rerun()
     if st.button("Start study", type="primary"):
         req_path = None
         try:
+            data = None
             if up is not None:
                 data = load_yaml_text(up.getvalue().decode("utf-8"))
                 requirements_from_dict(data, up.name)  # a one-line error naming the upload
+            elif ride_req:
+                data = requirements_from_dict(ride_req, "the ride page's requirements").model_dump(
+                    mode="json", exclude_none=True
+                )
+            if data is not None:
                 store = ROOT / ".designspace" / "requirements"
                 store.mkdir(parents=True, exist_ok=True)
                 req_path = store / f"{name}.yaml"
-                req_path.write_text(yaml.safe_dump(data))
+                atomic_write_text(req_path, yaml.safe_dump(data))
             jobs.launch(
                 url, name, int(trials), seed=int(seed), mechanism=mech, requirements_path=req_path
             )

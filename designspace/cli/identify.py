@@ -68,7 +68,7 @@ def cmd_identify(args) -> int:
     from ..reporting.identification_report import write_report
 
     logs = _windowed([read_log(p) for p in args.logs], args.time_window)
-    diag = identify_logs(logs, _effect_list(args.effects))
+    diag = identify_logs(logs, _effect_list(args.effects), selection=args.selection)
     js = contract_json(diag)
     _warn(js["warnings"])
     if args.report:
@@ -259,6 +259,14 @@ def register(sub) -> None:
         default=None,
         metavar="A,B,...",
         help="consider only these effects of the library (say, a reference model's terms)",
+    )
+    p.add_argument(
+        "--selection",
+        default="greedy",
+        choices=["greedy", "convex"],
+        help="how effects are chosen: forward by held-out gain (greedy, the default) or a "
+        "group-lasso path chosen by blocked cross-validation (convex); docs/stress-test.md "
+        "compares them",
     )
     p.set_defaults(func=cmd_identify)
     p = sub.add_parser("validate", help="apply a fitted model to another log, without refitting")

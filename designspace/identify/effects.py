@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -55,6 +55,9 @@ class Effect:
     # physical effect is invented to explain it) but is reported as unexplained residual, never
     # as an effect, and never saved in a model
     nuisance: bool = False
+    # physical bounds on the coefficients of the columns, [(low, high)] with None for no bound,
+    # from the declared model (the convex selection constrains its path with them)
+    bounds: Callable[[Context], Sequence[tuple[float | None, float | None]]] | None = None
 
     def grid(self, c: Context) -> Sequence[float]:
         return tuple(self.nonlinear(c)) if callable(self.nonlinear) else tuple(self.nonlinear or ())
@@ -182,6 +185,15 @@ def _stribeck_columns(c, nl):
 
 def _stribeck_params(p, nl, c):
     return {"static_extra_Nm": p[0], "stribeck_speed_rad_s": nl}
+
+
+_K_RIG = nut_travel_per_motor_angle_m(0.010)  # the rig's 10 mm lead, where the grid was set
+
+
+def _stribeck_grid(c: Context):
+    """Stribeck speeds from 0.3 to 30 rad/s on the rig's 10 mm lead, i.e. 0.5 to 48 mm/s at the
+    nut; the same nut speeds on another lead or on a linear axis (1 m per rad: 0.5 to 48 mm/s)."""
+    return tuple(np.geomspace(0.3, 30, 13) * (_K_RIG / _k(c)))
 
 
 def _stribeck_valid(q):
@@ -395,7 +407,7 @@ register_effect(
         "a speed-sign step that decays as the speed rises",
         _stribeck_columns,
         _stribeck_params,
-        nonlinear=tuple(np.geomspace(0.3, 30, 13)),
+        nonlinear=_stribeck_grid,
         refine=True,
         valid=_stribeck_valid,
     )
@@ -558,3 +570,25 @@ register_effect(
         edge_ok=True,
     )
 )
+
+
+# ----------------------------------------------------------------------------- physical bounds
+def _declared_inertia(c: Context) -> float:
+    d = c.log.declared
+    return d.seat_mass_kg if get_mechanism(d.mechanism).axis_log else d.drive_inertia_kg_m2
+
+
+_BOUNDS = {
+    # a friction level or a mass never below zero in total; a Stribeck excess and a joint
+    # friction are positive; the torque constant's correction keeps K_m positive
+    "coulomb": lambda c: [(-_declared_coulomb(c), None)],
+    "viscous": lambda c: [(-c.log.declared.viscous_Nm_s_rad, None)],
+    "stribeck": lambda c: [(0.0, None)],
+    "position_friction": lambda c: [(0.0, None)],
+    "torque_constant": lambda c: [(-0.99, None)],
+    "inertia": lambda c: [(-_declared_inertia(c), None)],
+    "payload": lambda c: [(-c.log.declared.seat_mass_kg, None)],
+    "spring": lambda c: [(-c.log.declared.spring_stiffness_N_m, None), (None, None)],
+}
+for _name, _fn in _BOUNDS.items():
+    EFFECTS[_name] = replace(EFFECTS[_name], bounds=_fn)

@@ -66,6 +66,7 @@ def contract_json(diag: Diagnosis) -> dict:
         "unexplained_residual": bool(diag.unexplained),
         "residual_note": diag.residual_note,
         "warnings": list(diag.warnings),
+        "selection": diag.selection,
     }
 
 

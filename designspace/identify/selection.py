@@ -51,6 +51,7 @@ class Diagnosis:
     residual_note: str = ""
     residuals_after: dict = field(default_factory=dict)
     warnings: list[str] = field(default_factory=list)  # plausibility warnings on the logs
+    selection: str = "greedy"  # the selection method (:data:`SELECTIONS`)
 
 
 def _blocks(n: int):
@@ -151,19 +152,39 @@ def _best_nl(prob: Problem, effect: Effect, base_X, base_fixed):
     if effect.prescreen is not None:
         grid = effect.prescreen(prob, base_X, base_fixed, grid, tr)
 
-    # the training rows once: each grid value then only builds its own columns on them
+    # the training rows once, and their normal equations: each grid value then only adds its own
+    # column's products (the base's X'X is not rebuilt 20 to 70 times over 40 000 rows)
     Xb = None if base_X is None else base_X[tr]
     yb = (prob.y - base_fixed)[tr]
+    G0 = None if Xb is None else Xb.T @ Xb
+    b0 = None if Xb is None else Xb.T @ yb
+    yy = float(yb @ yb)
+
+    def ols_sse(G, b, y_sq, X, y):
+        """Residual sum of squares of the least-squares fit, from its normal equations
+        (``y'y - b' coef``), or through lstsq on the rows when they are ill-conditioned."""
+        try:
+            if np.linalg.cond(G) < 1e10:
+                return y_sq - float(b @ np.linalg.solve(G, b))
+        except np.linalg.LinAlgError:
+            pass
+        coef, *_ = np.linalg.lstsq(X, y, rcond=None)
+        r = y - X @ coef
+        return float(r @ r)
 
     def train_sse(v):
         col = prob.columns(effect, v)[tr]
         if effect.fixed:
-            X, y = Xb, yb - col[:, 0]
-        else:
-            X, y = (col if Xb is None else np.column_stack([Xb, col])), yb
-        coef = prob.solve(X, y, None) if X is not None else np.zeros(0)
-        r = y - (X @ coef if coef.size else 0.0)
-        return float(np.sum(r**2))
+            y = yb - col[:, 0]
+            if Xb is None:
+                return float(y @ y)
+            return ols_sse(G0, b0 - Xb.T @ col[:, 0], float(y @ y), Xb, y)
+        if Xb is None:
+            return ols_sse(col.T @ col, col.T @ yb, yy, col, yb)
+        cross = Xb.T @ col
+        G = np.block([[G0, cross], [cross.T, col.T @ col]])
+        b = np.concatenate([b0, col.T @ yb])
+        return ols_sse(G, b, yy, np.column_stack([Xb, col]), yb)
 
     scores = [train_sse(v) for v in grid]
     i = int(np.argmin(scores))
@@ -352,12 +373,22 @@ def _parsimonious(trials, prob):
     return min(close, key=lambda t: (n_params(t), -t[0]))
 
 
-def _diagnose_channel(ctxs, channel, names, diag):
-    prob = Problem(ctxs, channel)
-    if not prob.ctxs:
-        return None
-    key = "torque_rms_Nm" if channel == "torque" else "position_rms_m"
-    diag.before[key] = _rms(prob.y[prob.mask])
+@dataclass
+class Selection:
+    """What a selection method returns for one channel: the accepted effects (each with its
+    nonlinear parameter) and, for the report, every candidate's held-out gain on its own, in the
+    last round it was tried and when it was accepted."""
+
+    accepted: list
+    first_round: dict[str, float] = field(default_factory=dict)
+    round_gain: dict[str, float] = field(default_factory=dict)
+    last_gain: dict[str, float] = field(default_factory=dict)
+    last_nl: dict[str, float | None] = field(default_factory=dict)
+
+
+def select_greedy(prob: Problem, pool: list[Effect]) -> Selection:
+    """Forward selection by held-out gain (ties to the simpler effect, :func:`_parsimonious`),
+    stopped at the sensor floor, then backward elimination."""
     accepted: list[tuple[Effect, float | None]] = []
     base_X, base_fixed = None, np.zeros_like(prob.y)
     base_sse = prob.cv_sse(base_X, base_fixed)
@@ -365,10 +396,6 @@ def _diagnose_channel(ctxs, channel, names, diag):
     round_gain: dict[str, float] = {}  # held-out gain of each accepted effect when it was added
     last_gain: dict[str, float] = {}  # held-out gain in the last round a candidate was tried
     last_nl: dict[str, float | None] = {}  # its nonlinear parameter then
-    mech = get_mechanism(prob.ctxs[0].log.declared.mechanism)
-    excluded = set(mech.excluded_effects)
-    channel_word = mech.channel_names.get(channel, (channel,))[0]
-    pool = [EFFECTS[n] for n in names if EFFECTS[n].channel == channel and n not in excluded]
     while pool:
         trials = []
         for eff in pool:
@@ -407,7 +434,38 @@ def _diagnose_channel(ctxs, channel, names, diag):
         round_gain[eff.name] = gain
         pool = [e for e in pool if e.name != eff.name]
         base_X, base_fixed, base_sse = X, fixed, prob.cv_sse(X, fixed)
-    accepted = _drop_unphysical(prob, _backward_eliminate(prob, accepted))
+    accepted = _backward_eliminate(prob, accepted)
+    return Selection(accepted, first_round, round_gain, last_gain, last_nl)
+
+
+def _select_convex(prob: Problem, pool: list[Effect]) -> Selection:
+    from .convex_selection import select_convex
+
+    return select_convex(prob, pool)
+
+
+SELECTIONS = {"greedy": select_greedy, "convex": _select_convex}
+DEFAULT_SELECTION = "greedy"
+
+
+def _diagnose_channel(ctxs, channel, names, diag, selection: str = DEFAULT_SELECTION):
+    prob = Problem(ctxs, channel)
+    if not prob.ctxs:
+        return None
+    key = "torque_rms_Nm" if channel == "torque" else "position_rms_m"
+    diag.before[key] = _rms(prob.y[prob.mask])
+    mech = get_mechanism(prob.ctxs[0].log.declared.mechanism)
+    excluded = set(mech.excluded_effects)
+    channel_word = mech.channel_names.get(channel, (channel,))[0]
+    pool = [EFFECTS[n] for n in names if EFFECTS[n].channel == channel and n not in excluded]
+    sel = SELECTIONS[selection](prob, pool)
+    first_round, round_gain, last_gain, last_nl = (
+        sel.first_round,
+        sel.round_gain,
+        sel.last_gain,
+        sel.last_nl,
+    )
+    accepted = _drop_unphysical(prob, sel.accepted)
     ambiguity = _ambiguities(prob, accepted, [(EFFECTS[n], v) for n, v in last_nl.items()])
     base_X, base_fixed = _assemble(prob, accepted)
     # final joint fit of the accepted effects, their parameters, uncertainty and error drop
@@ -511,7 +569,11 @@ def _diagnose_channel(ctxs, channel, names, diag):
     return accepted
 
 
-def diagnose(logs: Sequence[RigLog], candidates: Sequence[str] | None = None) -> Diagnosis:
+def diagnose(
+    logs: Sequence[RigLog],
+    candidates: Sequence[str] | None = None,
+    selection: str = DEFAULT_SELECTION,
+) -> Diagnosis:
     """Position channel first (kinematics); an accepted lever length rebuilds the model for the
     torque channel."""
     from .plausibility import model_warnings
@@ -522,12 +584,15 @@ def diagnose(logs: Sequence[RigLog], candidates: Sequence[str] | None = None) ->
         w for c in ctxs for w in model_warnings(c)
     ]
     names = list(candidates or EFFECTS)
-    accepted = _diagnose_channel(ctxs, "position", names, diag) or []
+    if selection not in SELECTIONS:
+        raise ValueError(f"selection {selection!r} is not one of {', '.join(SELECTIONS)}")
+    diag.selection = selection
+    accepted = _diagnose_channel(ctxs, "position", names, diag, selection) or []
     lever = next((nl for e, nl in accepted if e.name == "lever_length"), None)
     if lever is not None:
         ctxs = [nominal_context(lg, lever) for lg in logs]
         diag.contexts = ctxs
-    _diagnose_channel(ctxs, "torque", names, diag)
+    _diagnose_channel(ctxs, "torque", names, diag, selection)
     if not any("torque" in c.channels for c in ctxs):
         diag.before.setdefault("torque_rms_Nm", None)
         diag.after.setdefault("torque_rms_Nm", None)
@@ -660,7 +725,11 @@ def _structure(prob: Problem, resid: np.ndarray, channel: str, word: str = "") -
     return "; ".join(dict.fromkeys(notes))
 
 
-def identify_logs(logs: Sequence[RigLog], effects: Sequence[str] | None = None) -> Diagnosis:
+def identify_logs(
+    logs: Sequence[RigLog],
+    effects: Sequence[str] | None = None,
+    selection: str = DEFAULT_SELECTION,
+) -> Diagnosis:
     """Find the effects that the declared model lacks, from one or more logs of one rig.
 
     Parameters
@@ -671,6 +740,11 @@ def identify_logs(logs: Sequence[RigLog], effects: Sequence[str] | None = None) 
     effects : sequence of str, optional
         The candidate effects (names in :data:`designspace.identify.effects.EFFECTS`); all of
         them by default.
+    selection : str
+        ``"greedy"`` (forward selection by held-out gain with parsimony ties and backward
+        elimination, the default) or ``"convex"`` (a group-lasso path in cvxpy with physical
+        bounds, its supports refitted and chosen by blocked cross-validation with the
+        one-standard-error rule; :mod:`designspace.identify.convex_selection`).
 
     Returns
     -------
@@ -681,4 +755,4 @@ def identify_logs(logs: Sequence[RigLog], effects: Sequence[str] | None = None) 
         [N m], position [m]); and whether a residual is left that no effect explains.
         :func:`designspace.identify.results.contract_json` turns it into the contract JSON.
     """
-    return diagnose(list(logs), effects)
+    return diagnose(list(logs), effects, selection)

@@ -21,14 +21,17 @@ from typing import Any
 
 import numpy as np
 
-from ..models.mechanisms import KEMPE, SCOTT_RUSSELL
-from .virtual_rig import PAPER_DESIGN1_RIG
+from ..models.mechanisms import KEMPE, LINEAR_AXIS, SCOTT_RUSSELL
+from .virtual_rig import LINEAR_AXIS_RIG, PAPER_DESIGN1_RIG
 
 RIGS = {
     SCOTT_RUSSELL.name: dict(PAPER_DESIGN1_RIG),
     # Design 2's mechanism on the same rig: the nut drives the seat at a ratio of one
     KEMPE.name: {**PAPER_DESIGN1_RIG, "mechanism": KEMPE.name, "lever_length_m": 0.370},
+    # an EMPS-like carriage on a screw, logged as a linear axis (position, force)
+    LINEAR_AXIS.name: dict(LINEAR_AXIS_RIG),
 }
+SEAT_RIGS = (SCOTT_RUSSELL.name, KEMPE.name)
 
 W_PER_100RPM = 100 * 2 * math.pi / 60
 
@@ -101,6 +104,40 @@ def _presliding(rng):
     return {"sigma0_Nm_rad": _lu(rng, 0.3, 0.8) * 180 / math.pi}
 
 
+# a linear axis's effects, in its own units (N, N s/m, m/s, kg): the simulator's parameter names
+# stay those of the drive (the axis's position is its angle, its force its torque)
+def _axis_coulomb(rng):
+    return {"coulomb_Nm": _lu(rng, 5.0, 30.0)}
+
+
+def _axis_viscous(rng):
+    return {"viscous_Nm_s_rad": _lu(rng, 50.0, 250.0)}
+
+
+def _axis_stribeck(rng):
+    p = {"static_extra_Nm": _lu(rng, 6.0, 20.0), "stribeck_speed_rad_s": _lu(rng, 0.004, 0.02)}
+    if rng.random() < 0.5:
+        p["exponent"] = float(rng.choice([0.5, 1.0, 1.5]))
+    return p
+
+
+def _axis_inertia(rng):
+    return {"inertia_extra_kg_m2": _lu(rng, 6.0, 20.0)}
+
+
+AXIS_DRAW = {
+    "coulomb": _axis_coulomb,
+    "viscous": _axis_viscous,
+    "stribeck": _axis_stribeck,
+    "inertia": _axis_inertia,
+    "delay": lambda rng: _delay(rng),
+}
+AXIS_EXPERIMENTS = {
+    "slow_sine": (("coulomb", "viscous", "stribeck"), {"duration_s": 20.0}),
+    "speed_step": (("inertia", "delay", "coulomb", "viscous"), {"duration_s": 8.0}),
+}
+
+
 DRAW = {
     "coulomb": _coulomb,
     "viscous": _viscous,
@@ -169,14 +206,86 @@ class Case:
         return tuple(self.disturbances)
 
 
-def draw_cases(n: int = 300, seed: int = 2026) -> list[Case]:
-    """``n`` seeded cases (see the module docstring)."""
+def draw_cases(n: int = 300, seed: int = 2026, n_axis: int | None = None) -> list[Case]:
+    """``n`` seeded cases on the two seat mechanisms, then ``n_axis`` (a fifth of ``n`` by
+    default) on the linear axis, drawn from their own seeded stream so that adding axis cases
+    leaves the seat cases as they were (see the module docstring)."""
+    cases = _draw_seat_cases(n, seed)
+    n_axis = n // 5 if n_axis is None else n_axis
+    return cases + _draw_axis_cases(n_axis, seed + 1, start=len(cases))
+
+
+def _draw_axis_cases(n: int, seed: int, start: int) -> list[Case]:
+    """Cases on the EMPS-like linear axis: sine-type and speed-step experiments, 0 to 3
+    effects, noise, drifts and 50 Hz lines in the axis's units."""
+    rng = np.random.default_rng(seed)
+    cases = []
+    for i in range(n):
+        exp = str(rng.choice(list(AXIS_EXPERIMENTS), p=[0.6, 0.4]))
+        pool = list(AXIS_EXPERIMENTS[exp][0])
+        k = int(rng.choice([0, 1, 2, 3], p=[0.15, 0.4, 0.3, 0.15]))
+        chosen = list(rng.choice(pool, size=min(k, len(pool)), replace=False))
+        effects = {str(e): AXIS_DRAW[str(e)](rng) for e in chosen}
+        opts: dict[str, Any] = dict(AXIS_EXPERIMENTS[exp][1])
+        if exp == "slow_sine":
+            opts["frequency_Hz"] = _lu(rng, 0.1, 0.5)
+            opts["waveform"] = str(rng.choice(["sine", "sine", "multisine", "chirp"]))
+        opts["speed_noise_rad_s"] = float(rng.choice([2e-4, 5e-4, 1e-3]))  # m/s
+        opts["torque_noise_Nm"] = float(rng.choice([0.0, 0.0, 0.2, 0.5]))  # N
+        opts["seed"] = int(rng.integers(0, 2**31))
+        disturbances: dict[str, dict[str, float]] = {}
+        u = rng.random()
+        if u < 0.12:
+            sign = float(rng.choice([-1, 1]))
+            disturbances["drift"] = {"torque_Nm_per_s": sign * _lu(rng, 0.3, 0.9)}  # N/s
+        elif u < 0.18:
+            disturbances["pickup"] = {"frequency_Hz": 50.0, "amplitude_Nm": _lu(rng, 1.0, 3.0)}
+        _other_forms(effects, np.random.default_rng([seed, 7, i]))
+        cases.append(
+            Case(
+                start + i, LINEAR_AXIS.name, exp, effects, opts, disturbances, _alternative(effects)
+            )
+        )
+    return cases
+
+
+def _other_forms(effects: dict, rng) -> None:
+    """Put some effects into forms other than the library's (from the case's own stream, so that
+    the draws of the others stay as they were): presliding as LuGre or as Maxwell-slip elements
+    (two thirds of the presliding cases), a delay whose drive ramps across the sample instead of
+    holding it (half the delay cases)."""
+    if "presliding" in effects:
+        u = rng.random()
+        if u < 1 / 3:
+            # bristle damping near critical for the drive's inertia (about 2e-4 kg m^2)
+            s0 = effects["presliding"]["sigma0_Nm_rad"]
+            effects["presliding"].update(form="lugre", sigma1_Nm_s_rad=2 * math.sqrt(s0 * 2e-4))
+        elif u < 2 / 3:
+            effects["presliding"]["form"] = "maxwell"
+    if "delay" in effects and rng.random() < 0.5:
+        effects["delay"]["hold"] = "ramp"
+
+
+def _alternative(effects: Mapping[str, Mapping[str, Any]]) -> tuple[str, ...]:
+    """The effects injected in another form than the library's (no parameter to compare)."""
+    out = []
+    for e, p in effects.items():
+        if (
+            (e == "stribeck" and p.get("exponent", 2.0) != 2.0)
+            or (e == "presliding" and p.get("form", "dahl") != "dahl")
+            or (e == "delay" and p.get("hold", "zoh") != "zoh")
+        ):
+            out.append(e)
+    return tuple(out)
+
+
+def _draw_seat_cases(n: int, seed: int) -> list[Case]:
     rng = np.random.default_rng(seed)
     names = list(EXPERIMENT_WEIGHTS)
     weights = np.array([EXPERIMENT_WEIGHTS[k] for k in names])
     cases = []
     for i in range(n):
-        mech = str(rng.choice(list(RIGS)))
+        mech = str(rng.choice(list(SEAT_RIGS)))
         exp = str(rng.choice(names, p=weights / weights.sum()))
         pool = [e for e in EXPERIMENTS[exp][0] if e not in NOT_ON.get(mech, ())]
         k = int(rng.choice([0, 1, 2, 3], p=[0.15, 0.4, 0.3, 0.15]))
@@ -197,10 +306,8 @@ def draw_cases(n: int = 300, seed: int = 2026) -> list[Case]:
             disturbances["drift"] = {"torque_Nm_per_s": sign * _lu(rng, 0.002, 0.006)}
         elif exp in ("slow_sine", "speed_step") and u < 0.18:
             disturbances["pickup"] = {"frequency_Hz": 50.0, "amplitude_Nm": _lu(rng, 0.01, 0.03)}
-        alt = tuple(
-            e for e, p in effects.items() if e == "stribeck" and p.get("exponent", 2.0) != 2.0
-        )
-        cases.append(Case(i, mech, exp, effects, opts, disturbances, alt))
+        _other_forms(effects, np.random.default_rng([seed, 7, i]))
+        cases.append(Case(i, mech, exp, effects, opts, disturbances, _alternative(effects)))
     return cases
 
 
@@ -221,13 +328,16 @@ def simulate_case(case: Case, path) -> Any:
 def expected_params(case: Case) -> dict[str, dict[str, float]]:
     """What the loop should report for each injected effect, under the contract's names; effects
     injected in another form than the library's have no parameter to compare."""
+    from .results import contract_names
+
     rig = RIGS[case.mechanism]
     out: dict[str, dict[str, float]] = {}
+    declared_coulomb = rig.get("coulomb_friction_Nm", rig.get("coulomb_friction_N", 0.0))
     for e, p in case.effects.items():
         if e in case.alternative_forms:
             continue
         if e == "coulomb":
-            out[e] = {"total_coulomb_Nm": rig["coulomb_friction_Nm"] + p["coulomb_Nm"]}
+            out[e] = {"total_coulomb_Nm": declared_coulomb + p["coulomb_Nm"]}
         elif e == "presliding":
             out[e] = {"sigma0_Nm_deg": p["sigma0_Nm_rad"] * math.pi / 180}
         elif e == "cogging":
@@ -236,7 +346,8 @@ def expected_params(case: Case) -> dict[str, dict[str, float]]:
             out[e] = {"lever_length_change_m": p["lever_length_m"] - rig["lever_length_m"]}
         else:
             out[e] = {k: v for k, v in p.items() if k != "phase_rad"}
-    return out
+    _, _, names = contract_names(case.mechanism)  # a linear axis reports N, N s/m, kg
+    return {e: names(v) for e, v in out.items()}
 
 
 @dataclass
@@ -318,13 +429,6 @@ def truth_ambiguities(case: Case, log) -> dict[str, list[str]]:
         prob = Problem(ctxs, channel)
         if not prob.ctxs:
             continue
-        zero = np.zeros_like(prob.y)
-
-        def nl_of(eff, prob=prob, zero=zero):
-            if eff.name == "lever_length":
-                return lever
-            return _best_nl(prob, eff, None, zero)
-
         pool = [
             e
             for e in EFFECTS.values()
@@ -333,14 +437,41 @@ def truth_ambiguities(case: Case, log) -> dict[str, list[str]]:
             and not e.nuisance
             and (not e.experiments or log.experiment in e.experiments)
         ]
-        truth = [(e, nl_of(e)) for e in pool if e.name in case.effects]
+        injected = [e for e in pool if e.name in case.effects]
+        truth = _fit_truth(prob, injected, lever)
         if not truth or any(e.nonlinear is not None and nl is None for e, nl in truth):
             continue
-        tried = [(e, nl_of(e)) for e in pool if e.name not in case.effects]
+        zero = np.zeros_like(prob.y)
+        tried = [
+            (e, lever if e.name == "lever_length" else _best_nl(prob, e, None, zero))
+            for e in pool
+            if e.name not in case.effects
+        ]
         tried = [(e, nl) for e, nl in tried if e.nonlinear is None or nl is not None]
         out.update(_ambiguities(prob, truth, tried))
         out.update(_undetectable(prob, truth))
     return out
+
+
+def _fit_truth(prob, injected, lever):
+    """The injected effects with their nonlinear parameters found on the training blocks, each
+    with the other injected effects fitted alongside, twice round (alone, a Stribeck speed sought
+    while the Coulomb level is unexplained lands on the grid's edge, and the case could not be
+    judged at all)."""
+    from .selection import _assemble, _best_nl
+
+    known: dict[str, float | None] = {}
+    for _ in range(2):
+        for eff in injected:
+            if eff.nonlinear is None:
+                continue
+            if eff.name == "lever_length":
+                known[eff.name] = lever
+                continue
+            others = [(e, known.get(e.name)) for e in injected if e.name != eff.name]
+            others = [(e, v) for e, v in others if e.nonlinear is None or v is not None]
+            known[eff.name] = _best_nl(prob, eff, *_assemble(prob, others))
+    return [(e, known.get(e.name) if e.nonlinear is not None else None) for e in injected]
 
 
 def _undetectable(prob, truth) -> dict[str, list[str]]:

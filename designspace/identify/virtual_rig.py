@@ -15,9 +15,12 @@ Effect parameters (``effects`` mapping, names as in the log contract): coulomb {
 position_friction {seat_friction_N}, cogging {amplitude_Nm, periods_per_rev, phase_rad},
 torque_constant {K_m}, inertia {inertia_extra_kg_m2}, payload {seat_payload_kg}, spring
 {stiffness_N_m, preload_N}, lever_length {lever_length_m}, backlash {backlash_m}, compliance
-{stiffness_N_m}, delay {delay_s}; and, outside the library, pickup {frequency_Hz, amplitude_Nm}
-(added to the logged torque only) and drift {torque_Nm_per_s} (a load torque that grows with time,
-as a warming drive's friction or a creeping offset does).
+{stiffness_N_m}, delay {delay_s}; in forms other than the library's: presliding {form: lugre,
+sigma1_Nm_s_rad} or {form: maxwell} (four Maxwell-slip elements), delay {hold: ramp} (the drive
+ramps to each new reference across the sample instead of holding it); and, outside the library,
+pickup {frequency_Hz, amplitude_Nm} (added to the logged torque only) and drift
+{torque_Nm_per_s} (a load torque that grows with time, as a warming drive's friction or a
+creeping offset does).
 """
 
 from __future__ import annotations
@@ -86,6 +89,11 @@ def _truth(
         "ncog": g("cogging", "periods_per_rev", 1.0),
         "phcog": g("cogging", "phase_rad", 0.0),
         "delay": g("delay", "delay_s", 0.0),
+        # forms other than the library's: presliding as LuGre (bristle damping sigma1) or as
+        # Maxwell-slip elements; the delayed torque held per sample (zoh) or ramped across it
+        "pre_form": str(e.get("presliding", {}).get("form", "dahl")),
+        "sigma1": g("presliding", "sigma1_Nm_s_rad", 0.0),
+        "hold": str(e.get("delay", {}).get("hold", "zoh")),
         "kc": g("compliance", "stiffness_N_m", 1e13),
         "gap": g("backlash", "backlash_m", 0.0),
         "pick_f": g("pickup", "frequency_Hz", 0.0),
@@ -203,6 +211,13 @@ def simulate_experiment(
     delay_n = int(round(tr["delay"] / dt))
     buf = [0.0] * delay_n  # dead time in substeps (empty buffer: no delay)
     th, w, alpha, F, integ, s_gap = 0.0, 0.0, 0.0, 0.0, 0.0, 1.0
+    z_bristle = 0.0  # LuGre's bristle deflection [rad]
+    # Maxwell-slip: four elements of equal stiffness (a quarter of sigma0 each) whose slip forces
+    # share the Coulomb level 1:2:3:4, so that they let go one after another
+    ms_stiff = np.full(4, 0.25)
+    ms_share = np.array([0.1, 0.2, 0.3, 0.4])
+    ms_force = np.zeros(4)
+    tau_prev = 0.0  # the last sample's torque reference (for the ramped hold)
     q = 2 * math.pi / encoder_counts
     out = {
         c: np.empty(n)
@@ -262,8 +277,11 @@ def simulate_experiment(
         out["seat_accel_m_s2"][i] = (ypp * w * w + yp * alpha) + 0.01 * rng.standard_normal()
         out["angle_ref_rad"][i] = th_ref
         # ---- plant, substeps
-        for _ in range(substeps):
-            buf.append(tau_ref)
+        for j in range(substeps):
+            if tr["hold"] == "ramp":  # the drive ramps to each new reference across the sample
+                buf.append(tau_prev + (tau_ref - tau_prev) * (j + 1) / substeps)
+            else:
+                buf.append(tau_ref)
             tau_del = tr["Km"] * buf.pop(0)
             y, yp, ypp = kin.derivs(th)
             # Dahl friction with a Coulomb level that may depend on speed (Stribeck) and position
@@ -274,15 +292,27 @@ def simulate_experiment(
                 + tr["Fj"] * abs(yp)
             )
             dth = w * dt
-            if Fc > 0:
+            if Fc <= 0:
+                F = 0.0
+            elif tr["pre_form"] == "lugre":
+                # LuGre: bristles dz/dt = w - sigma0 |w| z / Fc, F = sigma0 z + sigma1 dz/dt
+                dz = w - tr["sigma0"] * abs(w) * z_bristle / Fc
+                z_bristle += dz * dt
+                F = tr["sigma0"] * z_bristle + tr["sigma1"] * dz
+            elif tr["pre_form"] == "maxwell":
+                # Maxwell-slip: each element sticks until its share of the Coulomb level, then
+                # slips
+                ms_force = np.clip(
+                    ms_force + tr["sigma0"] * ms_stiff * dth, -Fc * ms_share, Fc * ms_share
+                )
+                F = float(ms_force.sum())
+            else:
                 F += (
                     tr["sigma0"] * (1.0 - math.copysign(1.0, dth) * F / Fc) * dth
                     if dth != 0
                     else 0.0
                 )
                 F = max(-Fc, min(Fc, F))
-            else:
-                F = 0.0
             Q = (
                 F
                 + tr["b"] * w
@@ -314,6 +344,7 @@ def simulate_experiment(
                 defl = Fx / tr["kc"] + 0.5 * tr["gap"] * s_gap
             w += alpha * dt
             th += w * dt
+        tau_prev = tau_ref
     return out
 
 
@@ -356,8 +387,8 @@ def write_experiment(
 
 # ----------------------------------------------------------------------------- linear axis
 # An EMPS-like axis (../shared/data/emps/README: a carriage of about 90 kg on a ball screw,
-# horizontal, position quantum 5e-8 m), declared as a linear-axis log declares it (rig-log-format.md,
-# "Linear axes and logs from elsewhere"); the numbers are of that size, not the benchmark's own.
+# horizontal, position quantum 5e-8 m), declared as a linear-axis log declares it
+# (rig-log-format.md, "Linear axes and logs from elsewhere"); numbers of that size, not its own.
 LINEAR_AXIS_RIG = {
     "mechanism": "linear_axis",
     "moving_mass_kg": 90.0,

@@ -205,6 +205,9 @@ class Kempe(Mechanism):
     name = "kempe"
     label = "Kempe with diamond levers (Design 2)"
     lever_length_sets_kinematics = False
+    # at a constant ratio of one, a friction that follows the ratio is a Coulomb level: the log
+    # cannot tell them apart, so the loop does not try
+    excluded_effects = ("position_friction",)
 
     def angle(self, seat_height_m, lever_length_m):
         """Lever angle of the outer ``L_k/2`` levers: ``y = 2 (L_k/2) sin(phi)`` (§4.1) [rad]."""

@@ -1,0 +1,142 @@
+"""The virtual rig's linear axis and its forms other than the library's: an axis log in the
+linear-axis contract (position, force, a declared moving mass) that the loop reads as any axis
+log, and presliding as LuGre or Maxwell-slip, and a drive that ramps across the sample."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from designspace.identify.logs import read_log
+from designspace.identify.results import contract_json
+from designspace.identify.selection import identify_logs
+from designspace.identify.virtual_rig import (
+    LINEAR_AXIS_RIG,
+    PAPER_DESIGN1_RIG,
+    SAMPLE_S,
+    simulate_experiment,
+    write_experiment,
+)
+
+
+def _found(path):
+    js = contract_json(identify_logs([read_log(path)]))
+    return {e["effect"]: e["params"] for e in js["effects_added"]}, js
+
+
+def test_axis_log_follows_the_linear_axis_contract(tmp_path):
+    p = write_experiment(tmp_path / "axis.csv", LINEAR_AXIS_RIG, {}, duration_s=2.0)
+    header = p.read_text().splitlines()[0].split(",")
+    assert header == ["time_s", "axis_position_m", "force_N", "axis_position_ref_m"]
+    log = read_log(p)
+    assert log.declared.mechanism == "linear_axis"
+    assert log.declared.seat_mass_kg == LINEAR_AXIS_RIG["moving_mass_kg"]
+    # the sine's amplitude is the axis's (0.1 m), not a seat stroke
+    assert 0.08 < np.max(np.abs(log.data["motor_angle_rad"])) < 0.12
+
+
+def test_axis_friction_found_in_newtons(tmp_path):
+    effects = {"coulomb": {"coulomb_Nm": 15.0}, "viscous": {"viscous_Nm_s_rad": 150.0}}
+    p = write_experiment(
+        tmp_path / "cv.csv",
+        LINEAR_AXIS_RIG,
+        effects,
+        duration_s=10.0,
+        frequency_Hz=0.3,
+        waveform="multisine",
+        torque_noise_Nm=0.5,
+        speed_noise_rad_s=5e-4,
+    )
+    found, js = _found(p)
+    assert set(found) == {"coulomb", "viscous"}
+    assert found["coulomb"]["total_coulomb_N"] == pytest.approx(15.0, rel=0.05)
+    assert found["viscous"]["viscous_N_s_m"] == pytest.approx(150.0, rel=0.05)
+    assert js["after"]["force_rms_N"] < 0.1 * js["before"]["force_rms_N"]
+
+
+def test_axis_mass_and_a_slow_stribeck_curve(tmp_path):
+    p = write_experiment(
+        tmp_path / "m.csv",
+        LINEAR_AXIS_RIG,
+        {"inertia": {"inertia_extra_kg_m2": 12.0}},
+        experiment="speed_step",
+        duration_s=8.0,
+        speed_noise_rad_s=5e-4,
+    )
+    found, _ = _found(p)
+    assert set(found) == {"inertia"}
+    assert found["inertia"]["moving_mass_kg"] == pytest.approx(102.0, rel=0.05)
+    # a Stribeck speed of 10 mm/s, inside the grid that the axis's 1 m per rad gives
+    p = write_experiment(
+        tmp_path / "s.csv",
+        LINEAR_AXIS_RIG,
+        {
+            "coulomb": {"coulomb_Nm": 10.0},
+            "stribeck": {"static_extra_Nm": 8.0, "stribeck_speed_rad_s": 0.01},
+        },
+        duration_s=10.0,
+        frequency_Hz=0.2,
+        speed_noise_rad_s=5e-4,
+    )
+    found, _ = _found(p)
+    assert set(found) == {"coulomb", "stribeck"}
+    assert found["stribeck"]["stribeck_speed_rad_s"] == pytest.approx(0.01, rel=0.2)
+
+
+@pytest.mark.parametrize("form", ["lugre", "maxwell"])
+def test_presliding_in_other_forms_is_found_as_presliding(tmp_path, form):
+    sigma0 = 30.0  # N m/rad
+    extra = {"sigma1_Nm_s_rad": 0.15} if form == "lugre" else {}
+    p = write_experiment(
+        tmp_path / f"{form}.csv",
+        PAPER_DESIGN1_RIG,
+        {"presliding": {"sigma0_Nm_rad": sigma0, "form": form, **extra}},
+        experiment="presliding",
+        duration_s=40.0,
+        frequency_Hz=0.05,
+        amplitude_rad=np.radians(2.0),
+    )
+    found, _ = _found(p)
+    assert set(found) == {"presliding"}
+
+
+def test_maxwell_slip_stiffens_less_as_elements_let_go():
+    """Closed form: four elements of a quarter of sigma0 each, slipping at 10-40 % of Fc: from a
+    reversal the force rises with slope sigma0 until the first slips at 0.4 Fc/sigma0, and
+    reaches the full Coulomb level at 1.6 Fc/sigma0. Seen in the torque a slow sine needs."""
+    common = dict(
+        experiment="presliding",
+        duration_s=40.0,
+        frequency_Hz=0.05,
+        amplitude_rad=np.radians(2.0),
+        speed_noise_rad_s=0.0,
+    )
+    dahl = simulate_experiment(PAPER_DESIGN1_RIG, {"presliding": {"sigma0_Nm_rad": 30.0}}, **common)
+    mx = simulate_experiment(
+        PAPER_DESIGN1_RIG, {"presliding": {"sigma0_Nm_rad": 30.0, "form": "maxwell"}}, **common
+    )
+    # the same Coulomb level far from the reversals, another shape near them
+    t = dahl["time_s"]
+    far = (t > 10) & (np.abs(np.cos(2 * np.pi * 0.05 * t)) > 0.9)
+    assert np.median(np.abs(mx["torque_ref_Nm"][far])) == pytest.approx(
+        np.median(np.abs(dahl["torque_ref_Nm"][far])), rel=0.05
+    )
+    assert np.max(np.abs(mx["torque_ref_Nm"] - dahl["torque_ref_Nm"])) > 0.005
+
+
+def test_ramped_hold_adds_about_half_a_sample_of_delay(tmp_path):
+    d = 1.5e-3
+    found = {}
+    for hold in ("zoh", "ramp"):
+        p = write_experiment(
+            tmp_path / f"{hold}.csv",
+            PAPER_DESIGN1_RIG,
+            {"delay": {"delay_s": d, "hold": hold}},
+            experiment="speed_step",
+            duration_s=8.0,
+        )
+        f, _ = _found(p)
+        assert set(f) == {"delay"}
+        found[hold] = f["delay"]["delay_s"]
+    assert found["zoh"] == pytest.approx(d, abs=0.1e-3)
+    assert 0.15 * SAMPLE_S < found["ramp"] - found["zoh"] < 0.8 * SAMPLE_S
