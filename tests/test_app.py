@@ -194,3 +194,22 @@ def test_search_page_shows_the_front_and_a_picked_design(small_study, monkeypatc
     assert not at.exception, at.exception
     assert not at.dataframe[0].value["value"].equals(first["value"])
     assert any("Download this design" in b.label for b in at.get("download_button"))
+
+
+def test_explorer_compares_with_a_search_result(small_study, monkeypatch):
+    """The Search page sends its picked design to the explorer, which draws it against the
+    edited design with the checks side by side."""
+    monkeypatch.setenv("DESIGNSPACE_STORAGE", small_study)
+    at = AppTest.from_file(str(ROOT / "app" / "pages" / "4_Search.py"), default_timeout=120).run()
+    send = next(b for b in at.button if b.label == "Compare it in the design explorer")
+    send.click().run()
+    assert not at.exception, at.exception
+    picked = at.session_state["compare_design"]
+    ex = AppTest.from_file(str(ROOT / "app" / "pages" / "1_Design_explorer.py"), default_timeout=60)
+    ex.session_state["compare_design"] = picked
+    ex.run()
+    assert not ex.exception, ex.exception
+    compare = next(s for s in ex.sidebar.selectbox if s.label == "Compare with")
+    assert compare.value == f"search result: {picked['label']}"
+    both = ex.dataframe[0].value
+    assert picked["design"]["name"] in set(both.columns)

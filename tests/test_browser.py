@@ -79,12 +79,27 @@ def test_home_and_explorer_pages(server, browser):
     _wait_idle(page, plots=1)
     SHOTS.mkdir(parents=True, exist_ok=True)
     page.screenshot(path=str(SHOTS / "home.png"), full_page=True)
+    # another design: its own checks
+    page.locator("[data-testid='stMain'] [data-testid='stSelectbox']").first.click()
+    page.locator("[role='option']").filter(has_text="design2_kempe.yaml").click()
+    page.wait_for_selector("text=Requirement checks: design2_kempe.yaml", timeout=60_000)
     page.goto(base + "/Design_explorer")
     page.wait_for_selector("text=checks,", timeout=120_000)
     _wait_idle(page, plots=1)
     before = page.locator("[data-testid='stAlert']").first.inner_text()
     page.screenshot(path=str(SHOTS / "design_explorer.png"), full_page=True)
     assert before
+    # one step of the lever slider redraws the envelopes for the new design
+    chart = page.locator(".js-plotly-plot").first.inner_html()
+    page.locator(
+        "[data-testid='stSidebar'] [data-testid='stSlider'] input[type='range']"
+    ).first.focus()
+    page.keyboard.press("ArrowRight")
+    page.wait_for_function(
+        "(old) => document.querySelector('.js-plotly-plot').innerHTML !== old",
+        arg=chart,
+        timeout=60_000,
+    )
     assert not errors, errors
 
 
@@ -194,4 +209,99 @@ def test_identification_upload_and_fitted_model_download(server, browser, tmp_pa
     page.wait_for_selector("text=broken.csv", timeout=60_000)
     _wait_idle(page)
     assert "Traceback" not in page.locator("[data-testid='stMain']").inner_text()
+    assert not errors, errors
+
+
+def test_identification_bad_uploads_are_named(server, browser, tmp_path):
+    """A CSV without a required column and an invalid YAML sidecar: a message naming the
+    uploaded file, no traceback, and the page still identifies a good pair afterwards."""
+    from designspace.identify.virtual_rig import PAPER_DESIGN1_RIG, write_experiment
+
+    good = write_experiment(
+        tmp_path / "good_run.csv",
+        PAPER_DESIGN1_RIG,
+        {"coulomb": {"coulomb_Nm": 0.1}},
+        duration_s=6.0,
+    )
+    lines = good.read_text().splitlines()
+    header = lines[0].split(",")
+    drop = header.index("torque_ref_Nm")
+    cut = tmp_path / "no_torque.csv"
+    cut.write_text(
+        "\n".join(",".join(c for j, c in enumerate(r.split(",")) if j != drop) for r in lines)
+    )
+    bad_yaml = tmp_path / "broken_sidecar.yaml"
+    bad_yaml.write_text("experiment: [slow_sine\ndeclared: {\n")
+    base, _ = server
+    errors = []
+    page = _page(browser, errors)
+    page.goto(base + "/Identification")
+    page.wait_for_selector("text=Identification from rig logs", timeout=120_000)
+    _wait_idle(page)
+    page.get_by_text("upload CSV + YAML").click()
+    _wait_idle(page)
+    inputs = page.locator("input[type='file']")
+    main = page.locator("[data-testid='stMain']")
+    inputs.nth(0).set_input_files(str(cut))
+    inputs.nth(1).set_input_files(str(good.with_suffix(".yaml")))
+    page.wait_for_selector("[data-testid='stAlert'] >> text=no_torque.csv", timeout=60_000)
+    _wait_idle(page)
+    assert "torque_ref_Nm" in main.inner_text() and "Traceback" not in main.inner_text()
+    inputs.nth(0).set_input_files(str(good))
+    inputs.nth(1).set_input_files(str(bad_yaml))
+    page.wait_for_selector("[data-testid='stAlert'] >> text=broken_sidecar.yaml", timeout=60_000)
+    _wait_idle(page)
+    assert "Traceback" not in main.inner_text()
+    inputs.nth(1).set_input_files(str(good.with_suffix(".yaml")))  # the page keeps working
+    page.wait_for_selector("text=Effects added", timeout=120_000)
+    assert not errors, errors
+
+
+def test_search_requirements_that_no_design_meets(server, browser, tmp_path):
+    """Requirements no design meets: the study runs, and the page says that nothing is feasible
+    for the uploaded file's requirements and what binds, instead of drawing an empty front; an
+    invalid requirements file is named and nothing is started."""
+    base, _ = server
+    impossible = tmp_path / "impossible.yaml"
+    impossible.write_text("seat_force_N: 90000\nseat_accel_m_s2: 900\n")
+    invalid = tmp_path / "not_yaml.yaml"
+    invalid.write_text("seat_force_N: [1000\n")
+    errors = []
+    page = _page(browser, errors)
+    page.goto(base + "/Search")
+    page.wait_for_selector("text=Pareto front of browser", timeout=120_000)
+    _wait_idle(page, plots=3)
+    side = page.locator("[data-testid='stSidebar']")
+    side.get_by_text("Start a new study").click()
+    name = side.get_by_label("Study name")
+    name.fill("zz-impossible")
+    name.press("Enter")
+    trials = side.get_by_label("Trials")
+    trials.fill("10")
+    trials.press("Enter")
+    _wait_idle(page)
+    side.locator("input[type='file']").set_input_files(str(invalid))
+    _wait_idle(page)
+    side.get_by_role("button", name="Start study").click()
+    page.wait_for_selector("[data-testid='stAlert'] >> text=not_yaml.yaml", timeout=60_000)
+    side.locator("input[type='file']").set_input_files(str(impossible))
+    _wait_idle(page)
+    side.get_by_role("button", name="Start study").click()
+    page.wait_for_selector("text=study zz-impossible started", timeout=60_000)
+    stored = ROOT / ".designspace" / "requirements" / "zz-impossible.yaml"
+    try:
+        main = page.locator("[data-testid='stMain']")
+        for _ in range(60):  # the study runs in the background: look again until it is done
+            page.wait_for_timeout(3000)
+            page.reload()
+            page.wait_for_selector("text=Design-space search", timeout=60_000)
+            _wait_idle(page)
+            if "none of 10 trials" in main.inner_text():
+                break
+        text = main.inner_text()
+        assert "No feasible design yet for the requirements of impossible.yaml" in text
+        assert "none of 10 trials meets every required check; binding:" in text
+        assert "Traceback" not in text
+    finally:
+        stored.unlink(missing_ok=True)
     assert not errors, errors

@@ -13,6 +13,7 @@ from designspace.design.evaluate import evaluate
 from designspace.design.export import export_dict
 from designspace.design.schema import design_from_dict, load_design, requirements_from_dict
 from designspace.errors import DesignspaceError
+from designspace.files import load_yaml_text
 from designspace.reporting.figures import (
     checks_frame,
     compare_checks_frame,
@@ -70,14 +71,26 @@ base["masses"]["seat_mass_kg"] = sb.slider(
     "Seat mass m_sd [kg]", 50.0, 250.0, base["masses"]["seat_mass_kg"], 5.0
 )
 base["name"] = base["name"] + "_edited"
+UPLOAD = "a design file (upload)"
+picked = st.session_state.get("compare_design")  # a search result sent from the Search page
+search_option = [f"search result: {picked['label']}"] if picked else []
+options = ["nothing"] + [f.name for f in files] + search_option + [UPLOAD]
+default = (
+    options.index(search_option[0])
+    if search_option
+    else options.index(next((f.name for f in files if f.name != base_name), base_name))
+)
 compare = sb.selectbox(
     "Compare with",
-    ["nothing"] + [f.name for f in files],
-    index=1
-    + [f.name for f in files].index(
-        next((f.name for f in files if f.name != base_name), base_name)
-    ),
-    help="draw another bundled design (unchanged) dashed on the same charts, checks side by side",
+    options,
+    index=default,
+    help="draw another design (unchanged) dashed on the same charts, checks side by side: a "
+    "bundled design, the design picked on the Search page, or a design file",
+)
+compare_upload = (
+    sb.file_uploader("Design file to compare with", type=["yaml", "yml"])
+    if compare == UPLOAD
+    else None
 )
 
 
@@ -122,13 +135,31 @@ try:
     with st.spinner("Evaluating"):
         design, ev = _evaluate(checked.model_dump_json(), req_json)
         other = None
-        if compare != "nothing":
+        ref = None
+        if compare in search_option:
+            ref = design_from_dict(picked["design"], picked["label"])
+        elif compare == UPLOAD and compare_upload is not None:
+            try:
+                text = compare_upload.getvalue().decode("utf-8")
+            except UnicodeDecodeError:
+                raise DesignspaceError(
+                    f"{compare_upload.name}: not a UTF-8 text file (a design YAML?)"
+                ) from None
+            try:
+                data = load_yaml_text(text)
+            except yaml.YAMLError as exc:
+                raise DesignspaceError(
+                    f"{compare_upload.name}: not valid YAML ({str(exc).splitlines()[0]})"
+                ) from None
+            ref = design_from_dict(data, compare_upload.name)
+        elif compare not in ("nothing", UPLOAD):
             ref = design_from_dict(
                 _bundled(compare, (ROOT / "designs" / compare).stat().st_mtime_ns), compare
             )
+        if ref is not None:
             other = (ref.name, _evaluate(ref.model_dump_json(), req_json)[1])
 except DesignspaceError as exc:
-    st.error(str(exc))
+    st.error(str(exc).splitlines()[0])
     st.stop()
 
 failed = failed_checks(ev)

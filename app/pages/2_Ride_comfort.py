@@ -143,6 +143,8 @@ derived, peaks = requirements_from_simulations(
     f"(q read as {scaling})",
 )
 table1 = load_requirements(None)
+
+
 def _value(v, scale, unit):
     return "-" if v is None else f"{v * scale:.4g} {unit}"
 

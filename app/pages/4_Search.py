@@ -81,6 +81,8 @@ with sb.expander("Start a new study", expanded=not studies):
             if up is not None:
                 data = load_yaml_text(up.getvalue().decode("utf-8"))
                 requirements_from_dict(data, up.name)  # a one-line error naming the upload
+                given = data.get("source") if isinstance(data, dict) else None
+                data = {**data, "source": up.name + (f" ({given})" if given else "")}
             elif ride_req:
                 data = requirements_from_dict(ride_req, "the ride page's requirements").model_dump(
                     mode="json", exclude_none=True
@@ -123,7 +125,13 @@ rows = front_rows(study, cats)
 if not rows:
     from designspace.reporting.search_report import infeasible_report
 
-    st.warning("No feasible design yet. " + infeasible_report(study)["message"])
+    source = study.user_attrs.get("settings", {}).get("requirements", {}).get("source")
+    st.warning(
+        "No feasible design yet"
+        + (f" for the requirements of {source}" if source else "")
+        + ". "
+        + infeasible_report(study)["message"]
+    )
     st.stop()
 
 df = front_frame(rows)
@@ -211,9 +219,16 @@ failed = failed_checks(ev)
 )
 st.dataframe(checks_frame(ev), hide_index=True, width="stretch")
 st.plotly_chart(envelopes_figure(ev.envelope, ev.requirements), width="stretch", key="envelopes")
+exported = trial_export(study, trial, cats, problem)
+if st.button("Compare it in the design explorer"):
+    st.session_state["compare_design"] = {
+        "label": f"{study_name} trial {choice}",
+        "design": exported,
+    }
+    st.success("Open the Design explorer: this design is drawn against the one you edit there.")
 st.download_button(
     "Download this design (YAML, with provenance)",
-    yaml.safe_dump(trial_export(study, trial, cats, problem), sort_keys=False),
+    yaml.safe_dump(exported, sort_keys=False),
     file_name=f"{study_name}_trial{choice}.yaml",
     mime="application/x-yaml",
 )
