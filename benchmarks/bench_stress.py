@@ -73,6 +73,10 @@ def comparison(summaries: dict) -> list[str]:
             "not identifiable: reported ambiguous or exact",
             lambda s: _pct(s["not_identifiable_reported_ambiguous_or_exact"]["share"]),
         ),
+        (
+            "ambiguous truth: reported ambiguous or exact",
+            lambda s: _pct(s["ambiguous_truth_reported_ambiguous_or_exact"]["share"]),
+        ),
         ("highest false-positive rate of an effect", lambda s: _pct(worst_fp(s))),
         (
             "exact sets with every parameter within 10 %",
@@ -139,7 +143,13 @@ def markdown(summary, outcomes, seed) -> str:
         f"{_pct(s['identifiable_exact_or_reported_ambiguous']['share'])}",
         f"- not identifiable ({s['not_identifiable_covered']['n']} cases): reported ambiguous "
         f"or exact {_pct(s['not_identifiable_reported_ambiguous_or_exact']['share'])}, the truth "
-        f"among the reported explanations {_pct(s['not_identifiable_covered']['share'])}",
+        f"among the reported explanations {_pct(s['not_identifiable_covered']['share'])}; of "
+        f"these, where another candidate explains the log as well "
+        f"({s['ambiguous_truth_reported_ambiguous_or_exact']['n']} cases): reported ambiguous "
+        f"or exact **{_pct(s['ambiguous_truth_reported_ambiguous_or_exact']['share'])}**; where "
+        f"an injected effect leaves no trace the log can show "
+        f"({s['undetectable_rest_exact']['n']} cases): the rest found exactly "
+        f"{_pct(s['undetectable_rest_exact']['share'])}",
         f"- exact effect sets over all cases: **{s['exact_sets']} of {s['cases'] - s['errors']} "
         f"({s['exact_share']:.1%})**; with the library's forms only: "
         f"{s['exact_share_standard_forms']['share']:.1%} of {s['exact_share_standard_forms']['n']}",

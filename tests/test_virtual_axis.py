@@ -25,7 +25,9 @@ def _found(path):
 
 
 def test_axis_log_follows_the_linear_axis_contract(tmp_path):
-    p = write_experiment(tmp_path / "axis.csv", LINEAR_AXIS_RIG, {}, duration_s=2.0)
+    p = write_experiment(
+        tmp_path / "axis.csv", LINEAR_AXIS_RIG, {}, duration_s=4.0, frequency_Hz=0.5
+    )
     header = p.read_text().splitlines()[0].split(",")
     assert header == ["time_s", "axis_position_m", "force_N", "axis_position_ref_m"]
     log = read_log(p)

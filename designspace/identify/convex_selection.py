@@ -15,8 +15,9 @@ refitted without penalty (the relaxed lasso), as is each support less one of its
 (collinear signatures enter the path together), and scored on held-out time blocks, the same
 even/odd blocks as the greedy's; the per-block errors give the standard error of that score.
 The chosen support is the one with the fewest parameters whose held-out error is within one
-standard error of the best (or within half the sensor floor in RMS): when two explanations tie,
-the simpler wins.
+standard error of the best, or that the best improves by less than the greedy's minimum gain
+(5 % of the squared error) or by less than half the sensor floor in RMS: when two explanations
+tie, statistically or in practice, the simpler wins.
 Nonlinear parameters (Stribeck speed, delay, ...) are found on their grids, first for each effect
 alone and then again with the first pass's support as the base, and the path is run again.
 
@@ -32,6 +33,7 @@ import numpy as np
 
 from .effects import Effect
 from .selection import (
+    MIN_GAIN,
     N_BLOCKS,
     NOISE_STOP,
     Problem,
@@ -208,7 +210,11 @@ def _choose(prob: Problem, cands, supports, ids):
         # standard error of the held-out mean squared error, from the per-block errors
         se = float(np.std(best_blocks * N_BLOCKS / n, ddof=1) / math.sqrt(N_BLOCKS))
         best_rms = math.sqrt(best_sse / n)
-        tie_mse = max(best_sse / n + se, (best_rms + 0.5 * prob.floor) ** 2)
+        tie_mse = max(
+            best_sse / n + se,  # one standard error
+            best_sse / n / (1 - MIN_GAIN),  # less than the greedy's minimum gain: no practical use
+            (best_rms + 0.5 * prob.floor) ** 2,  # below the sensors' resolution
+        )
         return [sup for sup, t in scored.items() if t[0] / n <= tie_mse]
 
     # backward from the smallest tying support: its one-effect reductions, as long as one ties

@@ -134,7 +134,9 @@ AXIS_DRAW = {
 }
 AXIS_EXPERIMENTS = {
     "slow_sine": (("coulomb", "viscous", "stribeck"), {"duration_s": 20.0}),
-    "speed_step": (("inertia", "delay", "coulomb", "viscous"), {"duration_s": 8.0}),
+    # steps at one speed cannot tell viscous from Coulomb friction (the speed is +v or -v): as on
+    # the seat rig, viscous friction is left to the sine-type experiments
+    "speed_step": (("inertia", "delay", "coulomb"), {"duration_s": 8.0}),
 }
 
 
@@ -253,7 +255,8 @@ def _other_forms(effects: dict, rng) -> None:
     """Put some effects into forms other than the library's (from the case's own stream, so that
     the draws of the others stay as they were): presliding as LuGre or as Maxwell-slip elements
     (two thirds of the presliding cases), a delay whose drive ramps across the sample instead of
-    holding it (half the delay cases)."""
+    holding it (half the delay cases), a joint friction that follows the ratio to another power
+    (half the position-friction cases)."""
     if "presliding" in effects:
         u = rng.random()
         if u < 1 / 3:
@@ -264,6 +267,8 @@ def _other_forms(effects: dict, rng) -> None:
             effects["presliding"]["form"] = "maxwell"
     if "delay" in effects and rng.random() < 0.5:
         effects["delay"]["hold"] = "ramp"
+    if "position_friction" in effects and rng.random() < 0.5:
+        effects["position_friction"]["shape_exponent"] = float(rng.choice([0.5, 2.0, 3.0]))
 
 
 def _alternative(effects: Mapping[str, Mapping[str, Any]]) -> tuple[str, ...]:
@@ -274,6 +279,7 @@ def _alternative(effects: Mapping[str, Mapping[str, Any]]) -> tuple[str, ...]:
             (e == "stribeck" and p.get("exponent", 2.0) != 2.0)
             or (e == "presliding" and p.get("form", "dahl") != "dahl")
             or (e == "delay" and p.get("hold", "zoh") != "zoh")
+            or (e == "position_friction" and p.get("shape_exponent", 1.0) != 1.0)
         ):
             out.append(e)
     return tuple(out)
@@ -519,6 +525,8 @@ def score(outcomes: Sequence[Outcome]) -> dict[str, Any]:
     ambiguous = [o for o in ok if o.ambiguous]
     identifiable = [o for o in ok if not o.truth_ambiguous]
     not_identifiable = [o for o in ok if o.truth_ambiguous]
+    undetectable = [o for o in not_identifiable if _only_undetectable(o)]
+    swap_ambiguous = [o for o in not_identifiable if not _only_undetectable(o)]
     disturbed = [o for o in ok if o.case.unexplained]
     clean = [o for o in ok if not o.case.unexplained]
     return {
@@ -535,6 +543,16 @@ def score(outcomes: Sequence[Outcome]) -> dict[str, Any]:
             not_identifiable, lambda o: bool(o.ambiguous) or o.exact
         ),
         "not_identifiable_covered": _share(not_identifiable, lambda o: o.covered),
+        # of those, the cases where another candidate explains the log as well (the swap test):
+        # the loop should say so, or find the injected set
+        "ambiguous_truth_reported_ambiguous_or_exact": _share(
+            swap_ambiguous, lambda o: bool(o.ambiguous) or o.exact
+        ),
+        # and those where an injected effect leaves no trace the log can show: the loop should
+        # find the rest, and not invent something in its place
+        "undetectable_rest_exact": _share(
+            undetectable, lambda o: o.found in (o.case.expected - _hidden(o), o.case.expected)
+        ),
         "exact_or_reported_ambiguous": _share(ok, lambda o: o.covered),
         "wrong_and_not_reported_ambiguous": _share(ok, lambda o: not o.covered),
         "ambiguity_reported": _share(ok, lambda o: bool(o.ambiguous)),
@@ -559,6 +577,14 @@ def score(outcomes: Sequence[Outcome]) -> dict[str, Any]:
             for m in RIGS
         },
     }
+
+
+def _hidden(o: Outcome) -> set[str]:
+    return {e for e, v in o.truth_ambiguous.items() if v == ["(undetectable on this log)"]}
+
+
+def _only_undetectable(o: Outcome) -> bool:
+    return all(v == ["(undetectable on this log)"] for v in o.truth_ambiguous.values())
 
 
 def _share(items, pred):

@@ -16,7 +16,8 @@ position_friction {seat_friction_N}, cogging {amplitude_Nm, periods_per_rev, pha
 torque_constant {K_m}, inertia {inertia_extra_kg_m2}, payload {seat_payload_kg}, spring
 {stiffness_N_m, preload_N}, lever_length {lever_length_m}, backlash {backlash_m}, compliance
 {stiffness_N_m}, delay {delay_s}; in forms other than the library's: presliding {form: lugre,
-sigma1_Nm_s_rad} or {form: maxwell} (four Maxwell-slip elements), delay {hold: ramp} (the drive
+sigma1_Nm_s_rad} or {form: maxwell} (four Maxwell-slip elements), position_friction
+{shape_exponent} (|y'|^p instead of |y'|), delay {hold: ramp} (the drive
 ramps to each new reference across the sample instead of holding it); and, outside the library,
 pickup {frequency_Hz, amplitude_Nm} (added to the logged torque only) and drift
 {torque_Nm_per_s} (a load torque that grows with time, as a warming drive's friction or a
@@ -83,6 +84,9 @@ def _truth(
         # the Stribeck curve's exponent: 2 (Gaussian) is the library's form, others are not
         "delta": g("stribeck", "exponent", 2.0),
         "Fj": g("position_friction", "seat_friction_N", 0.0),
+        # the joint friction's shape along the travel: |y'|^p, p = 1 the library's (p is scaled
+        # so that the level at the centre stays seat_friction_N |y'(0)|)
+        "Fj_p": g("position_friction", "shape_exponent", 1.0),
         "b": g("viscous", "viscous_Nm_s_rad", 0.0),
         "sigma0": g("presliding", "sigma0_Nm_rad", default_sigma0),
         "Acog": g("cogging", "amplitude_Nm", 0.0),
@@ -289,7 +293,7 @@ def simulate_experiment(
             Fc = (
                 tr["Fc"]
                 + tr["Fs"] * math.exp(-(abs(w / tr["ws"]) ** tr["delta"]))
-                + tr["Fj"] * abs(yp)
+                + (tr["Fj"] * abs(yp0) * (abs(yp) / abs(yp0)) ** tr["Fj_p"] if tr["Fj"] else 0.0)
             )
             dth = w * dt
             if Fc <= 0:
