@@ -1,9 +1,9 @@
 """End-to-end identification of a 40 s log at 2 kHz (80 000 rows): read CSV + sidecar, predict,
 diagnose.
 
-Run with ``python benchmarks/bench_identify.py``; prints the cold (first, including imports of
-pandas' parser) and warm times. The log has Coulomb and viscous friction added on a 0.1 Hz slow
-sine.
+Run with ``python benchmarks/bench_identify.py``; prints the first run of the process, the best
+warm run and, apart, the package's import time (numpy, scipy, pandas and the package itself). The
+log has Coulomb and viscous friction added on a 0.1 Hz slow sine.
 """
 
 from __future__ import annotations

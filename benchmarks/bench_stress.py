@@ -80,7 +80,10 @@ def comparison(summaries: dict) -> list[str]:
         ("highest false-positive rate of an effect", lambda s: _pct(worst_fp(s))),
         (
             "exact sets with every parameter within 10 %",
-            lambda s: f"{s['exact_with_params_within_10pct']} of {s['exact_sets']}",
+            lambda s: (
+                f"{s['exact_with_params_within_10pct']} of "
+                f"{s.get('exact_sets_params_compared', s['exact_sets'])}"
+            ),
         ),
         (
             "drift or 50 Hz flagged when present",
@@ -161,7 +164,10 @@ def markdown(summary, outcomes, seed) -> str:
         f"first answer); of the answers with no ambiguity, "
         f"{_pct(s['unambiguous_answers_exact']['share'])} are exact "
         f"({s['unambiguous_answers_exact']['n']} cases)",
-        f"- exact sets with every parameter within 10 %: {s['exact_with_params_within_10pct']}; "
+        f"- exact sets with every parameter within 10 %: {s['exact_with_params_within_10pct']} "
+        f"of the {s.get('exact_sets_params_compared', s['exact_sets'])} whose effects are all "
+        "in the library's form (with one in another form, how correlated terms share the curve "
+        "is the model's choice, not the truth's); "
         f"parameter error median {_pct(s['param_error_median'])}, 90th percentile "
         f"{_pct(s['param_error_p90'])}",
         f"- unexplained residual flagged: {_pct(s['flagged_when_disturbed']['share'])} of "
@@ -186,7 +192,7 @@ def markdown(summary, outcomes, seed) -> str:
         lines.append(f"| {x} | {r['n']} | {_pct(r['share'])} |")
     if others:
         lines += comparison({selection: s, **others})
-    wrong = [o for o in outcomes if not o.error and o.found != o.case.expected]
+    wrong = [o for o in outcomes if not o.error and not o.exact]
     lines += [
         "",
         "## The cases it did not get exactly",
@@ -210,7 +216,8 @@ def markdown(summary, outcomes, seed) -> str:
 
 
 def _doc_only(args) -> int:
-    """The document again from the stored results (the cases drawn anew from the same seed)."""
+    """The document again from the stored answers (the cases drawn anew from the same seed),
+    scored as :func:`designspace.identify.stress.score` scores now."""
     res = json.loads(args.results.read_text())
     by_index = {c.index: c for c in draw_cases(args.cases, args.seed)}
     outcomes = []
@@ -227,7 +234,13 @@ def _doc_only(args) -> int:
         o.param_errors, o.ambiguous = d["param_errors"], d["ambiguous_with"]
         o.truth_ambiguous = d["truth_ambiguous_with"]
         outcomes.append(o)
-    atomic_write_text(args.doc, markdown(res["summary"], outcomes, args.seed))
+    summary = score(outcomes)  # the scoring as it is now, on the stored answers
+    for k in ("wall_s", "identify_s_min_median_max", "selection"):
+        if k in res["summary"]:
+            summary[k] = res["summary"][k]
+    res["summary"] = summary
+    atomic_write_text(args.results, json.dumps(json_safe(res), indent=1))
+    atomic_write_text(args.doc, markdown(summary, outcomes, args.seed))
     print(f"wrote {args.doc}")
     return 0
 

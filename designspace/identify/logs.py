@@ -15,6 +15,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import pandas as pd  # every log is read through its CSV parser
 
 from ..constants import GRAVITY_M_S2
 from ..errors import LogError, ParameterError
@@ -310,7 +311,6 @@ def _checked_log(csv_path, meta, declared, data, extra_columns, sensors) -> RigL
 def _fast_read(csv_path: Path):
     """pandas' C parser for well-formed files; ``(None, None)`` sends anything unusual to the
     validating reader."""
-    import pandas as pd
 
     try:
         df = pd.read_csv(csv_path, skipinitialspace=True)
@@ -493,7 +493,6 @@ def _axis_data(
     csv_path: Path, meta: Mapping[str, Any], label: str, side: str
 ) -> dict[str, np.ndarray]:
     """The contract columns of a linear-axis log, through the sidecar's ``columns:`` map."""
-    import pandas as pd
 
     cmap = meta.get("columns") or {}
     if not isinstance(cmap, dict):

@@ -203,6 +203,26 @@ class Case:
         return set(self.effects)
 
     @property
+    def equivalent_sets(self) -> list[set[str]]:
+        """The effect sets that count as the right answer: the injected set, and for a joint
+        friction of another shape along the travel than the library's (|y'|^p), the library's
+        two position-dependent terms, position friction and the Coulomb level along the travel,
+        alone or together in its place."""
+        out = [self.expected]
+        if self.effects.get("position_friction", {}).get("shape_exponent", 1.0) != 1.0:
+            rest = self.expected - {"position_friction"}
+            out += [self.expected | {"travel_friction"}, rest | {"travel_friction"}]
+        return out
+
+    def accepts(self, found) -> bool:
+        return set(found) in self.equivalent_sets
+
+    @property
+    def allowed(self) -> set[str]:
+        """Every effect that is part of a right answer (not a false positive when found)."""
+        return set().union(*self.equivalent_sets)
+
+    @property
     def unexplained(self) -> tuple[str, ...]:
         """The injected disturbances that no effect of the library explains."""
         return tuple(self.disturbances)
@@ -371,7 +391,7 @@ class Outcome:
 
     @property
     def exact(self) -> bool:
-        return not self.error and self.found == self.case.expected
+        return not self.error and self.case.accepts(self.found)
 
     @property
     def covered(self) -> bool:
@@ -407,7 +427,7 @@ def judge(case: Case, js: Mapping[str, Any], seconds: float) -> Outcome:
         for e in js["effects_added"]
         if e.get("ambiguous_with")
     }
-    if found == case.expected:
+    if case.accepts(found):
         for e, want in expected_params(case).items():
             for k, v in want.items():
                 got = params.get(e, {}).get(k)
@@ -508,8 +528,8 @@ def score(outcomes: Sequence[Outcome]) -> dict[str, Any]:
     for e in names:
         tp = sum(1 for o in ok if e in o.case.expected and e in o.found)
         fn = sum(1 for o in ok if e in o.case.expected and e not in o.found)
-        fp = sum(1 for o in ok if e not in o.case.expected and e in o.found)
-        negatives = sum(1 for o in ok if e not in o.case.expected)
+        fp = sum(1 for o in ok if e not in o.case.allowed and e in o.found)
+        negatives = sum(1 for o in ok if e not in o.case.allowed)
         table[e] = {
             "injected": tp + fn,
             "found": tp,
@@ -519,9 +539,13 @@ def score(outcomes: Sequence[Outcome]) -> dict[str, Any]:
             "precision": tp / (tp + fp) if tp + fp else None,
             "false_positive_rate": fp / negatives if negatives else None,
         }
-    exact = [o for o in ok if o.found == o.case.expected]
-    errs = [v for o in exact for v in o.param_errors.values()]
-    within = sum(1 for o in exact if all(v <= 0.10 for v in o.param_errors.values()))
+    exact = [o for o in ok if o.exact]
+    # parameters are compared where every injected effect is in the library's form: with one in
+    # another form, how correlated terms share the curve is the model's choice, not the truth's
+    # (a Coulomb level takes part of a |y'|^0.5 joint friction)
+    compared = [o for o in exact if not o.case.alternative_forms]
+    errs = [v for o in compared for v in o.param_errors.values()]
+    within = sum(1 for o in compared if all(v <= 0.10 for v in o.param_errors.values()))
     ambiguous = [o for o in ok if o.ambiguous]
     identifiable = [o for o in ok if not o.truth_ambiguous]
     not_identifiable = [o for o in ok if o.truth_ambiguous]
@@ -535,7 +559,7 @@ def score(outcomes: Sequence[Outcome]) -> dict[str, Any]:
         "exact_sets": len(exact),
         "exact_share": len(exact) / len(ok) if ok else None,
         "exact_share_standard_forms": _share(
-            [o for o in ok if not o.case.alternative_forms], lambda o: o.found == o.case.expected
+            [o for o in ok if not o.case.alternative_forms], lambda o: o.exact
         ),
         "identifiable_exact": _share(identifiable, lambda o: o.exact),
         "identifiable_exact_or_reported_ambiguous": _share(identifiable, lambda o: o.covered),
@@ -559,22 +583,18 @@ def score(outcomes: Sequence[Outcome]) -> dict[str, Any]:
         "ambiguity_reported_when_exact": _share(ambiguous, lambda o: o.exact),
         "unambiguous_answers_exact": _share([o for o in ok if not o.ambiguous], lambda o: o.exact),
         "exact_with_params_within_10pct": within,
+        "exact_sets_params_compared": len(compared),
         "param_error_median": float(np.median(errs)) if errs else None,
         "param_error_p90": float(np.quantile(errs, 0.9)) if errs else None,
         "flagged_when_disturbed": _share(disturbed, lambda o: o.unexplained),
         "flagged_when_clean": _share(clean, lambda o: o.unexplained),
         "per_effect": table,
         "by_experiment": {
-            x: _share(
-                [o for o in ok if o.case.experiment == x], lambda o: o.found == o.case.expected
-            )
+            x: _share([o for o in ok if o.case.experiment == x], lambda o: o.exact)
             for x in EXPERIMENTS
         },
         "by_mechanism": {
-            m: _share(
-                [o for o in ok if o.case.mechanism == m], lambda o: o.found == o.case.expected
-            )
-            for m in RIGS
+            m: _share([o for o in ok if o.case.mechanism == m], lambda o: o.exact) for m in RIGS
         },
     }
 
