@@ -263,7 +263,7 @@ def test_search_requirements_that_no_design_meets(server, browser, tmp_path):
     invalid requirements file is named and nothing is started."""
     base, _ = server
     impossible = tmp_path / "impossible.yaml"
-    impossible.write_text("seat_force_N: 90000\nseat_accel_m_s2: 900\n")
+    impossible.write_text("seat_force_N: 90000\nseat_accel_m_s2: 150\n")
     invalid = tmp_path / "not_yaml.yaml"
     invalid.write_text("seat_force_N: [1000\n")
     errors = []

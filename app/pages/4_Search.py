@@ -55,7 +55,11 @@ except DesignspaceError as exc:
     st.stop()
 
 with sb.expander("Start a new study", expanded=not studies):
-    name = st.text_input("Study name", value=f"study-{time.strftime('%Y%m%d-%H%M%S')}")
+    # the default name is made once per session: a default that changed on every rerun would
+    # give the widget a new identity and throw away what the user typed
+    if st.session_state.pop("study_started", False) or "new_study_name" not in st.session_state:
+        st.session_state["new_study_name"] = f"study-{time.strftime('%Y%m%d-%H%M%S')}"
+    name = st.text_input("Study name", key="new_study_name")
     mech = st.selectbox(
         "Mechanisms",
         ["both", "scott_russell", "kempe"],
@@ -96,6 +100,7 @@ with sb.expander("Start a new study", expanded=not studies):
                 url, name, int(trials), seed=int(seed), mechanism=mech, requirements_path=req_path
             )
             st.session_state["study"] = name
+            st.session_state["study_started"] = True  # a new default name on the next run
             st.success(f"study {name} started in the background")
         except (DesignspaceError, UnicodeDecodeError, yaml.YAMLError) as exc:
             st.error(f"{getattr(up, 'name', 'requirements')}: {str(exc).splitlines()[0]}")

@@ -35,7 +35,7 @@ import numpy as np
 
 from ..constants import GRAVITY_M_S2
 from ..models.drive import nut_travel_per_motor_angle_m
-from ..models.mechanisms import SCOTT_RUSSELL, get_mechanism
+from ..models.mechanisms import LINEAR_AXIS, SCOTT_RUSSELL, get_mechanism
 from .logs import DEFAULT_ENCODER_COUNTS as ENCODER_COUNTS
 from .logs import DEFAULT_POSITION_RESOLUTION_M as LINEAR_RESOLUTION_M
 from .logs import write_log
@@ -394,7 +394,7 @@ def write_experiment(
 # horizontal, position quantum 5e-8 m), declared as a linear-axis log declares it
 # (rig-log-format.md, "Linear axes and logs from elsewhere"); numbers of that size, not its own.
 LINEAR_AXIS_RIG = {
-    "mechanism": "linear_axis",
+    "mechanism": LINEAR_AXIS.name,
     "moving_mass_kg": 90.0,
     "gravity_along_axis_m_s2": 0.0,
     "coulomb_friction_N": 0.0,
