@@ -96,10 +96,20 @@ def test_ride_requirements_go_to_the_explorer():
     assert not at.exception, at.exception
     req = at.session_state["requirements"]
     assert req["source"].startswith("ride page: FASr")
-    fas = at.radio[0].set_value("FAS").run()
-    assert not fas.exception
+    seat = next(r for r in at.radio if r.label == "For the seat")
+    seat.set_value("FAS").run()
+    assert not at.exception, at.exception
     at.button[0].click().run()
     assert at.session_state["requirements"]["source"].startswith("ride page: FAS ")
+    # the stochastic road instead of the bump: other responses, other requirements
+    bump_table = next(d.value for d in at.dataframe if "paper's Table 1" in d.value.columns)
+    road = next(r for r in at.radio if r.label == "Road input")
+    road.set_value("road").run()
+    assert not at.exception, at.exception
+    road_table = next(d.value for d in at.dataframe if "paper's Table 1" in d.value.columns)
+    assert not road_table.equals(bump_table)
+    at.button[0].click().run()
+    assert "ISO 8608 class C road" in at.session_state["requirements"]["source"]
     req = at.session_state["requirements"]
 
     ex = AppTest.from_file(str(ROOT / "app" / "pages" / "1_Design_explorer.py"), default_timeout=60)

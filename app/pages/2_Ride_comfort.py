@@ -108,10 +108,27 @@ if bp:
 with st.expander("All figures of the sweep (JSON)"):
     st.json(summary, expanded=False)
 
-st.subheader("Cosine bump")
+st.subheader("Time responses")
+INPUTS = {
+    "bump": "a cosine bump",
+    "road": f"the ISO 8608 class {road} road at {speed:g} m/s (10 s, with a bump and a pothole)",
+}
+road_input = st.radio("Road input", list(INPUTS), format_func=INPUTS.get, horizontal=True)
 c1, c2, c3 = st.columns(3)
-height = c1.slider("Bump height [cm]", 1.0, 15.0, BUMP["height_m"] * 100, 0.5) / 100
-freq = c2.slider("Bump frequency [Hz]", 0.5, 15.0, BUMP["frequency_Hz"], 0.5)
+height = (
+    c1.slider(
+        "Bump height [cm]",
+        1.0,
+        15.0,
+        BUMP["height_m"] * 100,
+        0.5,
+        disabled=road_input != "bump",
+    )
+    / 100
+)
+freq = c2.slider(
+    "Bump frequency [Hz]", 0.5, 15.0, BUMP["frequency_Hz"], 0.5, disabled=road_input != "bump"
+)
 Q_READING = {"per_g2": "q / g^2 (weights per g squared)", "si": "as printed (SI, 1/s^4)"}
 scaling = c3.selectbox(
     "Read the paper's q as",
@@ -127,11 +144,18 @@ def _bump(speed, height, freq, scaling):
     return precompute.ride_bump(speed, height, freq, scaling)
 
 
+@st.cache_data
+def _road(speed, road, scaling):
+    return precompute.ride_road(speed, road, scaling)
+
+
 with st.spinner("Simulating"):
-    sims = _bump(speed, height, freq, scaling)
+    sims = (
+        _bump(speed, height, freq, scaling) if road_input == "bump" else _road(speed, road, scaling)
+    )
 st.plotly_chart(scenario_figure(sims), width="stretch")
 
-st.subheader("Actuator requirements from this bump")
+st.subheader("Actuator requirements from these responses")
 RESERVE = 1.25
 ctrl = st.radio(
     "For the seat", ["FASr", "FAS"], horizontal=True, help=tip("FAS", "FASr"), key="req_ctrl"
@@ -139,8 +163,12 @@ ctrl = st.radio(
 derived, peaks = requirements_from_simulations(
     {ctrl: sims[ctrl]},
     RESERVE,
-    source=f"ride page: {ctrl} on a {height * 100:g} cm, {freq:g} Hz bump at {speed:g} m/s "
-    f"(q read as {scaling})",
+    source=(
+        f"ride page: {ctrl} on a {height * 100:g} cm, {freq:g} Hz bump at {speed:g} m/s"
+        if road_input == "bump"
+        else f"ride page: {ctrl} on an ISO 8608 class {road} road at {speed:g} m/s"
+    )
+    + f" (q read as {scaling})",
 )
 table1 = load_requirements(None)
 

@@ -51,6 +51,25 @@ def ride_bump(speed_m_s: float, height_m: float, frequency_Hz: float, q_reading:
 
 
 @functools.lru_cache(maxsize=16)
+def ride_road(speed_m_s: float, road: str, q_reading: str, duration_s: float = 10.0, seed: int = 0):
+    """Time responses of the three seats on an ISO 8608 road of class ``road`` (with the
+    scenario's bump and pothole), at the paper's q values."""
+    from ..ride.control import PAPER_Q, controller_gain, q_from_paper
+    from ..ride.model import ride_parameters
+    from ..ride.scenarios import simulate, stochastic_scenario
+    from ..ride.tradeoff import PAPER_SEAT_DAMPING_N_S_M
+
+    p = ride_parameters(speed_m_s=speed_m_s)
+    t, fr, rr = stochastic_scenario(p, road, duration_s, seed=seed)
+    sims = {}
+    for ctrl, q in (("PAS", None), ("FAS", PAPER_Q["FAS"]), ("FASr", PAPER_Q["FASr"])):
+        pp = p.with_(seat_damping_N_s_m=PAPER_SEAT_DAMPING_N_S_M[0]) if ctrl == "PAS" else p
+        K = controller_gain(pp, ctrl, None if q is None else q_from_paper(q, q_reading))
+        sims[ctrl] = simulate(pp, K, t, fr, rr)
+    return sims
+
+
+@functools.lru_cache(maxsize=16)
 def virtual_rig_example(case: str):
     """A virtual-rig log of one standard case (``"(none)"``: no effect), read into memory; its
     files are written to a temporary folder that is removed at once."""
