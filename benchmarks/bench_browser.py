@@ -68,50 +68,30 @@ st.markdown(f"**value {v}**")
 
 def _floor_steps(chromium: str, folder: Path, runs: int) -> list[float]:
     """The slider step on a page with only a slider and a text (Streamlit's own round trip)."""
-    import socket
-    import subprocess
-    import urllib.request
-
+    from conftest import serve_dashboard
     from playwright.sync_api import sync_playwright
 
     script = folder / "floor.py"
     script.write_text(FLOOR_PAGE)
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        port = s.getsockname()[1]
-    exe = str(Path(sys.executable).parent / "streamlit")
-    cmd = [exe, "run", str(script), "--server.headless", "true", "--server.port", str(port)]
-    cmd += ["--browser.gatherUsageStats", "false"]
-    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    base, out = f"http://127.0.0.1:{port}", []
-    try:
-        for _ in range(240):
-            try:
-                with urllib.request.urlopen(f"{base}/_stcore/health", timeout=2):
-                    break
-            except OSError:
-                time.sleep(0.5)
-        with sync_playwright() as pw:
-            b = pw.chromium.launch(executable_path=chromium, args=["--no-sandbox"])
-            page = b.new_page(viewport={"width": 1400, "height": 1800})
-            page.goto(base)
-            page.wait_for_selector("text=value", timeout=120_000)
-            page.wait_for_timeout(1000)
-            for _ in range(3 * runs):
-                before = page.locator("strong").first.inner_text()
-                page.locator("[data-testid='stSidebar'] input[type='range']").first.focus()
-                t0 = time.perf_counter()
-                page.keyboard.press("ArrowRight")
-                page.wait_for_function(
-                    "(old) => document.querySelector('strong').innerText !== old", arg=before
-                )
-                page.wait_for_function(IDLE, timeout=60_000)
-                out.append(time.perf_counter() - t0)
-                page.wait_for_timeout(300)
-            b.close()
-    finally:
-        proc.terminate()
-        proc.wait(timeout=30)
+    out = []
+    with serve_dashboard(script=script, timeout_s=120) as base, sync_playwright() as pw:
+        b = pw.chromium.launch(executable_path=chromium, args=["--no-sandbox"])
+        page = b.new_page(viewport={"width": 1400, "height": 1800})
+        page.goto(base)
+        page.wait_for_selector("text=value", timeout=120_000)
+        page.wait_for_timeout(1000)
+        for _ in range(3 * runs):
+            before = page.locator("strong").first.inner_text()
+            page.locator("[data-testid='stSidebar'] input[type='range']").first.focus()
+            t0 = time.perf_counter()
+            page.keyboard.press("ArrowRight")
+            page.wait_for_function(
+                "(old) => document.querySelector('strong').innerText !== old", arg=before
+            )
+            page.wait_for_function(IDLE, timeout=60_000)
+            out.append(time.perf_counter() - t0)
+            page.wait_for_timeout(300)
+        b.close()
     return out
 
 

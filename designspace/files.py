@@ -72,16 +72,24 @@ def read_yaml(path: str | Path, error_cls=DesignError) -> Any:
         raise error_cls(f"{path}: file not found")
     if path.stat().st_size > MAX_YAML_BYTES:
         raise error_cls(f"{path}: larger than {MAX_YAML_BYTES // 2**20} MiB (refused)")
+    return parse_yaml_bytes(path.read_bytes(), str(path), error_cls)
+
+
+def parse_yaml_bytes(raw: bytes, source: str, error_cls=DesignError) -> Any:
+    """YAML from bytes (a file's, or an upload's), with one-line errors that name ``source``:
+    too large, not UTF-8, invalid YAML (with its line)."""
+    if len(raw) > MAX_YAML_BYTES:
+        raise error_cls(f"{source}: larger than {MAX_YAML_BYTES // 2**20} MiB (refused)")
     try:
-        return load_yaml_text(path.read_text())
+        return load_yaml_text(raw.decode("utf-8"))
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" line {mark.line + 1}" if mark is not None else ""
         raise error_cls(
-            f"{path}{where}: invalid YAML ({getattr(exc, 'problem', None) or 'parse error'})"
+            f"{source}{where}: invalid YAML ({getattr(exc, 'problem', None) or 'parse error'})"
         ) from None
     except UnicodeDecodeError:
-        raise error_cls(f"{path}: not a UTF-8 text file") from None
+        raise error_cls(f"{source}: not a UTF-8 text file") from None
 
 
 def check_output_path(path: str | Path, what: str = "output") -> Path:

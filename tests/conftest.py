@@ -60,9 +60,10 @@ def make_study(directory, name: str, trials: int = 40, seed: int = 1) -> str:
 
 
 @contextmanager
-def serve_dashboard(env_extra: dict | None = None, timeout_s: float = 90.0):
-    """``make run``'s command on a free local port; yields the base URL once the server answers
-    its health check, and stops the server afterwards (tests and benchmarks/bench_browser.py)."""
+def serve_dashboard(env_extra: dict | None = None, timeout_s: float = 90.0, script=None):
+    """``make run``'s command on a free local port (or ``streamlit run script``); yields the base
+    URL once the server answers its health check, and stops the server afterwards (tests and
+    benchmarks/bench_browser.py)."""
     import os
     import socket
     import subprocess
@@ -73,7 +74,11 @@ def serve_dashboard(env_extra: dict | None = None, timeout_s: float = 90.0):
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         port = s.getsockname()[1]
-    cmd = [sys.executable, str(ROOT / "app" / "serve.py")]
+    cmd = (
+        [sys.executable, str(ROOT / "app" / "serve.py")]
+        if script is None
+        else [str(Path(sys.executable).parent / "streamlit"), "run", str(script)]
+    )
     cmd += ["--server.headless", "true", "--server.port", str(port)]
     cmd += ["--server.address", "127.0.0.1", "--browser.gatherUsageStats", "false"]
     env = {**os.environ, "PYTHONUNBUFFERED": "1", **(env_extra or {})}

@@ -70,6 +70,18 @@ def _wait_idle(page, timeout_ms=120_000, plots=0):
     page.wait_for_timeout(1500)
 
 
+def _upload_page(browser, base, errors):
+    """The identification page with its upload fields shown: the page and its two file inputs
+    (the log's CSV, its sidecar)."""
+    page = _page(browser, errors)
+    page.goto(base + "/Identification")
+    page.wait_for_selector("text=Identification from rig logs", timeout=120_000)
+    _wait_idle(page)
+    page.get_by_text("upload CSV + YAML").click()
+    _wait_idle(page)
+    return page, page.locator("input[type='file']")
+
+
 def test_home_and_explorer_pages(server, browser):
     base, _ = server
     errors = []
@@ -180,15 +192,8 @@ def test_identification_upload_and_fitted_model_download(server, browser, tmp_pa
         frequency_Hz=0.1,
         seed=3,
     )
-    base, _ = server
     errors = []
-    page = _page(browser, errors)
-    page.goto(base + "/Identification")
-    page.wait_for_selector("text=Identification from rig logs", timeout=120_000)
-    _wait_idle(page)
-    page.get_by_text("upload CSV + YAML").click()
-    _wait_idle(page)
-    inputs = page.locator("input[type='file']")
+    page, inputs = _upload_page(browser, server[0], errors)
     inputs.nth(0).set_input_files(str(log))
     inputs.nth(1).set_input_files(str(log.with_suffix(".yaml")))
     page.wait_for_selector("text=Effects added", timeout=120_000)
@@ -232,15 +237,8 @@ def test_identification_bad_uploads_are_named(server, browser, tmp_path):
     )
     bad_yaml = tmp_path / "broken_sidecar.yaml"
     bad_yaml.write_text("experiment: [slow_sine\ndeclared: {\n")
-    base, _ = server
     errors = []
-    page = _page(browser, errors)
-    page.goto(base + "/Identification")
-    page.wait_for_selector("text=Identification from rig logs", timeout=120_000)
-    _wait_idle(page)
-    page.get_by_text("upload CSV + YAML").click()
-    _wait_idle(page)
-    inputs = page.locator("input[type='file']")
+    page, inputs = _upload_page(browser, server[0], errors)
     main = page.locator("[data-testid='stMain']")
     inputs.nth(0).set_input_files(str(cut))
     inputs.nth(1).set_input_files(str(good.with_suffix(".yaml")))

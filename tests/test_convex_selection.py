@@ -46,7 +46,7 @@ def test_path_enters_the_strongest_group_first_and_the_noise_last():
     assert sups[0] == ()
     # below lambda_max = max |x_k'y|/n the group with the largest correlation enters alone
     assert sups[1] == (0,)
-    assert sups.index((0, 1)) < len(sups)
+    assert (0, 1) in sups  # the weaker group enters too, further down the path
     assert all(0 in s for s in sups[1:])  # the strong group never leaves
 
 

@@ -13,7 +13,7 @@ from designspace.design.evaluate import evaluate
 from designspace.design.export import export_dict
 from designspace.design.schema import design_from_dict, load_design, requirements_from_dict
 from designspace.errors import DesignspaceError
-from designspace.files import load_yaml_text
+from designspace.files import parse_yaml_bytes
 from designspace.reporting.figures import (
     checks_frame,
     compare_checks_frame,
@@ -139,18 +139,7 @@ try:
         if compare in search_option:
             ref = design_from_dict(picked["design"], picked["label"])
         elif compare == UPLOAD and compare_upload is not None:
-            try:
-                text = compare_upload.getvalue().decode("utf-8")
-            except UnicodeDecodeError:
-                raise DesignspaceError(
-                    f"{compare_upload.name}: not a UTF-8 text file (a design YAML?)"
-                ) from None
-            try:
-                data = load_yaml_text(text)
-            except yaml.YAMLError as exc:
-                raise DesignspaceError(
-                    f"{compare_upload.name}: not valid YAML ({str(exc).splitlines()[0]})"
-                ) from None
+            data = parse_yaml_bytes(compare_upload.getvalue(), compare_upload.name)
             ref = design_from_dict(data, compare_upload.name)
         elif compare not in ("nothing", UPLOAD):
             ref = design_from_dict(

@@ -16,7 +16,7 @@ from designspace.catalogs import load_catalogs
 from designspace.design.evaluate import evaluate
 from designspace.design.schema import requirements_from_dict
 from designspace.errors import DesignspaceError
-from designspace.files import atomic_write_text, load_yaml_text
+from designspace.files import atomic_write_text, parse_yaml_bytes
 from designspace.reporting.figures import (
     checks_frame,
     envelopes_figure,
@@ -83,7 +83,7 @@ with sb.expander("Start a new study", expanded=not studies):
         try:
             data = None
             if up is not None:
-                data = load_yaml_text(up.getvalue().decode("utf-8"))
+                data = parse_yaml_bytes(up.getvalue(), up.name)
                 requirements_from_dict(data, up.name)  # a one-line error naming the upload
                 given = data.get("source") if isinstance(data, dict) else None
                 data = {**data, "source": up.name + (f" ({given})" if given else "")}
@@ -102,8 +102,8 @@ with sb.expander("Start a new study", expanded=not studies):
             st.session_state["study"] = name
             st.session_state["study_started"] = True  # a new default name on the next run
             st.success(f"study {name} started in the background")
-        except (DesignspaceError, UnicodeDecodeError, yaml.YAMLError) as exc:
-            st.error(f"{getattr(up, 'name', 'requirements')}: {str(exc).splitlines()[0]}")
+        except DesignspaceError as exc:  # its message names the uploaded file, or the study
+            st.error(str(exc).splitlines()[0])
 
 names = [s["study"] for s in jobs.list_studies(url)]
 if not names:

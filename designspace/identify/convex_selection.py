@@ -38,8 +38,12 @@ from .selection import (
     NOISE_STOP,
     Problem,
     Selection,
+    _applies,
     _assemble,
     _best_nl,
+    _first_unphysical,
+    _n_params,
+    _observable,
 )
 
 PATH_POINTS = 40  # lambda values on the path, log-spaced
@@ -47,53 +51,17 @@ PATH_DEPTH = 1e-4  # the path runs from lambda_max down to this fraction of it
 ZERO_TOL = 1e-6  # a group whose coefficients' norm is below this (standardised units) is zero
 
 
-def _block_ids(prob: Problem) -> np.ndarray:
-    """Each row's time block (0 to N_BLOCKS - 1), log by log."""
-    out = []
-    for c in prob.ctxs:
-        n = len(c.t)
-        edges = np.linspace(0, n, N_BLOCKS + 1).astype(int)
-        ids = np.zeros(n, dtype=int)
-        for b in range(N_BLOCKS):
-            ids[edges[b] : edges[b + 1]] = b
-        out.append(ids)
-    return np.concatenate(out)
-
-
-def _block_sse(prob: Problem, ids: np.ndarray, X, fixed) -> np.ndarray:
-    """Held-out squared error per time block (fit on even blocks, test on odd, and the
-    reverse), as :meth:`Problem.cv_sse` sums it."""
-    y = prob.y - fixed
-    out = np.zeros(N_BLOCKS)
-    for train in (prob.train, ~prob.train):
-        tr, te = train & prob.mask, ~train & prob.mask
-        coef = prob.solve(X, y, tr)
-        pred = X[te] @ coef if coef.size else 0.0
-        np.add.at(out, ids[te], (y[te] - pred) ** 2)
-    return out
-
-
-def _usable(prob: Problem, eff: Effect, nl) -> bool:
-    """The greedy's first-round filters: identifiable on these experiments, a nonlinear optimum
-    inside its grid, a signature inside the measurement bandwidth."""
-    if eff.nonlinear is not None and nl is None:
-        return False
-    if not eff.fixed and prob.bandwidth_share(eff, nl, prob.columns(eff, nl)) < 0.5:
-        return False
-    return True
-
-
 def _candidates(prob: Problem, pool, base) -> list[tuple[Effect, float | None]]:
     """Each effect with its nonlinear parameter chosen on the training blocks, the effects of
     ``base`` (other than itself) fitted alongside."""
     out = []
     for eff in pool:
-        if eff.experiments and not any(c.log.experiment in eff.experiments for c in prob.ctxs):
+        if not _applies(eff, prob):
             continue
         others = [(e, v) for e, v in base if e.name != eff.name]
         X_o, f_o = _assemble(prob, others)
         nl = _best_nl(prob, eff, X_o, f_o) if eff.nonlinear is not None else None
-        if _usable(prob, eff, nl):
+        if _observable(prob, eff, nl):
             out.append((eff, nl))
     return out
 
@@ -162,28 +130,7 @@ def _path_supports(prob: Problem, cands) -> list[tuple[int, ...]]:
     return supports
 
 
-def _n_params(prob: Problem, accepted) -> int:
-    n = 0
-    for eff, nl in accepted:
-        n += (0 if eff.fixed else prob.columns(eff, nl).shape[1]) + (eff.nonlinear is not None)
-    return n
-
-
-def _physical(prob: Problem, accepted) -> bool:
-    """Every effect's parameters in their physical range in the joint unpenalised fit."""
-    X, fixed = _assemble(prob, accepted)
-    coef = prob.fit(X, fixed)
-    col = 0
-    for eff, nl in accepted:
-        w = 0 if eff.fixed else prob.columns(eff, nl).shape[1]
-        if w and eff.valid is not None:
-            if not eff.valid(eff.to_params(coef[col : col + w], nl, prob.ctxs[0])):
-                return False
-        col += w
-    return True
-
-
-def _choose(prob: Problem, cands, supports, ids):
+def _choose(prob: Problem, cands, supports):
     """The support with the fewest parameters whose held-out error is within one standard error
     of the best support's (or within half the sensor floor in RMS). Collinear signatures (a
     Coulomb level and a friction that follows a ratio near one) enter the path together, so the
@@ -196,10 +143,10 @@ def _choose(prob: Problem, cands, supports, ids):
         if sup in scored:
             return
         acc = [cands[k] for k in sup]
-        if acc and not _physical(prob, acc):
+        if acc and _first_unphysical(prob, acc) is not None:
             scored[sup] = (math.inf, np.zeros(N_BLOCKS), acc)
             return
-        blocks = _block_sse(prob, ids, *_assemble(prob, acc))
+        blocks = prob.cv_block_sse(*_assemble(prob, acc))
         scored[sup] = (float(blocks.sum()), blocks, acc)
 
     for sup in supports:
@@ -223,7 +170,8 @@ def _choose(prob: Problem, cands, supports, ids):
         reds = [tuple(j for j in current if j != k) for k in current]
         for red in reds:
             score(red)
-        tying = [red for red in reds if red in set(ties_now())]
+        now = set(ties_now())
+        tying = [red for red in reds if red in now]
         if not tying:
             break
         current = min(tying, key=lambda sup: scored[sup][0])
@@ -243,18 +191,17 @@ def select_convex(prob: Problem, pool: list[Effect]) -> Selection:
         first_round[eff.name] = 0.0
     if math.sqrt(base_sse / prob.n_eval) < NOISE_STOP * prob.floor:
         return Selection([], first_round, {}, dict(first_round), last_nl)
-    ids = _block_ids(prob)
     cands = _candidates(prob, pool, [])
     for eff, nl in cands:
         X, fixed = _assemble(prob, [(eff, nl)])
         first_round[eff.name] = 1 - prob.cv_sse(X, fixed) / base_sse if base_sse > 0 else 0.0
         last_nl[eff.name] = nl
-    chosen = _choose(prob, cands, _path_supports(prob, cands), ids)
+    chosen = _choose(prob, cands, _path_supports(prob, cands))
     if chosen:  # nonlinear parameters again, with the first pass's choice as the base
         cands = _candidates(prob, pool, chosen)
         for eff, nl in cands:
             last_nl[eff.name] = nl
-        chosen = _choose(prob, cands, _path_supports(prob, cands), ids)
+        chosen = _choose(prob, cands, _path_supports(prob, cands))
     # the order in which the chosen effects entered, and each one's gain when it was added
     round_gain: dict[str, float] = {}
     so_far: list = []

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -148,6 +148,24 @@ def _cogging_prescreen(prob: Problem, base_X, base_fixed, grid, rows, keep: int 
         power.append(abs(np.mean(r * z)))
     best = np.argsort(power)[::-1][:keep]
     return tuple(grid[i] for i in sorted(best))
+
+
+# ----------------------------------------------------------------------------- physical bounds
+# on the columns' coefficients (the convex selection constrains its path with them): a friction
+# level or a mass never below zero in total; a Stribeck excess and a joint friction are positive;
+# the torque constant's correction keeps K_m positive
+def _declared_inertia(c: Context) -> float:
+    d = c.log.declared
+    return d.seat_mass_kg if get_mechanism(d.mechanism).axis_log else d.drive_inertia_kg_m2
+
+
+def _not_below_declared(declared):
+    """One column whose coefficient may not take the declared total below zero."""
+    return lambda c: [(-declared(c), None)]
+
+
+def _positive(c):
+    return [(0.0, None)]
 
 
 # ----------------------------------------------------------------------------- torque channel
@@ -388,6 +406,7 @@ register_effect(
         _coulomb_columns,
         _coulomb_params,
         valid=_coulomb_valid,
+        bounds=_not_below_declared(_declared_coulomb),
     )
 )
 register_effect(
@@ -398,6 +417,7 @@ register_effect(
         _viscous_columns,
         _viscous_params,
         valid=_viscous_valid,
+        bounds=_not_below_declared(lambda c: c.log.declared.viscous_Nm_s_rad),
     )
 )
 register_effect(
@@ -410,6 +430,7 @@ register_effect(
         nonlinear=_stribeck_grid,
         refine=True,
         valid=_stribeck_valid,
+        bounds=_positive,
     )
 )
 register_effect(
@@ -433,6 +454,7 @@ register_effect(
         _position_friction_columns,
         _position_friction_params,
         valid=_position_friction_valid,
+        bounds=_positive,
     )
 )
 register_effect(
@@ -455,6 +477,7 @@ register_effect(
         _torque_constant_columns,
         _torque_constant_params,
         valid=_torque_constant_valid,
+        bounds=lambda c: [(-0.99, None)],
     )
 )
 register_effect(
@@ -465,6 +488,7 @@ register_effect(
         _inertia_columns,
         _inertia_params,
         valid=_inertia_valid,
+        bounds=_not_below_declared(_declared_inertia),
     )
 )
 register_effect(
@@ -475,6 +499,7 @@ register_effect(
         _payload_columns,
         _payload_params,
         valid=_payload_valid,
+        bounds=_not_below_declared(lambda c: c.log.declared.seat_mass_kg),
     )
 )
 register_effect(
@@ -485,6 +510,7 @@ register_effect(
         _spring_columns,
         _spring_params,
         valid=_spring_valid,
+        bounds=lambda c: [(-c.log.declared.spring_stiffness_N_m, None), (None, None)],
     )
 )
 register_effect(
@@ -570,25 +596,3 @@ register_effect(
         edge_ok=True,
     )
 )
-
-
-# ----------------------------------------------------------------------------- physical bounds
-def _declared_inertia(c: Context) -> float:
-    d = c.log.declared
-    return d.seat_mass_kg if get_mechanism(d.mechanism).axis_log else d.drive_inertia_kg_m2
-
-
-_BOUNDS = {
-    # a friction level or a mass never below zero in total; a Stribeck excess and a joint
-    # friction are positive; the torque constant's correction keeps K_m positive
-    "coulomb": lambda c: [(-_declared_coulomb(c), None)],
-    "viscous": lambda c: [(-c.log.declared.viscous_Nm_s_rad, None)],
-    "stribeck": lambda c: [(0.0, None)],
-    "position_friction": lambda c: [(0.0, None)],
-    "torque_constant": lambda c: [(-0.99, None)],
-    "inertia": lambda c: [(-_declared_inertia(c), None)],
-    "payload": lambda c: [(-c.log.declared.seat_mass_kg, None)],
-    "spring": lambda c: [(-c.log.declared.spring_stiffness_N_m, None), (None, None)],
-}
-for _name, _fn in _BOUNDS.items():
-    EFFECTS[_name] = replace(EFFECTS[_name], bounds=_fn)

@@ -166,7 +166,7 @@ def _read_sidecar(path: Path) -> tuple[dict, Declared]:
             f"{label}: field declared.mechanism: {mech!r} not one of {', '.join(mechanism_names())}"
         ) from None
     if get_mechanism(mech).axis_log:
-        return meta, _axis_declared(dec, mech, label)
+        return meta, axis_declared(dec, mech, label)
     values = {}
     for name, (lo, hi) in DECLARED_FIELDS.items():
         if name not in dec:
@@ -460,8 +460,9 @@ AXIS_FIELDS = {
 }
 
 
-def _axis_declared(dec: Mapping[str, Any], mech: str, label: str) -> Declared:
-    """A linear axis's declared quantities, as the loop's ratio-1 drive (1 m of travel per rad)."""
+def axis_declared(dec: Mapping[str, Any], mech: str, label: str) -> Declared:
+    """A linear axis's declared quantities, as the loop's ratio-1 drive (1 m of travel per rad);
+    the virtual rig simulates an axis through the same drive."""
     v = {}
     for name, (lo, hi, required) in AXIS_FIELDS.items():
         if name not in dec:
@@ -544,7 +545,7 @@ def read_axis_log(csv_path: Path, meta: Mapping[str, Any], mech: str) -> RigLog:
     """A linear-axis log as the loop reads it: position as the angle, force as the torque."""
     side = str(sidecar_path(csv_path))
     dec = meta.get("declared")
-    declared = _axis_declared(dec, mech, side)
+    declared = axis_declared(dec, mech, side)
     cols = _axis_data(csv_path, meta, str(csv_path), side)
     t, x = cols["time_s"], cols["axis_position_m"]
     bad = np.flatnonzero(np.diff(t) <= 0)

@@ -54,13 +54,23 @@ class Diagnosis:
     selection: str = "greedy"  # the selection method (:data:`SELECTIONS`)
 
 
-def _blocks(n: int):
+def _block_index(n: int) -> np.ndarray:
+    """Each of ``n`` samples' time block, 0 to ``N_BLOCKS - 1``."""
     edges = np.linspace(0, n, N_BLOCKS + 1).astype(int)
-    fold = np.zeros(n, dtype=bool)
-    for b in range(N_BLOCKS):
-        if b % 2 == 0:
-            fold[edges[b] : edges[b + 1]] = True
-    return fold
+    return np.repeat(np.arange(N_BLOCKS), np.diff(edges))
+
+
+def _normal_solve(A, b, rows):
+    """Least squares from the normal equations ``A coef = b``; if they are ill-conditioned,
+    lstsq on the rows themselves (``rows()`` gives ``(X, y)``: built only then)."""
+    try:
+        if np.linalg.cond(A) < 1e10:
+            return np.linalg.solve(A, b)
+    except np.linalg.LinAlgError:
+        pass
+    X, y = rows()
+    coef, *_ = np.linalg.lstsq(X, y, rcond=None)
+    return coef
 
 
 class Problem:
@@ -71,11 +81,13 @@ class Problem:
         self.channel = channel
         masks = [valid_mask(c, channel) for c in self.ctxs]
         self.mask = np.concatenate(masks) if masks else np.zeros(0, bool)
-        self.train = (
-            np.concatenate([_blocks(len(c.t)) for c in self.ctxs])
+        # each sample's time block (log by log); even blocks train, odd blocks test
+        self.block = (
+            np.concatenate([_block_index(len(c.t)) for c in self.ctxs])
             if self.ctxs
-            else np.zeros(0, bool)
+            else np.zeros(0, int)
         )
+        self.train = self.block % 2 == 0
         target = [(c.r_tau if channel == "torque" else c.r_z) for c in self.ctxs]
         self.y = np.concatenate(target) if target else np.zeros(0)
         self.floor = max((noise_floor(c, channel) for c in self.ctxs), default=0.0)
@@ -113,26 +125,28 @@ class Problem:
         if X is None or X.shape[1] == 0:
             return np.zeros(0)
         Xr, yr = (X, y) if rows is None else (X[rows], y[rows])
-        A = Xr.T @ Xr
-        b = Xr.T @ yr
-        try:
-            if np.linalg.cond(A) < 1e10:
-                return np.linalg.solve(A, b)
-        except np.linalg.LinAlgError:
-            pass
-        coef, *_ = np.linalg.lstsq(Xr, yr, rcond=None)
-        return coef
+        return _normal_solve(Xr.T @ Xr, Xr.T @ yr, lambda: (Xr, yr))
 
-    def cv_sse(self, X, fixed):
-        """Held-out squared error: fit on even blocks and test on odd, then the reverse."""
+    def _heldout(self, X, fixed):
+        """The two folds' test rows and residuals: fit on even blocks and test on odd, then the
+        reverse."""
         y = self.y - fixed
-        sse = 0.0
         for train in (self.train, ~self.train):
             tr, te = train & self.mask, ~train & self.mask
             coef = self.solve(X, y, tr)
             pred = X[te] @ coef if coef.size else 0.0
-            sse += float(np.sum((y[te] - pred) ** 2))
-        return sse
+            yield te, y[te] - pred
+
+    def cv_sse(self, X, fixed):
+        """Held-out squared error: fit on even blocks and test on odd, then the reverse."""
+        return sum(float(np.sum(r**2)) for _, r in self._heldout(X, fixed))
+
+    def cv_block_sse(self, X, fixed) -> np.ndarray:
+        """The held-out squared error of :meth:`cv_sse` per time block."""
+        out = np.zeros(N_BLOCKS)
+        for te, r in self._heldout(X, fixed):
+            out += np.bincount(self.block[te], weights=r**2, minlength=N_BLOCKS)
+        return out
 
     def fit(self, X, fixed):
         return self.solve(X, self.y - fixed, self.mask)
@@ -160,17 +174,10 @@ def _best_nl(prob: Problem, effect: Effect, base_X, base_fixed):
     b0 = None if Xb is None else Xb.T @ yb
     yy = float(yb @ yb)
 
-    def ols_sse(G, b, y_sq, X, y):
-        """Residual sum of squares of the least-squares fit, from its normal equations
-        (``y'y - b' coef``), or through lstsq on the rows when they are ill-conditioned."""
-        try:
-            if np.linalg.cond(G) < 1e10:
-                return y_sq - float(b @ np.linalg.solve(G, b))
-        except np.linalg.LinAlgError:
-            pass
-        coef, *_ = np.linalg.lstsq(X, y, rcond=None)
-        r = y - X @ coef
-        return float(r @ r)
+    def ols_sse(G, b, y_sq, rows):
+        """Residual sum of squares of the least-squares fit, from its normal equations:
+        ``y'y - b' coef``."""
+        return y_sq - float(b @ _normal_solve(G, b, rows))
 
     def train_sse(v):
         col = prob.columns(effect, v)[tr]
@@ -178,13 +185,13 @@ def _best_nl(prob: Problem, effect: Effect, base_X, base_fixed):
             y = yb - col[:, 0]
             if Xb is None:
                 return float(y @ y)
-            return ols_sse(G0, b0 - Xb.T @ col[:, 0], float(y @ y), Xb, y)
+            return ols_sse(G0, b0 - Xb.T @ col[:, 0], float(y @ y), lambda: (Xb, y))
         if Xb is None:
-            return ols_sse(col.T @ col, col.T @ yb, yy, col, yb)
+            return ols_sse(col.T @ col, col.T @ yb, yy, lambda: (col, yb))
         cross = Xb.T @ col
         G = np.block([[G0, cross], [cross.T, col.T @ col]])
         b = np.concatenate([b0, col.T @ yb])
-        return ols_sse(G, b, yy, np.column_stack([Xb, col]), yb)
+        return ols_sse(G, b, yy, lambda: (np.column_stack([Xb, col]), yb))
 
     scores = [train_sse(v) for v in grid]
     i = int(np.argmin(scores))
@@ -208,13 +215,8 @@ def _best_nl(prob: Problem, effect: Effect, base_X, base_fixed):
 def _leave_one_block_out(prob: Problem):
     """The evaluation mask with one of the ten time blocks (of every log) left out, block by
     block."""
-    starts = np.cumsum([0] + [len(c.t) for c in prob.ctxs])
     for b in range(N_BLOCKS):
-        keep = prob.mask.copy()
-        for j in range(len(prob.ctxs)):
-            edges = np.linspace(starts[j], starts[j + 1], N_BLOCKS + 1).astype(int)
-            keep[edges[b] : edges[b + 1]] = False
-        yield keep
+        yield prob.mask & (prob.block != b)
 
 
 def _jack_spread(vals) -> float:
@@ -318,21 +320,27 @@ def _ambiguities(prob: Problem, accepted, tried) -> dict[str, list[str]]:
     return out
 
 
+def _first_unphysical(prob: Problem, accepted) -> int | None:
+    """The first accepted effect whose parameters, in the joint fit of all of them, leave their
+    physical range (None: every one is in range)."""
+    X, fixed = _assemble(prob, accepted)
+    coef = prob.fit(X, fixed)
+    col = 0
+    for i, (eff, nl) in enumerate(accepted):
+        w = 0 if eff.fixed else prob.columns(eff, nl).shape[1]
+        if w and eff.valid is not None:
+            if not eff.valid(eff.to_params(coef[col : col + w], nl, prob.ctxs[0])):
+                return i
+        col += w
+    return None
+
+
 def _drop_unphysical(prob: Problem, accepted):
     """Refit the accepted effects jointly and drop, one at a time, any whose fitted parameters
     leave their physical range: no coefficient outside it is ever reported as an effect."""
     accepted = list(accepted)
     while accepted:
-        X, fixed = _assemble(prob, accepted)
-        coef = prob.fit(X, fixed)
-        col, bad = 0, None
-        for i, (eff, nl) in enumerate(accepted):
-            w = 0 if eff.fixed else prob.columns(eff, nl).shape[1]
-            if w and eff.valid is not None:
-                if not eff.valid(eff.to_params(coef[col : col + w], nl, prob.ctxs[0])):
-                    bad = i
-                    break
-            col += w
+        bad = _first_unphysical(prob, accepted)
         if bad is None:
             return accepted
         accepted.pop(bad)
@@ -363,14 +371,28 @@ def _parsimonious(trials, prob):
     """The best candidate, except that among those whose held-out gain is within ``TIE_SHARE`` of
     the best, the one with the fewest parameters wins (the simpler explanation of the same data)."""
     best = max(t[0] for t in trials)
-
-    def n_params(t):
-        eff, nl = t[1], t[2]
-        cols = 0 if eff.fixed else prob.columns(eff, nl).shape[1]
-        return cols + (0 if eff.nonlinear is None else 1)
-
     close = [t for t in trials if t[0] >= best - (1 - TIE_SHARE) * abs(best)]
-    return min(close, key=lambda t: (n_params(t), -t[0]))
+    return min(close, key=lambda t: (_n_params(prob, [(t[1], t[2])]), -t[0]))
+
+
+def _n_params(prob: Problem, accepted) -> int:
+    """Parameters of a set of effects: their columns' coefficients and nonlinear parameters."""
+    return sum(
+        (0 if eff.fixed else prob.columns(eff, nl).shape[1]) + (eff.nonlinear is not None)
+        for eff, nl in accepted
+    )
+
+
+def _applies(eff: Effect, prob: Problem) -> bool:
+    """The effect is identifiable on these logs' experiments."""
+    return not eff.experiments or any(c.log.experiment in eff.experiments for c in prob.ctxs)
+
+
+def _observable(prob: Problem, eff: Effect, nl) -> bool:
+    """A nonlinear optimum inside its grid, and a signature inside the measurement bandwidth."""
+    if eff.nonlinear is not None and nl is None:
+        return False
+    return eff.fixed or prob.bandwidth_share(eff, nl, prob.columns(eff, nl)) >= 0.5
 
 
 @dataclass
@@ -399,16 +421,13 @@ def select_greedy(prob: Problem, pool: list[Effect]) -> Selection:
     while pool:
         trials = []
         for eff in pool:
-            if eff.experiments and not any(c.log.experiment in eff.experiments for c in prob.ctxs):
+            if not _applies(eff, prob):
                 continue
             nl = _best_nl(prob, eff, base_X, base_fixed)
-            if eff.nonlinear is not None and nl is None:
+            if not _observable(prob, eff, nl):
                 first_round.setdefault(eff.name, 0.0)
-                continue
+                continue  # no optimum inside the grid, or a signature beyond the bandwidth
             col = prob.columns(eff, nl)
-            if not eff.fixed and prob.bandwidth_share(eff, nl, col) < 0.5:
-                first_round.setdefault(eff.name, 0.0)
-                continue  # the signature lies mostly beyond the measurement bandwidth: refuse
             X, fixed = (
                 (base_X, base_fixed + col[:, 0]) if eff.fixed else (_with(base_X, col), base_fixed)
             )

@@ -130,7 +130,7 @@ AXIS_DRAW = {
     "viscous": _axis_viscous,
     "stribeck": _axis_stribeck,
     "inertia": _axis_inertia,
-    "delay": lambda rng: _delay(rng),
+    "delay": _delay,
 }
 AXIS_EXPERIMENTS = {
     "slow_sine": (("coulomb", "viscous", "stribeck"), {"duration_s": 20.0}),
@@ -445,7 +445,7 @@ def truth_ambiguities(case: Case, log) -> dict[str, list[str]]:
     from ..models.mechanisms import get_mechanism
     from .effects import EFFECTS
     from .nominal import nominal_context
-    from .selection import Problem, _ambiguities, _best_nl
+    from .selection import Problem, _ambiguities, _applies, _best_nl
 
     lever = case.effects.get("lever_length", {}).get("lever_length_m")
     ctxs = [nominal_context(log, lever)]
@@ -461,7 +461,7 @@ def truth_ambiguities(case: Case, log) -> dict[str, list[str]]:
             if e.channel == channel
             and e.name not in excluded
             and not e.nuisance
-            and (not e.experiments or log.experiment in e.experiments)
+            and _applies(e, prob)
         ]
         injected = [e for e in pool if e.name in case.effects]
         truth = _fit_truth(prob, injected, lever)

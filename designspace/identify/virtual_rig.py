@@ -38,7 +38,7 @@ from ..models.drive import nut_travel_per_motor_angle_m
 from ..models.mechanisms import LINEAR_AXIS, SCOTT_RUSSELL, get_mechanism
 from .logs import DEFAULT_ENCODER_COUNTS as ENCODER_COUNTS
 from .logs import DEFAULT_POSITION_RESOLUTION_M as LINEAR_RESOLUTION_M
-from .logs import write_log
+from .logs import axis_declared, write_log
 
 SAMPLE_S = 0.5e-3
 LOCK_STIFFNESS_N_M = 7696.0 / 0.23e-3  # §6.5.2: 0.23 mm of lock deflection for 7696 N peak to peak
@@ -222,6 +222,10 @@ def simulate_experiment(
     ms_share = np.array([0.1, 0.2, 0.3, 0.4])
     ms_force = np.zeros(4)
     tau_prev = 0.0  # the last sample's torque reference (for the ramped hold)
+    ramped = tr["hold"] == "ramp"
+    pre_form = tr["pre_form"]
+    # joint friction Fj |y'(0)| (|y'| / |y'(0)|)^p = fj_scale |y'|^p, p = 1 the library's form
+    fj_scale = tr["Fj"] * abs(yp0) ** (1.0 - tr["Fj_p"]) if tr["Fj"] else 0.0
     q = 2 * math.pi / encoder_counts
     out = {
         c: np.empty(n)
@@ -282,7 +286,7 @@ def simulate_experiment(
         out["angle_ref_rad"][i] = th_ref
         # ---- plant, substeps
         for j in range(substeps):
-            if tr["hold"] == "ramp":  # the drive ramps to each new reference across the sample
+            if ramped:  # the drive ramps to each new reference across the sample
                 buf.append(tau_prev + (tau_ref - tau_prev) * (j + 1) / substeps)
             else:
                 buf.append(tau_ref)
@@ -293,17 +297,17 @@ def simulate_experiment(
             Fc = (
                 tr["Fc"]
                 + tr["Fs"] * math.exp(-(abs(w / tr["ws"]) ** tr["delta"]))
-                + (tr["Fj"] * abs(yp0) * (abs(yp) / abs(yp0)) ** tr["Fj_p"] if tr["Fj"] else 0.0)
+                + (fj_scale * abs(yp) ** tr["Fj_p"] if fj_scale else 0.0)
             )
             dth = w * dt
             if Fc <= 0:
                 F = 0.0
-            elif tr["pre_form"] == "lugre":
+            elif pre_form == "lugre":
                 # LuGre: bristles dz/dt = w - sigma0 |w| z / Fc, F = sigma0 z + sigma1 dz/dt
                 dz = w - tr["sigma0"] * abs(w) * z_bristle / Fc
                 z_bristle += dz * dt
                 F = tr["sigma0"] * z_bristle + tr["sigma1"] * dz
-            elif tr["pre_form"] == "maxwell":
+            elif pre_form == "maxwell":
                 # Maxwell-slip: each element sticks until its share of the Coulomb level, then
                 # slips
                 ms_force = np.clip(
@@ -412,30 +416,14 @@ AXIS_OPTIONS = {
 }
 
 
-def _axis_as_drive(axis: Mapping[str, Any]) -> dict[str, Any]:
-    """A linear axis as the simulator's ratio-1 drive: 1 m of travel per rad (a lead of 2 pi m),
-    the moving mass as the seat mass, the force gain as the torque constant."""
-    return {
-        "mechanism": axis["mechanism"],
-        "lever_length_m": 1e3,
-        "central_height_m": 1.0,
-        "screw_lead_m": 2 * math.pi,
-        "carrier_mass_kg": 0.0,
-        "seat_mass_kg": float(axis["moving_mass_kg"]),
-        "drive_inertia_kg_m2": 1e-9,
-        "torque_constant": float(axis["force_gain"]),
-        "spring_stiffness_N_m": float(axis.get("spring_stiffness_N_m", 0.0)),
-        "spring_preload_N": float(axis.get("spring_preload_N", 0.0)),
-        "coulomb_friction_Nm": float(axis["coulomb_friction_N"]),
-        "gravity_m_s2": float(axis["gravity_along_axis_m_s2"]),
-    }
-
-
 def _write_axis_experiment(path, axis, effects, experiment, description, **kw) -> Path:
     """A linear-axis log: time, axis position, force and the position reference, with the
     axis's sidecar (declared moving mass, friction, force gain; the position quantum)."""
     opts = {**AXIS_OPTIONS, **kw}
-    data = simulate_experiment(_axis_as_drive(axis), effects, experiment=experiment, **opts)
+    # the axis as the loop reads it: a ratio-1 drive, 1 m of travel per rad, the moving mass as
+    # the seat mass and the force gain as the torque constant
+    drive = axis_declared(axis, axis["mechanism"], f"{path}: the axis to simulate").as_dict()
+    data = simulate_experiment(drive, effects, experiment=experiment, **opts)
     cols = {
         "time_s": data["time_s"],
         "axis_position_m": data["motor_angle_rad"],

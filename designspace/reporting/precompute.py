@@ -32,41 +32,43 @@ def ride_sweep(road: str, speed_m_s: float, n_q: int, correlation: str):
     return df, tradeoff_summary(df, p, road)
 
 
-@functools.lru_cache(maxsize=32)
-def ride_bump(speed_m_s: float, height_m: float, frequency_Hz: float, q_reading: str):
-    """Time responses of the three seats to a cosine bump, at the paper's q values."""
+def _three_seats(speed_m_s: float, q_reading: str, road_input) -> dict:
+    """PAS (the paper's passive damping), FAS and FASr (the paper's q, read as ``q_reading``)
+    driven over ``road_input(params) -> (t, front, rear)``."""
     from ..ride.control import PAPER_Q, controller_gain, q_from_paper
     from ..ride.model import ride_parameters
-    from ..ride.scenarios import bump_scenario, simulate
+    from ..ride.scenarios import simulate
     from ..ride.tradeoff import PAPER_SEAT_DAMPING_N_S_M
 
     p = ride_parameters(speed_m_s=speed_m_s)
+    t, front, rear = road_input(p)  # the road depends on the speed and the wheelbase only
     sims = {}
     for ctrl, q in (("PAS", None), ("FAS", PAPER_Q["FAS"]), ("FASr", PAPER_Q["FASr"])):
         pp = p.with_(seat_damping_N_s_m=PAPER_SEAT_DAMPING_N_S_M[0]) if ctrl == "PAS" else p
         K = controller_gain(pp, ctrl, None if q is None else q_from_paper(q, q_reading))
-        t, fr, rr = bump_scenario(pp, height_m, frequency_Hz=frequency_Hz)
-        sims[ctrl] = simulate(pp, K, t, fr, rr)
+        sims[ctrl] = simulate(pp, K, t, front, rear)
     return sims
+
+
+@functools.lru_cache(maxsize=32)
+def ride_bump(speed_m_s: float, height_m: float, frequency_Hz: float, q_reading: str):
+    """Time responses of the three seats to a cosine bump, at the paper's q values."""
+    from ..ride.scenarios import bump_scenario
+
+    return _three_seats(
+        speed_m_s, q_reading, lambda p: bump_scenario(p, height_m, frequency_Hz=frequency_Hz)
+    )
 
 
 @functools.lru_cache(maxsize=16)
 def ride_road(speed_m_s: float, road: str, q_reading: str, duration_s: float = 10.0, seed: int = 0):
     """Time responses of the three seats on an ISO 8608 road of class ``road`` (with the
     scenario's bump and pothole), at the paper's q values."""
-    from ..ride.control import PAPER_Q, controller_gain, q_from_paper
-    from ..ride.model import ride_parameters
-    from ..ride.scenarios import simulate, stochastic_scenario
-    from ..ride.tradeoff import PAPER_SEAT_DAMPING_N_S_M
+    from ..ride.scenarios import stochastic_scenario
 
-    p = ride_parameters(speed_m_s=speed_m_s)
-    t, fr, rr = stochastic_scenario(p, road, duration_s, seed=seed)
-    sims = {}
-    for ctrl, q in (("PAS", None), ("FAS", PAPER_Q["FAS"]), ("FASr", PAPER_Q["FASr"])):
-        pp = p.with_(seat_damping_N_s_m=PAPER_SEAT_DAMPING_N_S_M[0]) if ctrl == "PAS" else p
-        K = controller_gain(pp, ctrl, None if q is None else q_from_paper(q, q_reading))
-        sims[ctrl] = simulate(pp, K, t, fr, rr)
-    return sims
+    return _three_seats(
+        speed_m_s, q_reading, lambda p: stochastic_scenario(p, road, duration_s, seed=seed)
+    )
 
 
 @functools.lru_cache(maxsize=16)
