@@ -82,6 +82,15 @@ def _upload_page(browser, base, errors):
     return page, page.locator("input[type='file']")
 
 
+def _upload(page, inputs, index, path):
+    """Put ``path`` in file field ``index`` and wait until the field shows it and the rerun it
+    starts has finished, so that the next upload does not land on a field being redrawn."""
+    inputs.nth(index).set_input_files(str(path))
+    field = page.locator("[data-testid='stFileUploader']").nth(index)
+    field.get_by_text(Path(path).name).first.wait_for(timeout=60_000)
+    _wait_idle(page)
+
+
 def test_home_and_explorer_pages(server, browser):
     base, _ = server
     errors = []
@@ -194,8 +203,8 @@ def test_identification_upload_and_fitted_model_download(server, browser, tmp_pa
     )
     errors = []
     page, inputs = _upload_page(browser, server[0], errors)
-    inputs.nth(0).set_input_files(str(log))
-    inputs.nth(1).set_input_files(str(log.with_suffix(".yaml")))
+    _upload(page, inputs, 0, log)
+    _upload(page, inputs, 1, log.with_suffix(".yaml"))
     page.wait_for_selector("text=Effects added", timeout=120_000)
     _wait_idle(page, plots=1)
     page.screenshot(path=str(SHOTS / "identification.png"), full_page=True)
@@ -210,7 +219,7 @@ def test_identification_upload_and_fitted_model_download(server, browser, tmp_pa
     # a broken upload is named by its file name and the page keeps working
     bad = tmp_path / "broken.csv"
     bad.write_bytes(b"\x1f\x8b\x08\x00 not text")
-    inputs.nth(0).set_input_files(str(bad))
+    _upload(page, inputs, 0, bad)
     page.wait_for_selector("text=broken.csv", timeout=60_000)
     _wait_idle(page)
     assert "Traceback" not in page.locator("[data-testid='stMain']").inner_text()
@@ -240,17 +249,17 @@ def test_identification_bad_uploads_are_named(server, browser, tmp_path):
     errors = []
     page, inputs = _upload_page(browser, server[0], errors)
     main = page.locator("[data-testid='stMain']")
-    inputs.nth(0).set_input_files(str(cut))
-    inputs.nth(1).set_input_files(str(good.with_suffix(".yaml")))
+    _upload(page, inputs, 0, cut)
+    _upload(page, inputs, 1, good.with_suffix(".yaml"))
     page.wait_for_selector("[data-testid='stAlert'] >> text=no_torque.csv", timeout=60_000)
     _wait_idle(page)
     assert "torque_ref_Nm" in main.inner_text() and "Traceback" not in main.inner_text()
-    inputs.nth(0).set_input_files(str(good))
-    inputs.nth(1).set_input_files(str(bad_yaml))
+    _upload(page, inputs, 0, good)
+    _upload(page, inputs, 1, bad_yaml)
     page.wait_for_selector("[data-testid='stAlert'] >> text=broken_sidecar.yaml", timeout=60_000)
     _wait_idle(page)
     assert "Traceback" not in main.inner_text()
-    inputs.nth(1).set_input_files(str(good.with_suffix(".yaml")))  # the page keeps working
+    _upload(page, inputs, 1, good.with_suffix(".yaml"))  # the page keeps working
     page.wait_for_selector("text=Effects added", timeout=120_000)
     assert not errors, errors
 
