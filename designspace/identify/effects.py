@@ -58,6 +58,9 @@ class Effect:
     # physical bounds on the coefficients of the columns, [(low, high)] with None for no bound,
     # from the declared model (the convex selection constrains its path with them)
     bounds: Callable[[Context], Sequence[tuple[float | None, float | None]]] | None = None
+    # a dead time: the nonlinear parameter [s] delays the whole predicted torque (the identification
+    # compares the logged reference moved back by it; a prediction is moved forward by it)
+    delays_prediction: bool = False
 
     def grid(self, c: Context) -> Sequence[float]:
         return tuple(self.nonlinear(c)) if callable(self.nonlinear) else tuple(self.nonlinear or ())
@@ -88,7 +91,7 @@ def _declared_coulomb(c: Context) -> float:
     return c.log.declared.coulomb_friction_Nm
 
 
-def _shift(x, n):
+def shift_samples(x, n):
     """``x(t + n dt)`` by linear interpolation (edge values held)."""
     idx = np.arange(len(x), dtype=float) + n
     return np.interp(idx, np.arange(len(x)), x)
@@ -308,7 +311,13 @@ def _spring_valid(q):
 
 
 def _delay_columns(c, nl):
-    return _col(_shift(c.tau_pred_raw, nl / c.dt) - c.tau_pred_raw)
+    # a dead time d delays all the torque the drive applies, tau_ref(t) = tau_model(t + d), so it
+    # delays every other effect's torque with the nominal model's. Stated on the target's side:
+    # with this column (coefficient 1) the residual compares the logged reference moved back by
+    # d, tau_ref(t - d), with the model at t, and the other effects' columns stay linear;
+    # ``validation.predict`` moves the whole prediction forward by d instead
+    ref = c.tau_meas_raw if c.tau_meas_raw is not None else c.tau_meas
+    return _col(ref - shift_samples(ref, -nl / c.dt))
 
 
 def _delay_params(p, nl, c):
@@ -523,6 +532,7 @@ register_effect(
         nonlinear=tuple(np.arange(0.25e-3, 6.01e-3, 0.25e-3)),
         refine=True,
         fixed=True,
+        delays_prediction=True,
     )
 )
 register_effect(

@@ -25,6 +25,7 @@ N_BLOCKS = 10  # time blocks; even blocks train, odd blocks test, and the revers
 MIN_GAIN = 0.05  # an effect must remove at least 5 % of the held-out squared error
 NOISE_STOP = 1.5  # stop when the held-out RMS error is within 1.5 x the sensor floor
 PICKUP_RATIO = 40.0  # a spectral line this far above its neighbourhood counts as structure
+LINE_HALF_WIDTH = 2  # bins each side of a spectral peak that hold its power (Hann window's lobe)
 
 
 @dataclass
@@ -347,6 +348,42 @@ def _drop_unphysical(prob: Problem, accepted):
     return accepted
 
 
+def _train_sse(prob: Problem, accepted) -> float:
+    """Squared error of the joint fit of ``accepted`` on the training blocks."""
+    X, fixed = _assemble(prob, accepted)
+    tr = prob.train & prob.mask
+    y = prob.y - fixed
+    coef = prob.solve(X, y, tr)
+    r = y[tr] - (X[tr] @ coef if coef.size else 0.0)
+    return float(r @ r)
+
+
+def _refit_nonlinear(prob: Problem, accepted, passes: int = 2):
+    """Backfitting of the nonlinear parameters: each accepted effect's (a delay, a Stribeck
+    speed, ...) is sought again on its grid, on the training blocks, with every other accepted
+    effect fitted beside it. A value chosen while a larger effect was still unexplained (a delay
+    found before the Coulomb level) is otherwise kept and leaves a residual that the next
+    candidates take. A new value is kept only when the joint training error falls."""
+    accepted = list(accepted)
+    sse = _train_sse(prob, accepted)
+    for _ in range(passes):
+        changed = False
+        for i, (eff, nl) in enumerate(accepted):
+            if eff.nonlinear is None or nl is None:
+                continue
+            others = accepted[:i] + accepted[i + 1 :]
+            new = _best_nl(prob, eff, *_assemble(prob, others))
+            if new is None or new == nl:
+                continue
+            trial = others[:i] + [(eff, new)] + others[i:]
+            trial_sse = _train_sse(prob, trial)
+            if trial_sse < sse:
+                accepted, sse, changed = trial, trial_sse, True
+        if not changed:
+            break
+    return accepted
+
+
 def _backward_eliminate(prob: Problem, accepted):
     """Drop, one at a time, any accepted effect whose removal costs less than ``MIN_GAIN`` of
     held-out error."""
@@ -452,6 +489,9 @@ def select_greedy(prob: Problem, pool: list[Effect]) -> Selection:
         accepted.append((eff, nl))
         round_gain[eff.name] = gain
         pool = [e for e in pool if e.name != eff.name]
+        if len(accepted) > 1 and any(e.nonlinear is not None for e, _ in accepted[:-1]):
+            accepted = _refit_nonlinear(prob, accepted)
+            X, fixed = _assemble(prob, accepted)
         base_X, base_fixed, base_sse = X, fixed, prob.cv_sse(X, fixed)
     accepted = _backward_eliminate(prob, accepted)
     return Selection(accepted, first_round, round_gain, last_gain, last_nl)
@@ -728,12 +768,18 @@ def _structure(prob: Problem, resid: np.ndarray, channel: str, word: str = "") -
         band = np.flatnonzero(f > 2.0)
         if band.size < 50:
             continue
-        # a narrow line: far above the median of its own neighbourhood (the filter shapes broadband
-        # noise smoothly)
+        # a narrow line: a peak (the highest bin of its window's main lobe, so that a spectrum
+        # that only falls off is none) whose power over the lobe (so that a line between two
+        # bins counts as much as one on a bin) stands far above the median level of its own
+        # neighbourhood (the filter shapes broadband noise smoothly)
+        h = LINE_HALF_WIDTH
         local = np.array([np.median(P[max(j - 25, 0) : j + 26]) for j in band])
-        ratio = P[band] / np.maximum(local, 1e-300)
+        lobe = np.convolve(P, np.ones(2 * h + 1), mode="same")[band]
+        peak = np.array([P[j] >= P[max(j - h, 0) : j + h + 1].max() for j in band])
+        excess = np.where(peak, lobe - (2 * h + 1) * local, 0.0)
+        ratio = excess / np.maximum(local, 1e-300)
         i = int(np.argmax(ratio))
-        share = P[band][i] * (f[1] - f[0]) / max(np.var(seg), 1e-30)
+        share = excess[i] * (f[1] - f[0]) / max(np.var(seg), 1e-30)
         if ratio[i] > PICKUP_RATIO and share > 0.02:
             notes.append(
                 f"a periodic component at {f[band[i]]:.1f} Hz in the {word} residual of "

@@ -22,7 +22,7 @@ from .. import __version__
 from ..errors import LogError
 from ..files import dump_yaml, read_yaml
 from ..models.mechanisms import get_mechanism
-from .effects import EFFECTS
+from .effects import EFFECTS, shift_samples
 from .logs import RigLog
 from .nominal import nominal_context
 from .plausibility import model_warnings
@@ -106,6 +106,7 @@ def predict(log: RigLog, model: dict[str, Any] | None) -> dict[str, np.ndarray]:
     out = {"seat_position_pred_m": np.array(ctx.z_pred_raw, dtype=float)}
     if "torque" in ctx.channels:
         out["torque_ref_pred_Nm"] = np.array(ctx.tau_pred_raw, dtype=float)
+    delays = []
     for e in effects:
         eff = EFFECTS[e["effect"]]
         if eff.name == "lever_length":
@@ -113,11 +114,16 @@ def predict(log: RigLog, model: dict[str, Any] | None) -> dict[str, np.ndarray]:
         key = "torque_ref_pred_Nm" if eff.channel == "torque" else "seat_position_pred_m"
         if key not in out:
             continue
+        if eff.delays_prediction:
+            delays.append((key, float(e["nonlinear"])))
+            continue
         X = np.asarray(eff.columns(ctx, e["nonlinear"]), dtype=float)
         if eff.fixed:
             out[key] = out[key] + X[:, 0]
         else:
             out[key] = out[key] + X @ np.asarray(e["coefficients"], dtype=float)
+    for key, delay_s in delays:  # a dead time delays the whole prediction
+        out[key] = shift_samples(out[key], delay_s / ctx.dt)
     return out
 
 
