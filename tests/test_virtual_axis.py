@@ -142,3 +142,57 @@ def test_ramped_hold_adds_about_half_a_sample_of_delay(tmp_path):
         found[hold] = f["delay"]["delay_s"]
     assert found["zoh"] == pytest.approx(d, abs=0.1e-3)
     assert 0.15 * SAMPLE_S < found["ramp"] - found["zoh"] < 0.8 * SAMPLE_S
+
+
+def test_a_delay_found_early_is_sought_again_and_delays_every_effect(tmp_path):
+    """Speed steps of a heavier axis with Coulomb friction and a drive that ramps across the
+    sample: the delay enters before the Coulomb level, and without a second look at it (and with
+    the delay applied to the nominal model's torque only) the fit left transients that the Coulomb
+    level along the travel took. The delay found must also predict: ``validate`` on the same log
+    gives identify's error."""
+    from designspace.identify.validation import model_dict, validate_log
+
+    effects = {
+        "coulomb": {"coulomb_Nm": 16.0},
+        "inertia": {"inertia_extra_kg_m2": 13.0},
+        "delay": {"delay_s": 1.2e-3, "hold": "ramp"},
+    }
+    p = write_experiment(
+        tmp_path / "steps.csv",
+        LINEAR_AXIS_RIG,
+        effects,
+        experiment="speed_step",
+        duration_s=8.0,
+        speed_noise_rad_s=2e-4,
+        seed=5,
+    )
+    found, _ = _found(p)
+    assert set(found) == set(effects), sorted(found)
+    assert found["coulomb"]["total_coulomb_N"] == pytest.approx(16.0, rel=0.03)
+    assert found["inertia"]["inertia_extra_kg"] == pytest.approx(13.0, rel=0.03)
+    # about half a sample more than the injected dead time: the ramp's own lag
+    assert 1.2e-3 < found["delay"]["delay_s"] < 1.2e-3 + 0.8 * SAMPLE_S
+    log = read_log(p)
+    model = model_dict(identify_logs([log]))
+    without = dict(model, effects=[e for e in model["effects"] if e["effect"] != "delay"])
+    key = "force_rms_N"
+    after = validate_log(log, model)["relative_error_filtered_after"][key]
+    after_without = validate_log(log, without)["relative_error_filtered_after"][key]
+    before = validate_log(log, model)["relative_error_filtered_before"][key]
+    assert after < 0.1 * before
+    assert after < 0.7 * after_without, (after, after_without)
+
+
+def test_a_line_between_two_bins_is_flagged_a_falling_spectrum_is_not(tmp_path):
+    """A 50.2 Hz pickup (between two bins of the residual's spectrum) small beside the friction is
+    flagged as a periodic component; the clean log of the same experiment is not flagged."""
+    kw = dict(duration_s=20.0, frequency_Hz=0.2, torque_noise_Nm=0.002, seed=2)
+    coulomb = {"coulomb": {"coulomb_Nm": 0.1}}
+    clean = write_experiment(tmp_path / "clean.csv", PAPER_DESIGN1_RIG, coulomb, **kw)
+    line = dict(coulomb, pickup={"frequency_Hz": 50.2, "amplitude_Nm": 0.015})
+    hum = write_experiment(tmp_path / "hum.csv", PAPER_DESIGN1_RIG, line, **kw)
+    _, js_clean = _found(clean)
+    found, js_hum = _found(hum)
+    assert not js_clean["unexplained_residual"], js_clean["residual_note"]
+    assert js_hum["unexplained_residual"] and "50." in js_hum["residual_note"]
+    assert set(found) == {"coulomb"}
