@@ -61,6 +61,10 @@ class Effect:
     # a dead time: the nonlinear parameter [s] delays the whole predicted torque (the identification
     # compares the logged reference moved back by it; a prediction is moved forward by it)
     delays_prediction: bool = False
+    # a basis in another quantity that the library does not model (a Context -> columns): when
+    # the effect adds nothing beyond it, the log cannot tell them apart and the effect is not
+    # reported (``selection._confounded``)
+    confounders: Callable[[Context], np.ndarray] | None = None
 
     def grid(self, c: Context) -> Sequence[float]:
         return tuple(self.nonlinear(c)) if callable(self.nonlinear) else tuple(self.nonlinear or ())
@@ -347,6 +351,19 @@ def _travel_friction_columns(c, nl):
     return _col(c.sgn * c.th / _K(c), c.sgn * c.th**2 / _K(c))
 
 
+def hat_basis(v, n=8):
+    """Piecewise-linear hat functions over the range of ``v`` (any smooth shape of dependence on
+    it; they sum to one)."""
+    knots = np.linspace(float(np.min(v)), float(np.max(v)), n)
+    step = knots[1] - knots[0] if n > 1 and knots[1] > knots[0] else 1.0
+    return np.column_stack([np.clip(1 - np.abs(v - k) / step, 0, None) for k in knots])
+
+
+def _speed_shaped_friction(c):
+    # a Coulomb level that depends on the speed in any smooth way (sign times hats in |speed|)
+    return c.sgn[:, None] * hat_basis(np.abs(c.w_f)) / _K(c)
+
+
 def _travel_friction_params(p, nl, c):
     th = np.asarray(c.th, float)
     grid = np.linspace(th.min(), th.max(), 201)
@@ -560,6 +577,7 @@ register_effect(
         "a speed-sign step whose size varies smoothly along the travel",
         _travel_friction_columns,
         _travel_friction_params,
+        confounders=_speed_shaped_friction,
     )
 )
 register_effect(

@@ -17,7 +17,7 @@ import numpy as np
 from scipy import optimize, signal
 
 from ..models.mechanisms import get_mechanism
-from .effects import EFFECTS, Effect
+from .effects import EFFECTS, Effect, hat_basis
 from .logs import RigLog
 from .nominal import Context, noise_floor, nominal_context, valid_mask
 
@@ -321,9 +321,37 @@ def _ambiguities(prob: Problem, accepted, tried) -> dict[str, list[str]]:
     return out
 
 
+def _confounded(prob: Problem, eff: Effect, nl, base_X, base_fixed) -> bool:
+    """Whether what the effect explains on these logs could as well be another quantity's doing
+    that the library does not model: with its ``confounders`` basis in the model beside the base,
+    the effect no longer passes the acceptance thresholds (``MIN_GAIN`` of the held-out squared
+    error, half the sensor floor in RMS). On a sine the Coulomb level's curvature along the travel
+    is a friction that varies with the speed (the position's square is the speed's, mirrored),
+    and only an excitation that moves at one speed over the whole travel tells them apart."""
+    if eff.confounders is None:
+        return False
+    key = ("confounders", eff.name)
+    if key not in prob._cache:
+        prob._cache[key] = np.concatenate(
+            [
+                np.column_stack([c.smooth(b) for b in np.asarray(eff.confounders(c), float).T])
+                for c in prob.ctxs
+            ]
+        )
+    XB = _with(base_X, prob._cache[key])
+    without = prob.cv_sse(XB, base_fixed)
+    col = prob.columns(eff, nl)
+    X, fixed = (XB, base_fixed + col[:, 0]) if eff.fixed else (_with(XB, col), base_fixed)
+    full = prob.cv_sse(X, fixed)
+    gain = 1 - full / without if without > 0 else 0.0
+    drop = math.sqrt(without / prob.n_eval) - math.sqrt(full / prob.n_eval)
+    return gain < MIN_GAIN or drop < 0.5 * prob.floor
+
+
 def _first_unphysical(prob: Problem, accepted) -> int | None:
     """The first accepted effect whose parameters, in the joint fit of all of them, leave their
-    physical range (None: every one is in range)."""
+    physical range, or that another quantity explains as well (:func:`_confounded`) (None: every
+    one is in range)."""
     X, fixed = _assemble(prob, accepted)
     coef = prob.fit(X, fixed)
     col = 0
@@ -331,6 +359,9 @@ def _first_unphysical(prob: Problem, accepted) -> int | None:
         w = 0 if eff.fixed else prob.columns(eff, nl).shape[1]
         if w and eff.valid is not None:
             if not eff.valid(eff.to_params(coef[col : col + w], nl, prob.ctxs[0])):
+                return i
+        if eff.confounders is not None:
+            if _confounded(prob, eff, nl, *_assemble(prob, accepted[:i] + accepted[i + 1 :])):
                 return i
         col += w
     return None
@@ -479,9 +510,15 @@ def select_greedy(prob: Problem, pool: list[Effect]) -> Selection:
             last_nl[eff.name] = nl
             first_round.setdefault(eff.name, gain)
             last_gain[eff.name] = gain
+        # the round's choice, unless what it explains could as well be another quantity's doing
+        while trials:
+            pick = _parsimonious(trials, prob)
+            if not _confounded(prob, pick[1], pick[2], base_X, base_fixed):
+                break
+            trials = [t for t in trials if t[1] is not pick[1]]
         if not trials:
             break
-        gain, eff, nl, X, fixed = _parsimonious(trials, prob)
+        gain, eff, nl, X, fixed = pick
         heldout_rms = math.sqrt(base_sse / prob.n_eval)
         rms_drop = heldout_rms * (1 - math.sqrt(max(0.0, 1 - gain)))
         if gain < MIN_GAIN or heldout_rms < NOISE_STOP * prob.floor or rms_drop < 0.5 * prob.floor:
@@ -684,13 +721,6 @@ def _legendre(u, orders):
     return np.column_stack([legendre.legval(u, np.eye(k + 1)[k]) for k in orders])
 
 
-def _hats(v, n=8):
-    """Piecewise-linear hat functions over the range of ``v`` (any smooth shape of dependence)."""
-    knots = np.linspace(float(np.min(v)), float(np.max(v)), n)
-    step = knots[1] - knots[0] if n > 1 and knots[1] > knots[0] else 1.0
-    return np.column_stack([np.clip(1 - np.abs(v - k) / step, 0, None) for k in knots])
-
-
 # what the residual may still depend on: name -> (columns of one log, what it suggests)
 DEPENDENCE_BASES = {
     "time": (
@@ -707,7 +737,7 @@ DEPENDENCE_BASES = {
         "a force or friction that varies along the travel",
     ),
     "speed": (
-        lambda c: _hats(c.w_f),
+        lambda c: hat_basis(c.w_f),
         "a speed dependence of another shape than the library's",
     ),
 }

@@ -204,15 +204,29 @@ class Case:
 
     @property
     def equivalent_sets(self) -> list[set[str]]:
-        """The effect sets that count as the right answer: the injected set, and for a joint
+        """The effect sets that count as the right answer: the injected set; for a joint
         friction of another shape along the travel than the library's (|y'|^p), the library's
         two position-dependent terms, position friction and the Coulomb level along the travel,
-        alone or together in its place."""
+        alone or together in its place; for a Stribeck curve below the Coulomb level, no
+        Stribeck term, with or without a viscous term and a changed Coulomb level."""
         out = [self.expected]
         if self.effects.get("position_friction", {}).get("shape_exponent", 1.0) != 1.0:
             rest = self.expected - {"position_friction"}
             out += [self.expected | {"travel_friction"}, rest | {"travel_friction"}]
+        if self.effects.get("stribeck", {}).get("static_extra_Nm", 0.0) < 0:
+            # a static level below the Coulomb level: the library's Stribeck term only falls with
+            # speed, so the right answer is the rest, with or without the library's terms for a
+            # friction that rises with speed (a viscous term, a Coulomb level changed from the
+            # declared one)
+            rise = ({"viscous"}, {"coulomb"}, {"viscous", "coulomb"})
+            out = [o - {"stribeck"} | r for o in out for r in (set(), *rise)]
+            out = [o for i, o in enumerate(out) if o not in out[:i]]
         return out
+
+    @property
+    def required(self) -> set[str]:
+        """The injected effects that every right answer holds (what recall is counted on)."""
+        return set.intersection(*self.equivalent_sets)
 
     def accepts(self, found) -> bool:
         return set(found) in self.equivalent_sets
@@ -262,7 +276,7 @@ def _draw_axis_cases(n: int, seed: int, start: int) -> list[Case]:
             disturbances["drift"] = {"torque_Nm_per_s": sign * _lu(rng, 0.3, 0.9)}  # N/s
         elif u < 0.18:
             disturbances["pickup"] = {"frequency_Hz": 50.0, "amplitude_Nm": _lu(rng, 1.0, 3.0)}
-        _other_forms(effects, np.random.default_rng([seed, 7, i]))
+        _other_forms(effects, np.random.default_rng([seed, 7, i]), LINEAR_AXIS.name)
         cases.append(
             Case(
                 start + i, LINEAR_AXIS.name, exp, effects, opts, disturbances, _alternative(effects)
@@ -271,12 +285,19 @@ def _draw_axis_cases(n: int, seed: int, start: int) -> list[Case]:
     return cases
 
 
-def _other_forms(effects: dict, rng) -> None:
+def _declared_coulomb(mechanism: str) -> float:
+    rig = RIGS[mechanism]
+    return float(rig.get("coulomb_friction_Nm", rig.get("coulomb_friction_N", 0.0)))
+
+
+def _other_forms(effects: dict, rng, mechanism: str) -> None:
     """Put some effects into forms other than the library's (from the case's own stream, so that
     the draws of the others stay as they were): presliding as LuGre or as Maxwell-slip elements
     (two thirds of the presliding cases), a delay whose drive ramps across the sample instead of
     holding it (half the delay cases), a joint friction that follows the ratio to another power
-    (half the position-friction cases)."""
+    (half the position-friction cases), a Stribeck curve whose static level lies below the
+    Coulomb level, 30 to 70 % of it (a third of the Stribeck cases where there is a Coulomb
+    level to lie below)."""
     if "presliding" in effects:
         u = rng.random()
         if u < 1 / 3:
@@ -289,6 +310,10 @@ def _other_forms(effects: dict, rng) -> None:
         effects["delay"]["hold"] = "ramp"
     if "position_friction" in effects and rng.random() < 0.5:
         effects["position_friction"]["shape_exponent"] = float(rng.choice([0.5, 2.0, 3.0]))
+    level = _declared_coulomb(mechanism) + effects.get("coulomb", {}).get("coulomb_Nm", 0.0)
+    if "stribeck" in effects and rng.random() < 1 / 3 and level > 0:
+        # the friction rises from its static level to the Coulomb level as the speed grows
+        effects["stribeck"]["static_extra_Nm"] = -float(rng.uniform(0.3, 0.7)) * level
 
 
 def _alternative(effects: Mapping[str, Mapping[str, Any]]) -> tuple[str, ...]:
@@ -296,7 +321,7 @@ def _alternative(effects: Mapping[str, Mapping[str, Any]]) -> tuple[str, ...]:
     out = []
     for e, p in effects.items():
         if (
-            (e == "stribeck" and p.get("exponent", 2.0) != 2.0)
+            (e == "stribeck" and (p.get("exponent", 2.0) != 2.0 or p["static_extra_Nm"] < 0))
             or (e == "presliding" and p.get("form", "dahl") != "dahl")
             or (e == "delay" and p.get("hold", "zoh") != "zoh")
             or (e == "position_friction" and p.get("shape_exponent", 1.0) != 1.0)
@@ -332,7 +357,7 @@ def _draw_seat_cases(n: int, seed: int) -> list[Case]:
             disturbances["drift"] = {"torque_Nm_per_s": sign * _lu(rng, 0.002, 0.006)}
         elif exp in ("slow_sine", "speed_step") and u < 0.18:
             disturbances["pickup"] = {"frequency_Hz": 50.0, "amplitude_Nm": _lu(rng, 0.01, 0.03)}
-        _other_forms(effects, np.random.default_rng([seed, 7, i]))
+        _other_forms(effects, np.random.default_rng([seed, 7, i]), mech)
         cases.append(Case(i, mech, exp, effects, opts, disturbances, _alternative(effects)))
     return cases
 
@@ -526,8 +551,8 @@ def score(outcomes: Sequence[Outcome]) -> dict[str, Any]:
     names = sorted({e for o in ok for e in o.case.expected | o.found})
     table = {}
     for e in names:
-        tp = sum(1 for o in ok if e in o.case.expected and e in o.found)
-        fn = sum(1 for o in ok if e in o.case.expected and e not in o.found)
+        tp = sum(1 for o in ok if e in o.case.required and e in o.found)
+        fn = sum(1 for o in ok if e in o.case.required and e not in o.found)
         fp = sum(1 for o in ok if e not in o.case.allowed and e in o.found)
         negatives = sum(1 for o in ok if e not in o.case.allowed)
         table[e] = {
