@@ -133,10 +133,17 @@ def markdown(summary, outcomes, seed) -> str:
         "and force), an experiment and excitation (sine, multi-sine or chirp; speed steps; the "
         "locked, spring and presliding tests), 0 to 3 effects with parameters across realistic "
         "ranges, some in forms other than the library's (half the Stribeck curves with an "
-        "exponent of 0.5 to 1.5; two thirds of the presliding as LuGre or as four Maxwell-slip "
-        "elements; half the delays with a drive that ramps across the sample instead of holding "
-        "it), three speed-noise and three torque-noise levels, and in about one case in six a "
-        "disturbance no effect explains (a drift in time, a 50 Hz line).",
+        "exponent of 0.5 to 1.5; a third of them, where there is a Coulomb level to lie below, "
+        "with a static level 30 to 70 % below it; two thirds of the presliding as LuGre or as four "
+        "Maxwell-slip elements; half the delays with a drive that ramps across the sample "
+        "instead of holding it; half the joint frictions as |y'|^p, p = 0.5, 2 or 3), three "
+        "speed-noise and three torque-noise levels, and in about one case in six a disturbance "
+        "no effect explains (a drift in time, a 50 Hz line). An effect in another form is "
+        "answered right by the library's terms that can stand for it: a joint friction of "
+        "another shape by position friction and/or the Coulomb level along the travel, a "
+        "Stribeck curve below the Coulomb level by no Stribeck term, with or without viscous "
+        "friction and a changed Coulomb level; recall is counted on the effects that every "
+        "right answer holds.",
         "",
         f"- **identifiable cases** (the injected set is not itself ambiguous on its log: no "
         f"other candidate, fitted in an injected effect's place, explains the log as well; "
