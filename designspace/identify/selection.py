@@ -109,16 +109,17 @@ class Problem:
             self._cache[key] = np.concatenate(parts, axis=0)
         return self._cache[key]
 
-    def bandwidth_share(self, effect: Effect, nl, smoothed) -> float:
-        """RMS of the smoothed columns over the RMS of the raw ones (1: inside the filter's
-        passband)."""
+    def bandwidth_share(self, effect: Effect, nl, smoothed) -> np.ndarray:
+        """Per time block, the RMS of the smoothed columns over the RMS of the raw ones (1:
+        inside the filter's passband; 1 where the columns are zero)."""
         raw = np.concatenate(
             [np.asarray(effect.columns(c, nl), dtype=float) for c in self.ctxs], axis=0
         )
         m = self.mask
-        num = float(np.sqrt(np.mean(smoothed[m] ** 2)))
-        den = float(np.sqrt(np.mean(raw[m] ** 2)))
-        return num / den if den > 0 else 1.0
+        idx = self.block[m]
+        num = np.bincount(idx, weights=np.sum(smoothed[m] ** 2, axis=1), minlength=N_BLOCKS)
+        den = np.bincount(idx, weights=np.sum(raw[m] ** 2, axis=1), minlength=N_BLOCKS)
+        return np.sqrt(np.divide(num, den, out=np.ones(N_BLOCKS), where=den > 0))
 
     def solve(self, X, y, rows):
         """Least squares through the normal equations (few columns, many rows), lstsq if
@@ -457,10 +458,15 @@ def _applies(eff: Effect, prob: Problem) -> bool:
 
 
 def _observable(prob: Problem, eff: Effect, nl) -> bool:
-    """A nonlinear optimum inside its grid, and a signature inside the measurement bandwidth."""
+    """A nonlinear optimum inside its grid, and a signature inside the measurement bandwidth (at
+    least half its RMS through the smoothing filter) in a training block and in a test block: a
+    chirp carries cogging inside the band at its slow start, though not at its fast end."""
     if eff.nonlinear is not None and nl is None:
         return False
-    return eff.fixed or prob.bandwidth_share(eff, nl, prob.columns(eff, nl)) >= 0.5
+    if eff.fixed:
+        return True
+    inside = np.flatnonzero(prob.bandwidth_share(eff, nl, prob.columns(eff, nl)) >= 0.5)
+    return bool(np.any(inside % 2 == 0) and np.any(inside % 2 == 1))
 
 
 @dataclass
