@@ -42,8 +42,6 @@ def run_case(case, selection="greedy"):
             log = read_log(path)
             js = contract_json(identify_logs([log], selection=selection))
         except Exception as exc:  # noqa: BLE001 - a crash is a result of the stress test
-            from designspace.identify.stress import Outcome
-
             return Outcome(case, set(), {}, False, "", 0.0, error=f"{type(exc).__name__}: {exc}")
         out = judge(case, js, time.perf_counter() - t0)
         out.truth_ambiguous = truth_ambiguities(case, log)
@@ -107,11 +105,21 @@ def comparison(summaries: dict) -> list[str]:
     return lines
 
 
+def _results_path(selection: str) -> Path:
+    """Where a selection method's stress results are stored."""
+    suffix = "" if selection == "greedy" else f"_{selection}"
+    return ROOT / "benchmarks" / "results" / f"stress_identify{suffix}.json"
+
+
+def _doc_path(selection: str) -> Path:
+    suffix = "" if selection == "greedy" else f"-{selection}"
+    return ROOT / "docs" / f"stress-test{suffix}.md"
+
+
 def _other_summaries(selection: str) -> dict:
     out = {}
     for name in SELECTION_WORDS:
-        suffix = "" if name == "greedy" else f"_{name}"
-        path = ROOT / "benchmarks" / "results" / f"stress_identify{suffix}.json"
+        path = _results_path(name)
         if name != selection and path.exists():
             out[name] = json.loads(path.read_text())["summary"]
     return out
@@ -264,7 +272,7 @@ def main() -> int:
     ap.add_argument(
         "--selection",
         default="greedy",
-        choices=["greedy", "convex"],
+        choices=list(SELECTION_WORDS),
         help="the loop's selection method (designspace.identify.selection.SELECTIONS)",
     )
     ap.add_argument(
@@ -278,10 +286,9 @@ def main() -> int:
         help="rewrite the document from benchmarks/results/stress_identify.json (no new run)",
     )
     args = ap.parse_args()
-    suffix = "" if args.selection == "greedy" else f"_{args.selection}"
-    args.results = ROOT / "benchmarks" / "results" / f"stress_identify{suffix}.json"
+    args.results = _results_path(args.selection)
     if args.doc is None:
-        args.doc = str(ROOT / "docs" / f"stress-test{suffix.replace('_', '-')}.md")
+        args.doc = str(_doc_path(args.selection))
     if args.doc_only:
         return _doc_only(args)
     from rich.progress import Progress

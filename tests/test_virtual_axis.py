@@ -176,9 +176,10 @@ def test_a_delay_found_early_is_sought_again_and_delays_every_effect(tmp_path):
     model = model_dict(identify_logs([log]))
     without = dict(model, effects=[e for e in model["effects"] if e["effect"] != "delay"])
     key = "force_rms_N"
-    after = validate_log(log, model)["relative_error_filtered_after"][key]
+    v = validate_log(log, model)
+    after = v["relative_error_filtered_after"][key]
+    before = v["relative_error_filtered_before"][key]
     after_without = validate_log(log, without)["relative_error_filtered_after"][key]
-    before = validate_log(log, model)["relative_error_filtered_before"][key]
     assert after < 0.1 * before
     assert after < 0.7 * after_without, (after, after_without)
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import numpy as np
@@ -98,8 +99,6 @@ compare_upload = (
 def _evaluate(design_json: str, requirements_json: str | None = None):
     """Evaluation cached on the frozen design values (the JSON of the validated design) and the
     requirements (None: the paper's Table 1)."""
-    import json
-
     d = design_from_dict(json.loads(design_json), "edited design")
     req = (
         None
@@ -112,8 +111,6 @@ def _evaluate(design_json: str, requirements_json: str | None = None):
 ride_req = st.session_state.get("requirements")
 req_json = None
 if ride_req:
-    import json
-
     req_json = json.dumps(ride_req, sort_keys=True)
     st.info(f"Requirements: {ride_req.get('source', 'from the ride page')}.")
     if st.button("Back to the paper's Table 1"):
@@ -124,8 +121,6 @@ if ride_req:
 @st.cache_data(max_entries=64)
 def _export_yaml(design_json: str) -> str:
     """The design's YAML with provenance (cached as the evaluation is)."""
-    import json
-
     d = design_from_dict(json.loads(design_json), "edited design")
     return yaml.safe_dump(export_dict(d, None, cats), sort_keys=False)
 

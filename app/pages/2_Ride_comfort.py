@@ -9,7 +9,7 @@ from designspace.reporting import precompute
 from designspace.reporting.figures import scenario_figure, tradeoff_figure
 from designspace.reporting.glossary import tip
 from designspace.ride.model import ride_parameters
-from designspace.ride.scenarios import requirements_from_simulations
+from designspace.ride.scenarios import REQUIREMENT_RESERVE, requirements_from_simulations
 
 RIDE, BUMP = precompute.RIDE_DEFAULTS, precompute.BUMP_DEFAULTS
 
@@ -156,13 +156,12 @@ with st.spinner("Simulating"):
 st.plotly_chart(scenario_figure(sims), width="stretch")
 
 st.subheader("Actuator requirements from these responses")
-RESERVE = 1.25
 ctrl = st.radio(
     "For the seat", ["FASr", "FAS"], horizontal=True, help=tip("FAS", "FASr"), key="req_ctrl"
 )
 derived, peaks = requirements_from_simulations(
     {ctrl: sims[ctrl]},
-    RESERVE,
+    REQUIREMENT_RESERVE,
     source=(
         f"ride page: {ctrl} on a {height * 100:g} cm, {freq:g} Hz bump at {speed:g} m/s"
         if road_input == "bump"
@@ -188,7 +187,7 @@ st.dataframe(
     [
         {
             "requirement": label,
-            f"derived (peak x {RESERVE:g})": _value(getattr(derived, f), k, unit),
+            f"derived (peak x {REQUIREMENT_RESERVE:g})": _value(getattr(derived, f), k, unit),
             "paper's Table 1": _value(getattr(table1, f), k, unit),
         }
         for f, label, unit, k in REQ_ROWS

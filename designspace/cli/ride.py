@@ -75,6 +75,7 @@ def cmd_requirements(args) -> int:
     from ..files import atomic_write_text, dump_yaml
     from ..ride.control import controller_gain, q_from_paper
     from ..ride.scenarios import (
+        REQUIREMENT_RESERVE,
         bump_scenario,
         requirements_from_simulations,
         simulate,
@@ -98,7 +99,7 @@ def cmd_requirements(args) -> int:
     sims[f"ISO 8608 class {args.road_class}"] = simulate(params, K, t, fr, rr)
     req, peaks = requirements_from_simulations(
         sims,
-        args.reserve,
+        REQUIREMENT_RESERVE if args.reserve is None else args.reserve,
         source=f"ride: {args.controller} q={args.q:g} ({args.q_scaling}), v={params.speed_m_s:g} "
         "m/s, "
         f"class {args.road_class}, bumps {args.bump_height_m:g} m at "
@@ -182,7 +183,13 @@ def register(sub) -> None:
     p.add_argument("--controller", choices=["PAS", "FAS", "FASr"], default="FAS")
     p.add_argument("--q", type=float, default=1e4, help="the paper's q (default 1e4)")
     p.add_argument("--q-scaling", choices=["si", "per_g2"], default="per_g2")
-    p.add_argument("--reserve", type=float, default=1.25)
+    p.add_argument(
+        "--reserve",
+        type=float,
+        default=None,
+        help="factor on the simulated peaks (default: designspace.ride.scenarios."
+        "REQUIREMENT_RESERVE)",
+    )
     p.add_argument("--bump-height-m", type=float, default=0.10)
     p.add_argument(
         "--bump-frequencies",

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from scipy import optimize, signal
+from scipy import ndimage, optimize, signal
 
 from ..models.mechanisms import get_mechanism
 from .effects import EFFECTS, Effect, hat_basis
@@ -95,19 +95,29 @@ class Problem:
         self.n_eval = max(1, int(self.mask.sum()))
         self._cache: dict = {}
 
+    def smoothed(self, fn) -> np.ndarray:
+        """``fn(context)``'s columns, built log by log (each on its own time and travel), each
+        passed through the same smoothing as the measured signals, stacked over the logs."""
+        return np.concatenate(
+            [np.column_stack([c.smooth(x) for x in np.asarray(fn(c), float).T]) for c in self.ctxs]
+        )
+
+    def _cached(self, key, fn) -> np.ndarray:
+        if key not in self._cache:
+            if len(self._cache) > 400:
+                self._cache.clear()
+            self._cache[key] = self.smoothed(fn)
+        return self._cache[key]
+
     def columns(self, effect: Effect, nl):
         """Effect columns, each passed through the same smoothing as the measured signals
         (cached)."""
         key = (effect.name, None if nl is None else float(nl))
-        if key not in self._cache:
-            parts = []
-            for c in self.ctxs:
-                X = np.asarray(effect.columns(c, nl), dtype=float)
-                parts.append(np.column_stack([c.smooth(X[:, j]) for j in range(X.shape[1])]))
-            if len(self._cache) > 400:
-                self._cache.clear()
-            self._cache[key] = np.concatenate(parts, axis=0)
-        return self._cache[key]
+        return self._cached(key, lambda c: effect.columns(c, nl))
+
+    def confounders(self, effect: Effect) -> np.ndarray:
+        """The effect's ``confounders`` basis, smoothed as its columns are (cached)."""
+        return self._cached(("confounders", effect.name), effect.confounders)
 
     def bandwidth_share(self, effect: Effect, nl, smoothed) -> np.ndarray:
         """Per time block, the RMS of the smoothed columns over the RMS of the raw ones (1:
@@ -331,15 +341,7 @@ def _confounded(prob: Problem, eff: Effect, nl, base_X, base_fixed) -> bool:
     and only an excitation that moves at one speed over the whole travel tells them apart."""
     if eff.confounders is None:
         return False
-    key = ("confounders", eff.name)
-    if key not in prob._cache:
-        prob._cache[key] = np.concatenate(
-            [
-                np.column_stack([c.smooth(b) for b in np.asarray(eff.confounders(c), float).T])
-                for c in prob.ctxs
-            ]
-        )
-    XB = _with(base_X, prob._cache[key])
+    XB = _with(base_X, prob.confounders(eff))
     without = prob.cv_sse(XB, base_fixed)
     col = prob.columns(eff, nl)
     X, fixed = (XB, base_fixed + col[:, 0]) if eff.fixed else (_with(XB, col), base_fixed)
@@ -407,7 +409,7 @@ def _refit_nonlinear(prob: Problem, accepted, passes: int = 2):
             new = _best_nl(prob, eff, *_assemble(prob, others))
             if new is None or new == nl:
                 continue
-            trial = others[:i] + [(eff, new)] + others[i:]
+            trial = accepted[:i] + [(eff, new)] + accepted[i + 1 :]
             trial_sse = _train_sse(prob, trial)
             if trial_sse < sse:
                 accepted, sse, changed = trial, trial_sse, True
@@ -764,13 +766,7 @@ def _dependence(prob: Problem, resid: np.ndarray, channel: str) -> list[str]:
     base = prob.cv_sse(ones, fixed)
     notes = []
     for name, (fn, meaning) in DEPENDENCE_BASES.items():
-        # built log by log (each on its own time and travel), smoothed as the effect columns are
-        X = np.concatenate(
-            [
-                np.column_stack([c.smooth(col) for col in np.asarray(fn(c), float).T])
-                for c in prob.ctxs
-            ]
-        )
+        X = prob.smoothed(fn)  # log by log, smoothed as the effect columns are
         X = X[:, np.std(X[m], axis=0) > 0]
         if X.shape[1] == 0:
             continue
@@ -811,7 +807,7 @@ def _structure(prob: Problem, resid: np.ndarray, channel: str, word: str = "") -
         h = LINE_HALF_WIDTH
         local = np.array([np.median(P[max(j - 25, 0) : j + 26]) for j in band])
         lobe = np.convolve(P, np.ones(2 * h + 1), mode="same")[band]
-        peak = np.array([P[j] >= P[max(j - h, 0) : j + h + 1].max() for j in band])
+        peak = (P >= ndimage.maximum_filter1d(P, 2 * h + 1, mode="nearest"))[band]
         excess = np.where(peak, lobe - (2 * h + 1) * local, 0.0)
         ratio = excess / np.maximum(local, 1e-300)
         i = int(np.argmax(ratio))

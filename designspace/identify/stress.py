@@ -383,7 +383,7 @@ def expected_params(case: Case) -> dict[str, dict[str, float]]:
 
     rig = RIGS[case.mechanism]
     out: dict[str, dict[str, float]] = {}
-    declared_coulomb = rig.get("coulomb_friction_Nm", rig.get("coulomb_friction_N", 0.0))
+    declared_coulomb = _declared_coulomb(case.mechanism)
     for e, p in case.effects.items():
         if e in case.alternative_forms:
             continue

@@ -97,7 +97,12 @@ def stochastic_scenario(
     return t, front, rear
 
 
-def requirements_from_simulations(sims, reserve: float = 1.25, source: str = "ride simulation"):
+REQUIREMENT_RESERVE = 1.25  # requirements are the simulated peaks times this reserve factor
+
+
+def requirements_from_simulations(
+    sims, reserve: float = REQUIREMENT_RESERVE, source: str = "ride simulation"
+):
     """Peak stroke, stroke velocity, relative acceleration and actuator force (and the RMS force)
     over a set of simulations, times ``reserve``, as a :class:`~designspace.design.Requirements`
     object."""
