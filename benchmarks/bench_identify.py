@@ -1,5 +1,5 @@
 """End-to-end identification of a 40 s log at 2 kHz (80 000 rows): read CSV + sidecar, predict,
-diagnose.
+diagnose. The scenario is data: ``benchmarks/identify_scenario.yaml``.
 
 Run with ``python benchmarks/bench_identify.py``; prints the first run of the process, the best
 warm run and, apart, the package's import time (numpy, scipy, pandas and the package itself). The
@@ -13,22 +13,25 @@ import time
 from pathlib import Path
 
 t_import = time.perf_counter()
-from designspace.identify.logs import read_log  # noqa: E402
-from designspace.identify.results import contract_json  # noqa: E402
-from designspace.identify.selection import identify_logs  # noqa: E402
-from designspace.identify.virtual_rig import PAPER_DESIGN1_RIG, W_PER_100RPM, write_experiment  # noqa: E402
+from designspace.files import read_yaml  # noqa: E402
+from designspace.identify.data.logs import read_log  # noqa: E402
+from designspace.identify.methods.loop import identify_logs  # noqa: E402
+from designspace.identify.results.report import contract_json  # noqa: E402
+from designspace.identify.simulation.virtual_rig import PAPER_DESIGN1_RIG, write_experiment  # noqa: E402
 
 IMPORT_S = time.perf_counter() - t_import
+SCENARIO = Path(__file__).resolve().parent / "identify_scenario.yaml"
 
 
 def main() -> None:
     with tempfile.TemporaryDirectory() as d:
-        eff = {
-            "coulomb": {"coulomb_Nm": 0.115},
-            "viscous": {"viscous_Nm_s_rad": 0.03 / W_PER_100RPM},
-        }
+        sc = read_yaml(SCENARIO)
         path = write_experiment(
-            Path(d) / "bench.csv", PAPER_DESIGN1_RIG, eff, frequency_Hz=0.1, duration_s=40.0
+            Path(d) / "bench.csv",
+            PAPER_DESIGN1_RIG,
+            sc["effects"],
+            experiment=sc["experiment"],
+            **sc["options"],
         )
         times = []
         for _ in range(4):
@@ -36,10 +39,7 @@ def main() -> None:
             log = read_log(path)
             js = contract_json(identify_logs([log]))
             times.append(time.perf_counter() - t0)
-        assert log.n == 80000 and {e["effect"] for e in js["effects_added"]} == {
-            "coulomb",
-            "viscous",
-        }
+        assert log.n == 80000 and {e["effect"] for e in js["effects_added"]} == set(sc["effects"])
         print(
             f"{log.n} rows: first run {times[0]:.2f} s, warm best {min(times[1:]):.2f} s "
             f"(package import {IMPORT_S:.2f} s not included)"

@@ -25,3 +25,7 @@ class ParameterError(DesignspaceError, ValueError):
 
 class OutputError(DesignspaceError):
     """An output path cannot be written safely (folder, device, missing parent, no permission)."""
+
+
+class SearchError(DesignspaceError):
+    """A study or storage problem: unreachable server, unknown study, inconsistent settings."""

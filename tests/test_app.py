@@ -167,8 +167,8 @@ def test_an_upload_is_named_in_errors_and_leaves_no_temp_folder(tmp_path):
     import tempfile
 
     from designspace.errors import LogError
-    from designspace.identify.logs import read_log_bytes
-    from designspace.identify.virtual_rig import write_experiment
+    from designspace.identify.data.logs import read_log_bytes
+    from designspace.identify.simulation.virtual_rig import write_experiment
 
     pattern = str(Path(tempfile.gettempdir()) / "designspace-upload-*")
     before = set(glob.glob(pattern))

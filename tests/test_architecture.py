@@ -8,13 +8,15 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
 
 from designspace.design.evaluate import evaluate
+from designspace.design.paper import DESIGN2
 from designspace.design.schema import design_from_dict
-from designspace.identify.logs import read_log
-from designspace.identify.results import contract_json
-from designspace.identify.selection import identify_logs
-from designspace.identify.virtual_rig import PAPER_DESIGN1_RIG, write_experiment
+from designspace.identify.data.logs import read_log
+from designspace.identify.methods.loop import identify_logs
+from designspace.identify.results.report import contract_json
+from designspace.identify.simulation.virtual_rig import PAPER_DESIGN1_RIG, write_experiment
 from designspace.models import _math as m
 from designspace.models import mechanisms
 from designspace.models.drive import nut_travel_per_motor_angle_m
@@ -27,6 +29,7 @@ LAYERS = {
     "errors": 0,
     "constants": 0,
     "files": 0,
+    "calibration": 0,
     "": 0,
     "models": 1,
     "catalogs": 2,
@@ -102,21 +105,85 @@ def test_the_layer_check_catches_an_upward_and_a_sideways_import(tmp_path):
         assert len(_violations(tmp_path / sub)) == 1
 
 
-def test_app_uses_the_library_not_the_cli():
-    for path in (ROOT / "app").rglob("*.py"):
+def test_app_and_benchmarks_use_the_library_not_the_cli():
+    for path in [*(ROOT / "app").rglob("*.py"), *(ROOT / "benchmarks").rglob("*.py")]:
         tree = ast.parse(path.read_text())
         mods = [n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom) and n.module]
         assert not [x for x in mods if x.startswith("designspace.cli")], path
 
 
-def test_no_mechanism_name_is_compared_outside_the_mechanism_module():
+def _sources(root: Path = ROOT):
+    for d in ("designspace", "app", "benchmarks"):
+        yield from sorted((root / d).rglob("*.py"))
+
+
+def test_no_mechanism_name_appears_outside_the_mechanism_module():
     names = mechanisms.mechanism_names()
-    for path in PKG.rglob("*.py"):
+    for path in _sources():
         if path.name == "mechanisms.py":
             continue
         text = path.read_text()
         for name in names:
             assert name not in text, f"{path.relative_to(ROOT)} names the mechanism {name!r}"
+
+
+def _vocabularies() -> set[str]:
+    """Words that are an effect's name and also something else: an experiment, a declared
+    field, a design parameter or a design file's section, the ride's rear-input correlation."""
+    from dataclasses import fields
+
+    from designspace.design.evaluate import DesignParameters
+    from designspace.design.schema import Design
+    from designspace.identify.data.contract import DECLARED_FIELDS, EXPERIMENTS
+    from designspace.ride.covariance import CORRELATIONS
+
+    return (
+        set(EXPERIMENTS)
+        | set(DECLARED_FIELDS)
+        | {f.name for f in fields(DesignParameters)}
+        | set(Design.model_fields)
+        | set(CORRELATIONS)
+    )
+
+
+def _defines_effects(tree) -> bool:
+    return any(
+        isinstance(n, ast.Expr)
+        and isinstance(n.value, ast.Call)
+        and getattr(n.value.func, "id", "") == "register_effect"
+        for n in tree.body
+    )
+
+
+def name_literals(root: Path = ROOT) -> list[str]:
+    """Every string literal outside the effect library's modules and ``mechanisms.py`` that is
+    exactly an effect's or a mechanism's name (a word of another vocabulary excepted)."""
+    from designspace.identify.model.effects import EFFECTS
+
+    names = (set(EFFECTS) | set(mechanisms.mechanism_names())) - _vocabularies()
+    out = []
+    for path in _sources(root):
+        tree = ast.parse(path.read_text())
+        if path.name == "mechanisms.py" or _defines_effects(tree):
+            continue
+        for node in ast.walk(tree):
+            if isinstance(node, ast.Constant) and node.value in names:
+                out.append(f"{path.relative_to(root)}:{node.lineno}: {node.value!r}")
+    return out
+
+
+def test_no_effect_or_mechanism_name_is_a_string_outside_its_definition():
+    assert name_literals() == []
+
+
+def test_the_name_check_finds_an_effect_named_in_a_page(tmp_path):
+    for d in ("designspace", "app", "benchmarks"):
+        (tmp_path / d).mkdir()
+    (tmp_path / "app" / "page.py").write_text('effect = "viscous_asymmetry"\n')
+    (tmp_path / "designspace" / "lib.py").write_text(
+        'register_effect(Effect("viscous_asymmetry"))\n'
+    )
+    assert name_literals(tmp_path) == ["app/page.py:1: 'viscous_asymmetry'"]
 
 
 # ----------------------------------------------------------------------------- a toy mechanism
@@ -204,3 +271,61 @@ def test_a_toy_mechanism_runs_through_the_virtual_rig_and_identification(toy, tm
     js = contract_json(identify_logs([log]))
     assert js["effects_added"] == []
     assert js["before"]["position_rms_m"] < 2e-6
+
+
+@pytest.fixture
+def toy_template(toy, tmp_path, monkeypatch):
+    """The toy mechanism with a template design of its own, so that the search offers it."""
+    data = yaml.safe_load(DESIGN2.read_text())
+    data.update(name="toy_template", mechanism=toy.name)
+    path = tmp_path / "toy_template.yaml"
+    path.write_text(yaml.safe_dump(data))
+    monkeypatch.setattr(toy, "template", str(path), raising=False)
+    return toy
+
+
+def test_a_toy_mechanism_runs_through_a_short_study(toy_template, tmp_path, catalogs):
+    """Offered by the search from the registry, sampled, evaluated and on the study's front."""
+    from designspace.design.schema import Requirements
+    from designspace.search import jobs
+
+    assert toy_template in mechanisms.search_mechanisms()
+    url = f"sqlite:///{tmp_path / 'toy.db'}"
+    storage = jobs.open_storage(url)
+    study = jobs.create_study(
+        storage, "toy", "random", 0, Requirements(), (toy_template.name,), catalogs
+    )
+    jobs.worker(url, "toy", 12, 0)
+    study = jobs.load_study(storage, "toy")
+    done = [t for t in study.trials if t.state.name == "COMPLETE"]
+    assert len(done) == 12
+    assert {t.user_attrs["point"]["mechanism"] for t in done} == {toy_template.name}
+    space = jobs.problem_for(study, catalogs).space
+    lo, _ = space.lever_bounds_m(toy_template.name)
+    assert lo >= toy_template.lever_length_min_m(0.02 + Requirements().stroke_m)
+
+
+def test_a_toy_mechanism_runs_through_the_explorer_page(toy_template, catalogs):
+    """Sent to the explorer as a search result is, it is evaluated and drawn beside the
+    bundled design, its checks side by side."""
+    from streamlit.testing.v1 import AppTest
+
+    design = design_from_dict(yaml.safe_load(Path(toy_template.template).read_text()), "toy")
+    at = AppTest.from_file(str(ROOT / "app" / "pages" / "1_Design_explorer.py"), default_timeout=60)
+    at.session_state["compare_design"] = {"label": "toy", "design": design.model_dump(mode="json")}
+    at.run()
+    assert not at.exception, at.exception
+    both = at.dataframe[0].value
+    assert "toy_template" in set(both.columns)
+
+
+def test_the_toy_mechanism_is_named_in_this_file_alone():
+    here = Path(__file__).resolve()
+    named = [
+        str(p.relative_to(ROOT))
+        for d in ("designspace", "app", "benchmarks", "tests", "docs", "designs", "catalogs")
+        for p in (ROOT / d).rglob("*")
+        if p.is_file() and p.suffix in {".py", ".md", ".yaml", ".csv"} and p.resolve() != here
+        if ToyLever.name in p.read_text(errors="ignore")
+    ]
+    assert named == []

@@ -191,7 +191,7 @@ def test_ride_page_changes_with_the_road(server, browser):
 
 def test_identification_upload_and_fitted_model_download(server, browser, tmp_path):
     """Upload a log pair, download the fitted model, and apply it with ``validate``."""
-    from designspace.identify.virtual_rig import PAPER_DESIGN1_RIG, write_experiment
+    from designspace.identify.simulation.virtual_rig import PAPER_DESIGN1_RIG, write_experiment
 
     log = write_experiment(
         tmp_path / "uploaded_run.csv",
@@ -229,7 +229,7 @@ def test_identification_upload_and_fitted_model_download(server, browser, tmp_pa
 def test_identification_bad_uploads_are_named(server, browser, tmp_path):
     """A CSV without a required column and an invalid YAML sidecar: a message naming the
     uploaded file, no traceback, and the page still identifies a good pair afterwards."""
-    from designspace.identify.virtual_rig import PAPER_DESIGN1_RIG, write_experiment
+    from designspace.identify.simulation.virtual_rig import PAPER_DESIGN1_RIG, write_experiment
 
     good = write_experiment(
         tmp_path / "good_run.csv",

@@ -11,12 +11,12 @@ import sys
 import numpy as np
 import pytest
 
-from designspace.identify.convex_selection import _path_supports
-from designspace.identify.effects import Effect
-from designspace.identify.logs import read_log
-from designspace.identify.results import contract_json
-from designspace.identify.selection import identify_logs
-from designspace.identify.virtual_rig import PAPER_DESIGN1_RIG, write_experiment
+from designspace.identify.data.logs import read_log
+from designspace.identify.methods.convex import _path_supports
+from designspace.identify.methods.loop import identify_logs
+from designspace.identify.model.effects import Effect
+from designspace.identify.results.report import contract_json
+from designspace.identify.simulation.virtual_rig import PAPER_DESIGN1_RIG, write_experiment
 
 
 class _Stub:

@@ -1,17 +1,34 @@
-"""Docstring meta-test (in the manner of python-control's): every public entry point documents each
-of its parameters in a numpydoc ``Parameters`` section and has a ``Returns`` section with units."""
+"""Docstring meta-test (in the manner of python-control's): every public function documents each
+of its parameters in a numpydoc ``Parameters`` section and has a ``Returns`` section with units.
+
+Public: every function a capability package's face exports (its ``__all__``), the calibration
+contract's functions, and the design and ride entry points."""
 
 import inspect
 import re
 
 import pytest
 
+import designspace.calibration
+import designspace.identify
 from designspace.design.evaluate import envelope, evaluate, resolve
-from designspace.identify.logs import read_log
-from designspace.identify.selection import identify_logs
 from designspace.ride.tradeoff import comfort_tradeoff
 
-ENTRY_POINTS = [evaluate, envelope, resolve, comfort_tradeoff, identify_logs, read_log]
+
+def _public_functions():
+    out = [evaluate, envelope, resolve, comfort_tradeoff]
+    for face in (designspace.identify, designspace.calibration):
+        names = getattr(face, "__all__", None) or [
+            n for n, v in vars(face).items() if inspect.isfunction(v) and not n.startswith("_")
+        ]
+        for n in names:
+            f = getattr(face, n)
+            if inspect.isfunction(f) and f not in out:
+                out.append(f)
+    return out
+
+
+ENTRY_POINTS = _public_functions()
 
 
 def _section(doc: str, title: str) -> str:
@@ -25,9 +42,12 @@ def _section(doc: str, title: str) -> str:
 def test_every_parameter_is_documented(fn):
     doc = inspect.getdoc(fn)
     params = _section(doc, "Parameters")
-    assert params, f"{fn.__name__}: no Parameters section"
-    documented = set(re.findall(r"^(\w+) :", params, re.M))
+    assert params or not inspect.signature(fn).parameters, f"{fn.__name__}: no Parameters section"
+    # "a, b : float" documents a and b together
+    documented = set(re.findall(r"\w+", " ".join(re.findall(r"^(\w+(?:, \w+)*) :", params, re.M))))
     names = set(inspect.signature(fn).parameters)
+    if not names:
+        return  # nothing to document
     assert names == documented, (
         f"{fn.__name__}: undocumented {names - documented}, stale {documented - names}"
     )

@@ -22,7 +22,7 @@ from hypothesis import strategies as st
 from designspace.catalogs.loader import DEFAULT_DIR, load_catalogs
 from designspace.cli import main
 from designspace.errors import DesignspaceError
-from designspace.identify.virtual_rig import PAPER_DESIGN1_RIG, write_experiment
+from designspace.identify.simulation.virtual_rig import PAPER_DESIGN1_RIG, write_experiment
 
 ROOT = Path(__file__).resolve().parent.parent
 DESIGN = ROOT / "designs" / "design1_scott_russell.yaml"

@@ -78,12 +78,14 @@ def test_a_boolean_is_not_a_spring_count(tmp_path):
     one_line_error(run("evaluate", str(_design(tmp_path, text)), cwd=tmp_path), "spring.count")
 
 
+@pytest.mark.parametrize("key", ["torque_constant", "K_m"])
 @pytest.mark.parametrize("km", [-1, 0, ".nan", "true"])
-def test_calibrated_torque_constant_must_be_physical(tmp_path, km):
-    text = DESIGN1.read_text() + f"calibration:\n  torque_constant: {{K_m: {km}}}\n"
+def test_calibrated_torque_constant_must_be_physical(tmp_path, km, key):
+    """The torque constant's one name, and its old one (still read), both range-checked."""
+    text = DESIGN1.read_text() + f"calibration:\n  torque_constant: {{{key}: {km}}}\n"
     one_line_error(
         run("evaluate", str(_design(tmp_path, text)), cwd=tmp_path),
-        "calibration.torque_constant.K_m",
+        f"calibration.torque_constant.{key}",
     )
 
 
@@ -147,7 +149,7 @@ def test_rig_refuses_bad_outputs_and_durations(tmp_path, args, expect):
 def test_a_compressed_log_named_csv_is_refused(tmp_path):
     import gzip
 
-    from designspace.identify.virtual_rig import write_experiment
+    from designspace.identify.simulation.virtual_rig import write_experiment
 
     log = write_experiment(tmp_path / "g.csv", None, None, duration_s=1.0)
     (tmp_path / "z.csv").write_bytes(gzip.compress(log.read_bytes()))
@@ -160,11 +162,12 @@ def test_concurrent_updates_queue_on_the_folder_lock(tmp_path):
     import fcntl
     import os
 
-    from designspace.identify.virtual_rig import STANDARD_CASES, write_experiment
+    from designspace.identify.simulation.cases import standard_cases
+    from designspace.identify.simulation.virtual_rig import write_experiment
 
     design = tmp_path / "d.yaml"
     design.write_text(DESIGN1.read_text())
-    effects, exp, kw = STANDARD_CASES["coulomb"][:3]
+    effects, exp, kw = standard_cases()["coulomb"][:3]
     write_experiment(tmp_path / "c.csv", None, effects, experiment=exp, seed=1, **kw)
     fd = os.open(tmp_path, os.O_RDONLY)
     fcntl.flock(fd, fcntl.LOCK_EX)  # another update in progress
@@ -185,7 +188,7 @@ def test_concurrent_updates_queue_on_the_folder_lock(tmp_path):
 
 def test_a_log_too_large_for_memory_is_refused_before_reading(tmp_path, capsys):
     """A 10-million-row log is refused from its size alone, with how to split it."""
-    from designspace.identify.virtual_rig import PAPER_DESIGN1_RIG, write_experiment
+    from designspace.identify.simulation.virtual_rig import PAPER_DESIGN1_RIG, write_experiment
 
     log = write_experiment(tmp_path / "big.csv", PAPER_DESIGN1_RIG, None, duration_s=1.0)
     line = log.read_text().splitlines()[1]
@@ -213,7 +216,7 @@ def test_a_full_disk_on_stdout_is_a_one_line_error():
 
 
 def test_an_error_quotes_only_a_short_excerpt_of_a_huge_input(tmp_path, capsys):
-    from designspace.identify.virtual_rig import PAPER_DESIGN1_RIG, write_experiment
+    from designspace.identify.simulation.virtual_rig import PAPER_DESIGN1_RIG, write_experiment
 
     log = write_experiment(tmp_path / "h.csv", PAPER_DESIGN1_RIG, None, duration_s=1.0)
     side = log.with_suffix(".yaml")

@@ -15,39 +15,17 @@ import yaml
 
 from designspace.cli import main
 from designspace.errors import LogError
-from designspace.identify.logs import read_log
-from designspace.identify.results import contract_json
-from designspace.identify.selection import identify_logs
-from designspace.identify.virtual_rig import (
-    PAPER_DESIGN1_RIG,
-    STANDARD_CASES,
-    W_PER_100RPM,
-    write_experiment,
-)
+from designspace.identify.data.logs import read_log
+from designspace.identify.methods.loop import identify_logs
+from designspace.identify.results.report import contract_json
+from designspace.identify.simulation.cases import W_PER_100RPM
+from designspace.identify.simulation.virtual_rig import PAPER_DESIGN1_RIG, write_experiment
 
 ROOT = Path(__file__).resolve().parent.parent
 
 
 def _identify(path):
     return contract_json(identify_logs([read_log(path)]))
-
-
-@pytest.mark.parametrize("name", list(STANDARD_CASES))
-def test_each_effect_is_found_with_its_parameters(tmp_path, name):
-    effects, exp, kw, checks = STANDARD_CASES[name]
-    path = write_experiment(
-        tmp_path / f"{name}.csv", PAPER_DESIGN1_RIG, effects, experiment=exp, seed=3, **kw
-    )
-    js = _identify(path)
-    added = {e["effect"]: e for e in js["effects_added"]}
-    assert set(added) == {checks[0][0]}, js["effects_added"]
-    for eff, key, injected, tol in checks:
-        got = added[eff]["params"][key]
-        assert got == pytest.approx(injected, rel=tol) if tol else got == injected, (eff, key, got)
-    channel = "position_rms_m" if exp == "locked" or name == "lever_length" else "torque_rms_Nm"
-    assert js["after"][channel] * 3 <= js["before"][channel]
-    assert not js["unexplained_residual"]
-    assert all(0 < e["error_drop"] <= 1 for e in js["effects_added"])
 
 
 @pytest.mark.parametrize(
@@ -259,7 +237,7 @@ def test_update_writes_calibration_that_evaluate_uses(tmp_path, capsys):
     path = write_experiment(
         tmp_path / "k.csv",
         PAPER_DESIGN1_RIG,
-        {"torque_constant": {"K_m": 1.27}},
+        {"torque_constant": {"torque_constant": 1.27}},
         experiment="speed_step",
         duration_s=8.0,
         seed=9,
@@ -285,7 +263,7 @@ def test_update_writes_calibration_that_evaluate_uses(tmp_path, capsys):
     capsys.readouterr()
     text = design.read_text()
     cal = yaml.safe_load(text)["calibration"]
-    assert cal["torque_constant"]["K_m"] == pytest.approx(1.27, rel=0.05)
+    assert cal["torque_constant"]["torque_constant"] == pytest.approx(1.27, rel=0.05)
     # the design's provenance comments and its layout survive the update
     original = (ROOT / "designs" / "design1_scott_russell.yaml").read_text()
     for line in original.splitlines():
@@ -295,7 +273,7 @@ def test_update_writes_calibration_that_evaluate_uses(tmp_path, capsys):
     assert main(["evaluate", str(design), "--json"]) == 0
     after = json.loads(capsys.readouterr().out)
     ratio = np.array(after["envelope"]["force_max_N"]) / np.array(before["envelope"]["force_max_N"])
-    np.testing.assert_allclose(ratio, cal["torque_constant"]["K_m"], rtol=1e-9)
+    np.testing.assert_allclose(ratio, cal["torque_constant"]["torque_constant"], rtol=1e-9)
     for f in (
         "residuals.html",
         "candidates.csv",
@@ -316,7 +294,7 @@ def test_identification_doc_is_current():
 
 
 def test_torque_constant_with_coulomb_on_a_slow_sine(tmp_path):
-    eff = {"torque_constant": {"K_m": 1.27}, "coulomb": {"coulomb_Nm": 0.115}}
+    eff = {"torque_constant": {"torque_constant": 1.27}, "coulomb": {"coulomb_Nm": 0.115}}
     js = _identify(
         write_experiment(
             tmp_path / "kc.csv", PAPER_DESIGN1_RIG, eff, frequency_Hz=0.1, duration_s=20.0, seed=10
@@ -324,7 +302,7 @@ def test_torque_constant_with_coulomb_on_a_slow_sine(tmp_path):
     )
     added = {e["effect"]: e["params"] for e in js["effects_added"]}
     assert set(added) == {"torque_constant", "coulomb"}
-    assert added["torque_constant"]["K_m"] == pytest.approx(1.27, rel=0.02)
+    assert added["torque_constant"]["torque_constant"] == pytest.approx(1.27, rel=0.02)
     assert added["coulomb"]["total_coulomb_Nm"] == pytest.approx(
         0.19, rel=0.05
     )  # delivered torque, scaled by K_m
@@ -346,7 +324,7 @@ def test_coulomb_on_a_speed_step_adds_nothing_else(tmp_path):
 
 def test_sensor_resolutions_come_from_the_sidecar(good_log):
     """A coarser seat encoder declared in ``sensors`` raises the position noise floor in ratio."""
-    from designspace.identify.nominal import noise_floor, nominal_context
+    from designspace.identify.model.nominal import noise_floor, nominal_context
 
     base = noise_floor(nominal_context(read_log(good_log)), "position")
     side = good_log.with_suffix(".yaml")

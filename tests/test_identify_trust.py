@@ -7,11 +7,12 @@ import shlex
 import pytest
 
 from designspace.cli import main
-from designspace.identify.logs import read_log
-from designspace.identify.results import contract_json
-from designspace.identify.selection import identify_logs
-from designspace.identify.stress import Case, Outcome, draw_cases, score
-from designspace.identify.virtual_rig import PAPER_DESIGN1_RIG, write_experiment
+from designspace.identify.data.logs import read_log
+from designspace.identify.methods.loop import identify_logs
+from designspace.identify.results.report import contract_json
+from designspace.identify.simulation.stress import Case, draw_cases
+from designspace.identify.simulation.stress_score import Outcome, score
+from designspace.identify.simulation.virtual_rig import PAPER_DESIGN1_RIG, write_experiment
 
 
 def _js(*paths):

@@ -10,11 +10,11 @@ import yaml
 
 from designspace.cli import main
 from designspace.errors import LogError
-from designspace.identify.logs import read_log
-from designspace.identify.nominal import nominal_context, valid_mask
-from designspace.identify.reference import idim_ls
-from designspace.identify.results import contract_json
-from designspace.identify.selection import identify_logs
+from designspace.identify.data.logs import read_log
+from designspace.identify.methods.loop import identify_logs
+from designspace.identify.methods.reference import idim_ls
+from designspace.identify.model.nominal import nominal_context, valid_mask
+from designspace.identify.results.report import contract_json
 
 ROOT = Path(__file__).resolve().parent.parent
 EMPS = ROOT / "examples" / "emps" / "emps_estimation.csv"

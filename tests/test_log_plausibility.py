@@ -11,7 +11,7 @@ import pytest
 import yaml
 
 from designspace.cli import main
-from designspace.identify.virtual_rig import PAPER_DESIGN1_RIG, write_experiment
+from designspace.identify.simulation.virtual_rig import PAPER_DESIGN1_RIG, write_experiment
 
 
 @pytest.fixture(scope="module")

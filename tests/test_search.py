@@ -314,7 +314,7 @@ def test_a_ride_duty_cycle_sizes_the_drive_over_time(tmp_path):
 
 @pytest.mark.slow
 def test_search_report_is_current():
-    from designspace.reporting.search_report import search_report_markdown
+    from designspace.reporting.search_doc import search_report_markdown
 
     assert (ROOT / "docs" / "search.md").read_text() == search_report_markdown(), (
         "regenerate with: designspace search-report --write-doc docs/search.md"

@@ -7,13 +7,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from designspace.identify.logs import read_log
-from designspace.identify.results import contract_json
-from designspace.identify.selection import identify_logs
-from designspace.identify.virtual_rig import (
+from designspace.identify.data.logs import read_log
+from designspace.identify.methods.loop import identify_logs
+from designspace.identify.results.report import contract_json
+from designspace.identify.simulation.rig_physics import SAMPLE_S
+from designspace.identify.simulation.virtual_rig import (
     LINEAR_AXIS_RIG,
     PAPER_DESIGN1_RIG,
-    SAMPLE_S,
     simulate_experiment,
     write_experiment,
 )
@@ -150,7 +150,7 @@ def test_a_delay_found_early_is_sought_again_and_delays_every_effect(tmp_path):
     the delay applied to the nominal model's torque only) the fit left transients that the Coulomb
     level along the travel took. The delay found must also predict: ``validate`` on the same log
     gives identify's error."""
-    from designspace.identify.validation import model_dict, validate_log
+    from designspace.identify.results.validation import model_dict, validate_log
 
     effects = {
         "coulomb": {"coulomb_Nm": 16.0},

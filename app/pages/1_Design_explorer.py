@@ -15,6 +15,7 @@ from designspace.design.export import export_dict
 from designspace.design.schema import design_from_dict, load_design, requirements_from_dict
 from designspace.errors import DesignspaceError
 from designspace.files import parse_yaml_bytes
+from designspace.models.mechanisms import get_mechanism
 from designspace.reporting.figures import (
     checks_frame,
     compare_checks_frame,
@@ -50,7 +51,9 @@ screws = list(cats["ball_screws"].parts)
 parts["motor"] = sb.selectbox("Servomotor", motors, index=motors.index(parts["motor"]))
 parts["ball_screw"] = sb.selectbox("Ball screw", screws, index=screws.index(parts["ball_screw"]))
 # the lever must reach above the highest seat position: the slider starts there
-lever_min_mm = float(np.ceil(g["seat_height_high_m"] * 1e3 * 1.02))
+lever_min_mm = float(
+    np.ceil(get_mechanism(base["mechanism"]).lever_length_min_m(g["seat_height_high_m"]) * 1e3)
+)
 g["lever_length_m"] = (
     sb.slider(
         "Lever length [mm]",

@@ -12,10 +12,11 @@ import streamlit as st
 from designspace.design.paper import DESIGNS_DIR
 from designspace.errors import DesignspaceError
 from designspace.files import dump_yaml, json_safe, read_yaml
-from designspace.identify.logs import read_log, read_log_bytes
-from designspace.identify.results import calibrated, contract_json
-from designspace.identify.validation import model_dict, model_yaml, validate_log
-from designspace.identify.virtual_rig import STANDARD_CASES
+from designspace.identify.data.logs import read_log, read_log_bytes
+from designspace.identify.results.calibration import calibrated
+from designspace.identify.results.report import contract_json
+from designspace.identify.results.validation import model_dict, model_yaml, validate_log
+from designspace.identify.simulation.cases import standard_cases
 from designspace.reporting import precompute
 from designspace.reporting.figures import residual_figure
 from designspace.reporting.format import fmt
@@ -51,7 +52,7 @@ try:
         )
         log = read_log(EMPS)
     else:
-        cases = [precompute.EXAMPLE_DEFAULT] + list(STANDARD_CASES)
+        cases = [precompute.EXAMPLE_DEFAULT] + list(standard_cases())
         case = st.selectbox("Effect injected on the virtual rig", cases)
         with st.spinner("Simulating the rig"):
             log = _example(case)
@@ -105,7 +106,9 @@ if js["effects_added"]:
         hide_index=True,
         width="stretch",
         column_config={
-            "parameters": st.column_config.TextColumn("parameters", help="SI units; " + tip("K_m"))
+            "parameters": st.column_config.TextColumn(
+                "parameters", help="SI units; " + tip("torque_constant")
+            )
         },
     )
 else:

@@ -17,6 +17,7 @@ from designspace.design.evaluate import evaluate
 from designspace.design.schema import requirements_from_dict
 from designspace.errors import DesignspaceError
 from designspace.files import atomic_write_text, parse_yaml_bytes
+from designspace.models.mechanisms import search_mechanisms
 from designspace.reporting.figures import (
     checks_frame,
     envelopes_figure,
@@ -60,14 +61,12 @@ with sb.expander("Start a new study", expanded=not studies):
     if st.session_state.pop("study_started", False) or "new_study_name" not in st.session_state:
         st.session_state["new_study_name"] = f"study-{time.strftime('%Y%m%d-%H%M%S')}"
     name = st.text_input("Study name", key="new_study_name")
+    # every mechanism the search offers, from the registry ("both": all of them together)
+    offered = {m.name: m.label for m in search_mechanisms()}
     mech = st.selectbox(
         "Mechanisms",
-        ["both", "scott_russell", "kempe"],
-        format_func=lambda m: {
-            "both": "both mechanisms",
-            "scott_russell": "Scott-Russell (Design 1)",
-            "kempe": "Kempe (Design 2)",
-        }[m],
+        ["both", *offered],
+        format_func=lambda m: "every mechanism together" if m == "both" else offered[m],
     )
     trials = st.number_input("Trials", min_value=10, max_value=20000, value=300, step=50)
     seed = st.number_input("Seed", min_value=0, max_value=10**6, value=0)

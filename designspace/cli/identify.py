@@ -30,7 +30,7 @@ WINDOW_HELP = (
 
 
 def _windowed(logs, text):
-    from ..identify.logs import parse_time_window, time_window
+    from ..identify.data.window import parse_time_window, time_window
 
     if not text:
         return logs
@@ -47,7 +47,7 @@ def _warn(warnings) -> None:
 
 def _effect_list(text):
     from ..errors import LogError
-    from ..identify.effects import EFFECTS
+    from ..identify.model.effects import EFFECTS
 
     if not text:
         return None
@@ -62,9 +62,10 @@ def _effect_list(text):
 
 
 def cmd_identify(args) -> int:
-    from ..identify.logs import read_log
-    from ..identify.results import contract_json, update_design
-    from ..identify.selection import identify_logs
+    from ..identify.data.logs import read_log
+    from ..identify.methods.loop import identify_logs
+    from ..identify.results.calibration import update_design
+    from ..identify.results.report import contract_json
     from ..reporting.identification_report import write_report
 
     logs = _windowed([read_log(p) for p in args.logs], args.time_window)
@@ -77,7 +78,7 @@ def cmd_identify(args) -> int:
         update_design(Path(args.update), diag, [str(p) for p in args.logs])
     if args.save_model:
         from ..files import atomic_write_text
-        from ..identify.validation import model_yaml
+        from ..identify.results.validation import model_yaml
 
         atomic_write_text(args.save_model, model_yaml(diag))
     if args.json:
@@ -118,8 +119,8 @@ def cmd_identify(args) -> int:
 
 def cmd_validate(args) -> int:
     from ..files import atomic_write_text
-    from ..identify.logs import read_log
-    from ..identify.validation import load_model, validate_log
+    from ..identify.data.logs import read_log
+    from ..identify.results.validation import load_model, validate_log
 
     model = load_model(args.model)
     (log,) = _windowed([read_log(args.log)], args.time_window)
@@ -184,13 +185,13 @@ def cmd_emps_report(args) -> int:
 def cmd_rig(args) -> int:
     from ..errors import LogError
     from ..files import read_yaml
-    from ..identify.logs import read_log
-    from ..identify.virtual_rig import PAPER_DESIGN1_RIG, write_experiment
+    from ..identify.data.logs import read_log
+    from ..identify.simulation.virtual_rig import PAPER_DESIGN1_RIG, write_experiment
     from ..models.mechanisms import get_mechanism
 
     if args.suggest:
-        from ..identify.experiment_design import suggest, suggestion_lines
-        from ..identify.selection import identify_logs
+        from ..identify.methods.loop import identify_logs
+        from ..identify.simulation.experiment_design import suggest, suggestion_lines
 
         log = read_log(args.suggest)
         if get_mechanism(log.declared.mechanism).axis_log:

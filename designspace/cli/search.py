@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from ..errors import SearchError
 from ..files import write_json
 from .terminal import progress
 
@@ -31,7 +32,7 @@ def cmd_optimize(args) -> int:
         try:
             get_mechanism(args.mechanism)
         except Exception as exc:
-            raise jobs.SearchError(f"--mechanism: {exc}") from None
+            raise SearchError(f"--mechanism: {exc}") from None
     req = load_requirements(args.requirements)
     cats = load_catalogs(args.catalogs)
     name = args.study or f"designspace-{args.method}-seed{args.seed}"
@@ -101,7 +102,7 @@ def cmd_pareto(args) -> int:
 
 def cmd_search_report(args) -> int:
     from ..files import write_doc_or_print
-    from ..reporting.search_report import search_report_markdown
+    from ..reporting.search_doc import search_report_markdown
 
     with progress("search trials") as update:
         text = search_report_markdown(args.trials, args.seed, update)

@@ -116,24 +116,20 @@ def check_specs(
         In a fixed order; values in SI (forces [N], torques [N m], speeds [rad/s], ...).
     """
     sym = m.is_symbolic(*(v for v in p.values() if not isinstance(v, (str, bool))))
-    mech = get_mechanism(p["mechanism"])
-    y_lo, y_hi, L = p["seat_height_low_m"], p["seat_height_high_m"], p["lever_length_m"]
+    specs = _motion_specs(p, env, req, sym)
+    specs += _spindle_and_coupling_specs(p, env, req, sym)
+    specs += _spring_and_package_specs(p, env, req)
+    specs += _sizing_specs(p, env, req, duty, sym)
+    return specs
+
+
+def _motion_specs(p, env, req: Requirements, sym: bool) -> list[CheckSpec]:
+    """Table 1's stroke, force, acceleration, torque and speed, and the spindle's speeds."""
+    y_lo, y_hi = p["seat_height_low_m"], p["seat_height_high_m"]
     stroke = y_hi - y_lo
-    nut_travel = _nut_travel(env, sym)
-    k_total = p["spring_rate_N_m"] * p["spring_count"]
-    static_per_spring = req.spring_static_load_N / p["spring_count"]
-    f_spring_max = spring.spring_max_force_N(static_per_spring, stroke, p["spring_rate_N_m"])
-    sigma = spring.torsion_spring_stress_Pa(
-        f_spring_max,
-        p["spring_arm_length_m"],
-        p["spring_wire_diameter_m"],
-        p["spring_coil_diameter_m"],
-    )
     crit = spindle.critical_speed_rad_s(
         p["screw_core_diameter_m"], p["screw_length_m"], p["screw_mounting"]
     )
-    footprint = mech.footprint(y_lo, L)
-    threaded_needed = nut_travel + p["screw_nut_length_m"] + 2 * p["thread_runout_m"]
     a_max = env["accel_max_m_s2"]
     note_acc = ""
     note_crit = f"critical speed ({p['screw_mounting']})"
@@ -141,9 +137,7 @@ def check_specs(
         covered = float(np.mean(a_max >= req.seat_accel_m_s2))
         note_acc = f"required acceleration reached over {covered:.0%} of the stroke"
         note_crit = f"critical speed {float(crit):.0f} rad/s ({p['screw_mounting']})"
-    lo_k = req.spring_stiffness_N_m * (1 - req.spring_stiffness_tolerance)
-    hi_k = req.spring_stiffness_N_m * (1 + req.spring_stiffness_tolerance)
-    specs = [
+    return [
         CheckSpec("suspension stroke", stroke, req.stroke_m, "m", ">="),
         CheckSpec(
             "seat force at max torque, lowest over stroke (Eq. 9)",
@@ -196,6 +190,13 @@ def check_specs(
             note=note_crit,
             reduce="max",
         ),
+    ]
+
+
+def _spindle_and_coupling_specs(p, env, req: Requirements, sym: bool) -> list[CheckSpec]:
+    """The spindle's load factor and threaded length, the nut's acceleration, the coupling."""
+    threaded_needed = _nut_travel(env, sym) + p["screw_nut_length_m"] + 2 * p["thread_runout_m"]
+    return [
         CheckSpec(
             "spindle load factor C_dyn / F_act,req",
             p["screw_dynamic_load_N"] / env["actuator_force_required_N"],
@@ -229,6 +230,28 @@ def check_specs(
             "N m",
             ">=",
         ),
+    ]
+
+
+def _spring_and_package_specs(p, env, req: Requirements) -> list[CheckSpec]:
+    """The springs, the drivetrain mode, the backlash, the installation space, the motor's flange
+    and, when the requirements give an RMS seat force, the thermal torque."""
+    mech = get_mechanism(p["mechanism"])
+    y_lo, y_hi, L = p["seat_height_low_m"], p["seat_height_high_m"], p["lever_length_m"]
+    stroke = y_hi - y_lo
+    k_total = p["spring_rate_N_m"] * p["spring_count"]
+    static_per_spring = req.spring_static_load_N / p["spring_count"]
+    f_spring_max = spring.spring_max_force_N(static_per_spring, stroke, p["spring_rate_N_m"])
+    sigma = spring.torsion_spring_stress_Pa(
+        f_spring_max,
+        p["spring_arm_length_m"],
+        p["spring_wire_diameter_m"],
+        p["spring_coil_diameter_m"],
+    )
+    footprint = mech.footprint(y_lo, L)
+    lo_k = req.spring_stiffness_N_m * (1 - req.spring_stiffness_tolerance)
+    hi_k = req.spring_stiffness_N_m * (1 + req.spring_stiffness_tolerance)
+    specs = [
         CheckSpec("spring total stiffness", k_total, (lo_k, hi_k), "N/m", "within"),
         CheckSpec(
             "spring stress at largest deflection (Eq. 11 with q)",
@@ -285,7 +308,6 @@ def check_specs(
                 reduce="max",
             )
         )
-    specs += _sizing_specs(p, env, req, duty, sym)
     return specs
 
 

@@ -15,6 +15,7 @@ from typing import Any
 
 import numpy as np
 
+from ..calibration import calibrated_values
 from ..catalogs import Catalogs, load_catalogs
 from ..errors import CatalogError, DesignError
 from ..models import _math as _m
@@ -25,12 +26,6 @@ from .duty import DutyCycle, duty_from_requirements
 from .schema import Design, Requirements
 
 N_POINTS = 41
-# physical ranges of the calibration values the evaluation uses: (low, high, low excluded)
-CALIBRATION_RANGES = {
-    "K_m": (0.0, 100.0, True),
-    "total_coulomb_Nm": (0.0, 1e3, False),
-    "coulomb_Nm": (0.0, 1e3, False),
-}
 
 
 @dataclass(frozen=True)
@@ -139,7 +134,7 @@ def resolve(design: Design, catalogs: Catalogs | None = None) -> DesignParameter
         + screw["nut_length_m"] / 2
     )
     extra = sum(1 / k for k in st.extra_series_N_m) / st.parallel_paths
-    cal = design.calibration or {}
+    cal = calibrated_values(design.calibration)
     return DesignParameters(
         mechanism=design.mechanism,
         lever_length_m=g.lever_length_m,
@@ -170,7 +165,7 @@ def resolve(design: Design, catalogs: Catalogs | None = None) -> DesignParameter
         screw_free_length_min_m=free_min,
         extra_compliance_m_N=extra,
         near_bearing_at_low=(st.nut_near_bearing_at == "low"),
-        torque_constant=_calibrated(cal, "torque_constant", ("K_m",), 1.0),
+        torque_constant=cal["torque_constant"],
         motor_max_speed_rad_s=motor["max_speed_rad_s"],
         motor_flange_m=motor.get("flange_m", math.nan),
         motor_mass_kg=_first(
@@ -194,7 +189,7 @@ def resolve(design: Design, catalogs: Catalogs | None = None) -> DesignParameter
         backlash_m=loads.backlash_m(
             [catalogs["bearings"][j.bearing]["clearance_max_m"] * j.count for j in design.joints]
         ),
-        coulomb_friction_Nm=_calibrated(cal, "coulomb", ("total_coulomb_Nm", "coulomb_Nm"), 0.0),
+        coulomb_friction_Nm=cal["coulomb_friction_Nm"],
     )
 
 
@@ -204,34 +199,6 @@ def _first(part, keys, default=math.nan):
         v = part.get(key)
         if v is not None:
             return v
-    return default
-
-
-def _calibrated(
-    cal: Mapping[str, Any], effect: str, keys: tuple[str, ...], default: float
-) -> float:
-    """A parameter of an identified effect (``designspace identify --update``): the first of
-    ``keys`` present, checked against its physical range (a one-line error naming the field)."""
-    params = cal.get(effect)
-    if isinstance(params, dict):
-        for key in keys:
-            if key in params:
-                v = params[key]
-                lo, hi, open_lo = CALIBRATION_RANGES.get(key, (-math.inf, math.inf, False))
-                ok = (
-                    isinstance(v, (int, float))
-                    and not isinstance(v, bool)
-                    and math.isfinite(v)
-                    and (v > lo if open_lo else v >= lo)
-                    and v <= hi
-                )
-                if not ok:
-                    bracket = "(" if open_lo else "["
-                    raise DesignError(
-                        f"calibration.{effect}.{key}: {v!r} outside its physical range "
-                        f"{bracket}{lo:g}, {hi:g}]"
-                    )
-                return float(v)
     return default
 
 

@@ -1,15 +1,17 @@
-"""The reference paper's two designs, one bundled design file per mechanism (``designs/``)."""
+"""The reference paper's two designs, one bundled design file per mechanism (``designs/``): each
+mechanism's template (:attr:`~designspace.models.mechanisms.Mechanism.template`)."""
 
 from __future__ import annotations
 
-from pathlib import Path
+from ..models.mechanisms import DESIGNS_DIR, KEMPE, SCOTT_RUSSELL, search_mechanisms
 
-from ..models.mechanisms import KEMPE, SCOTT_RUSSELL
+__all__ = ["DESIGNS_DIR", "DESIGN1", "DESIGN2", "paper_designs"]
 
-DESIGNS_DIR = Path(__file__).resolve().parents[2] / "designs"
-# designs/design<N>_<mechanism name>.yaml
-DESIGN1 = DESIGNS_DIR / f"design1_{SCOTT_RUSSELL.name}.yaml"
-DESIGN2 = DESIGNS_DIR / f"design2_{KEMPE.name}.yaml"
-PAPER_DESIGNS = {SCOTT_RUSSELL.name: DESIGN1, KEMPE.name: DESIGN2}
-"""The paper's design of each mechanism: the search's template for masses, efficiencies,
-stiffness assumptions, joints and materials."""
+DESIGN1 = SCOTT_RUSSELL.template_path()
+DESIGN2 = KEMPE.template_path()
+
+
+def paper_designs() -> dict:
+    """Mechanism name -> its template design file, for every mechanism the search offers (a
+    mechanism registered later, with a template, is included from then on)."""
+    return {m.name: m.template_path() for m in search_mechanisms()}

@@ -54,13 +54,6 @@ class Geometry(_Frozen):
                 f"seat_height_high_m ({self.seat_height_high_m:g}) must exceed seat_height_low_m "
                 f"({self.seat_height_low_m:g})"
             )
-        if self.lever_length_m <= self.seat_height_high_m:
-            raise ValueError(
-                f"lever_length_m ({self.lever_length_m:g}) is too short for the stroke: it must "
-                "exceed "
-                f"seat_height_high_m ({self.seat_height_high_m:g}) so the lever stays below "
-                "vertical"
-            )
         if self.screw_length_m < self.screw_threaded_length_m:
             raise ValueError("screw_length_m must be at least screw_threaded_length_m")
         return self
@@ -164,6 +157,17 @@ class Design(_Frozen):
         except ParameterError as exc:
             raise ValueError(str(exc)) from None
         return v
+
+    @model_validator(mode="after")
+    def _buildable(self):
+        """The mechanism's own geometric validity (the lever reaches above the highest seat)."""
+        g = self.geometry
+        problem = get_mechanism(self.mechanism).geometry_problem(
+            g.seat_height_high_m, g.lever_length_m
+        )
+        if problem:
+            raise ValueError(f"geometry: {problem}")
+        return self
 
     def __hash__(
         self,

@@ -17,12 +17,15 @@ Kinematic methods broadcast over numpy arrays and accept CasADi symbols.
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 
 from ..errors import ParameterError
 from . import _math as m
 from .drive import nut_travel_per_motor_angle_m
+
+DESIGNS_DIR = Path(__file__).resolve().parents[2] / "designs"  # the bundled design files
 
 
 class Mechanism:
@@ -45,9 +48,44 @@ class Mechanism:
     axis_log: bool = False  # its logs follow the linear-axis contract (position and force)
     channel_names: dict = {}  # loop channel -> (contract channel, RMS key) where they differ
     param_suffixes: tuple = ()  # (suffix, replacement or None to drop) for reported parameters
-    excluded_effects: tuple = ()  # effects that cannot apply to this mechanism
+    # the transmission ratio is the same at every position (a friction that follows the ratio is
+    # then a Coulomb level, and a lever-length error changes nothing)
+    constant_ratio: bool = False
     # column names of a validation's predictions, per loop channel (rig-log contract)
     prediction_names: dict = {"torque": "torque_ref_pred_Nm", "position": "seat_position_pred_m"}
+    # the lever must exceed the highest seat height by this factor (it stays below vertical, with
+    # room for the joint): the design's geometric validity, the search's and the explorer's bounds
+    lever_margin: float = 1.02
+    lever_range_m: tuple = (0.08, 0.40)  # the search's lever-length bounds [m]
+    # the design the search starts from (masses, efficiencies, joints, materials): a file in
+    # designs/ or an absolute path; None: the search does not offer the mechanism
+    template: str | None = None
+
+    # -- what the rest of the product asks of a mechanism
+    def lever_length_min_m(self, seat_height_high_m):
+        """The shortest valid lever for a highest seat height [m] (numbers, arrays, CasADi)."""
+        return self.lever_margin * seat_height_high_m
+
+    def geometry_problem(self, seat_height_high_m: float, lever_length_m: float) -> str | None:
+        """Why a geometry cannot be built (one line), or None when it can."""
+        if lever_length_m <= seat_height_high_m:
+            return (
+                f"lever_length_m ({lever_length_m:g}) is too short for the stroke: it must exceed "
+                f"seat_height_high_m ({seat_height_high_m:g}) so the lever stays below vertical"
+            )
+        return None
+
+    def template_path(self) -> Path | None:
+        """The template design file, or None."""
+        if self.template is None:
+            return None
+        path = Path(self.template)
+        return path if path.is_absolute() else DESIGNS_DIR / path
+
+    @property
+    def offered_by_search(self) -> bool:
+        """The search offers a mechanism that has a template and carries a seat."""
+        return self.template is not None and not self.axis_log
 
     # -- kinematics over the seat height (evaluation, optimiser)
     def angle(self, seat_height_m, lever_length_m):
@@ -113,6 +151,7 @@ class ScottRussell(Mechanism):
 
     name = "scott_russell"
     label = "Scott-Russell (Design 1)"
+    template = "design1_scott_russell.yaml"
     lever_length_sets_kinematics = True
 
     def angle(self, seat_height_m, lever_length_m):
@@ -204,10 +243,9 @@ class Kempe(Mechanism):
 
     name = "kempe"
     label = "Kempe with diamond levers (Design 2)"
+    template = "design2_kempe.yaml"
     lever_length_sets_kinematics = False
-    # at a constant ratio of one, a friction that follows the ratio is a Coulomb level: the log
-    # cannot tell them apart, so the loop does not try
-    excluded_effects = ("position_friction",)
+    constant_ratio = True
 
     def angle(self, seat_height_m, lever_length_m):
         """Lever angle of the outer ``L_k/2`` levers: ``y = 2 (L_k/2) sin(phi)`` (§4.1) [rad]."""
@@ -288,16 +326,7 @@ class LinearAxis(Kempe):
         ("_Nm_rad", "_N_m"),
         ("_Nm_deg", None),
     )
-    # the force gain is declared (the log gives force); the others have no meaning on a bare axis
-    excluded_effects = (
-        "payload",
-        "lever_length",
-        "position_friction",
-        "cogging",
-        "compliance",
-        "backlash",
-        "torque_constant",
-    )
+    constant_ratio = True
 
     def motor_angle_travel_rad(self, lever_length_m, central_height_m, lead_m):
         return -math.inf, math.inf
@@ -328,7 +357,13 @@ def register_mechanism(mechanism: Mechanism) -> Mechanism:
 
 
 def mechanism_names() -> tuple[str, ...]:
+    """Every registered mechanism's name, in registration order."""
     return tuple(MECHANISMS)
+
+
+def search_mechanisms() -> tuple[Mechanism, ...]:
+    """The mechanisms the search offers (a template design and a seat), in registration order."""
+    return tuple(m for m in MECHANISMS.values() if m.offered_by_search)
 
 
 def get_mechanism(name: str) -> Mechanism:

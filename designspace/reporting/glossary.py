@@ -16,9 +16,9 @@ TERMS = {
         "larger q buys less stroke with less comfort. The paper prints q = 1e4 (FAS) and 5e4 "
         "(FASr), read here either as printed (SI) or per g squared"
     ),
-    "K_m": (
-        "K_m: the drive's torque constant as the rig sees it, delivered torque / torque "
-        "reference (nominally 1)"
+    "torque_constant": (
+        "torque_constant (K_m): the drive's torque constant as the rig sees it, delivered "
+        "torque / torque reference (nominally 1)"
     ),
 }
 

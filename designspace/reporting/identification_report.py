@@ -8,10 +8,12 @@ import tempfile
 from pathlib import Path
 
 from ..files import atomic_write_text
-from ..identify.logs import read_log
-from ..identify.results import contract_json
-from ..identify.selection import identify_logs
-from ..identify.virtual_rig import PAPER_DESIGN1_RIG, STANDARD_CASES, write_experiment
+from ..identify.data.logs import read_log
+from ..identify.methods.loop import identify_logs
+from ..identify.model.effects import EFFECTS
+from ..identify.results.report import contract_json
+from ..identify.simulation.cases import standard_cases
+from ..identify.simulation.virtual_rig import PAPER_DESIGN1_RIG, write_experiment
 from .figures import residual_figure
 from .format import fmt as _fmt
 
@@ -82,18 +84,18 @@ def identification_markdown(progress=None) -> str:
     """docs/identification.md: the method and a virtual-rig table for every effect; ``progress(i,
     n)`` per log."""
     rows = []
+    cases = standard_cases()
     with tempfile.TemporaryDirectory() as d:
-        for i_case, (name, (effects, exp, kw, checks)) in enumerate(
-            STANDARD_CASES.items(), start=1
-        ):
+        for i_case, (name, (effects, exp, kw, checks)) in enumerate(cases.items(), start=1):
             if progress:
-                progress(i_case, len(STANDARD_CASES))
+                progress(i_case, len(cases))
             path = write_experiment(
                 Path(d) / f"{name}.csv", PAPER_DESIGN1_RIG, effects, experiment=exp, seed=1, **kw
             )
             js = contract_json(identify_logs([read_log(path)]))
             added = {e["effect"]: e for e in js["effects_added"]}
-            ch = "position_rms_m" if exp == "locked" or name == "lever_length" else "torque_rms_Nm"
+            on_position = exp == "locked" or EFFECTS[name].channel == "position"
+            ch = "position_rms_m" if on_position else "torque_rms_Nm"
             for eff, key, injected, _tol in checks:
                 got = added.get(eff, {}).get("params", {}).get(key)
                 unc = added.get(eff, {}).get("uncertainty", {}).get(key)

@@ -75,11 +75,12 @@ def ride_road(speed_m_s: float, road: str, q_reading: str, duration_s: float = 1
 def virtual_rig_example(case: str):
     """A virtual-rig log of one standard case (``"(none)"``: no effect), read into memory; its
     files are written to a temporary folder that is removed at once."""
-    from ..identify.logs import read_log
-    from ..identify.virtual_rig import PAPER_DESIGN1_RIG, STANDARD_CASES, write_experiment
+    from ..identify.data.logs import read_log
+    from ..identify.simulation.cases import standard_cases
+    from ..identify.simulation.virtual_rig import PAPER_DESIGN1_RIG, write_experiment
 
     effects, exp, kw = (
-        ({}, "slow_sine", {"duration_s": 20.0}) if case == "(none)" else STANDARD_CASES[case][:3]
+        ({}, "slow_sine", {"duration_s": 20.0}) if case == "(none)" else standard_cases()[case][:3]
     )
     with tempfile.TemporaryDirectory(prefix="designspace-rig-") as d:
         path = write_experiment(
@@ -104,9 +105,9 @@ _LOCK = threading.Lock()
 
 
 def identified(log):
-    """The identification of one log (:func:`designspace.identify.selection.identify_logs`),
+    """The identification of one log (:func:`designspace.identify.methods.loop.identify_logs`),
     memoised on the log's content; the last eight are kept."""
-    from ..identify.selection import identify_logs
+    from ..identify.methods.loop import identify_logs
 
     key = log_key(log)
     with _LOCK:

@@ -2,9 +2,9 @@
 
 Every figure is computed here from the log, the loop and the reference model file: the loop told
 only the reference model's terms, against the published values and an independent IDIM-LS
-(:mod:`designspace.identify.reference`) that traces any difference to its cause; then the loop
-with the whole library, the effects it adds and their evidence; then held-out validation (fit on
-one half of the log, ``validate`` on the other, both ways) of the loop's models and of the
+(:mod:`designspace.identify.methods.reference`) that traces any difference to its cause; then the
+loop with the whole library, the effects it adds and their evidence; then held-out validation
+(fit on one half of the log, ``validate`` on the other, both ways) of the loop's models and of the
 published one. Residual plots (plotly, written as PNG) show what each model leaves.
 """
 
@@ -16,12 +16,15 @@ from pathlib import Path
 
 import numpy as np
 
-from ..identify.logs import RigLog, read_log, time_window
-from ..identify.nominal import nominal_context, valid_mask
-from ..identify.reference import idim_ls
-from ..identify.results import contract_json
-from ..identify.selection import Diagnosis, identify_logs
-from ..identify.validation import load_model, model_dict, validate_log
+from ..identify.data.contract import RigLog
+from ..identify.data.logs import read_log
+from ..identify.data.window import time_window
+from ..identify.methods.loop import identify_logs
+from ..identify.methods.reference import TERM_PARAMETERS, idim_ls
+from ..identify.model.nominal import nominal_context, valid_mask
+from ..identify.results.diagnosis import Diagnosis
+from ..identify.results.report import contract_json
+from ..identify.results.validation import load_model, model_dict, validate_log
 from .format import fmt as _fmt
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -40,6 +43,7 @@ class RealLogStudy:
     idim_abs_speed: dict
     folds: list[dict]
     published: dict  # the reference model's values, from its file
+    term_effects: dict  # each reference term -> the effect that carries it in the model file
 
 
 def _reference_terms(model: dict) -> list[str]:
@@ -85,35 +89,34 @@ def run_study(
         ):
             row[name] = validate_log(test, model, name)
         folds.append(row)
-    published = _loop_values({"effects_added": ref_model["effects"]}, log.declared.seat_mass_kg)
-    return RealLogStudy(log, reference, full, terms, idim, idim_masked, idim_abs, folds, published)
+    published = _loop_values({"effects_added": ref_model["effects"]})
+    term_effects = {
+        term: e["effect"]
+        for term, key in TERM_PARAMETERS.items()
+        for e in ref_model["effects"]
+        if key in e["params"]
+    }
+    return RealLogStudy(
+        log, reference, full, terms, idim, idim_masked, idim_abs, folds, published, term_effects
+    )
 
 
-def _loop_values(js: dict, declared_mass_kg: float) -> dict:
-    """The reference model's four terms from a contract JSON's (or a model file's) effects."""
-    p = {e["effect"]: e["params"] for e in js["effects_added"]}
-    out = {}
-    if "inertia" in p:
-        out["mass_kg"] = declared_mass_kg + p["inertia"]["inertia_extra_kg"]
-    if "viscous" in p:
-        out["viscous_N_s_m"] = p["viscous"]["viscous_N_s_m"]
-    if "coulomb" in p:
-        out["coulomb_N"] = p["coulomb"]["coulomb_N"]
-    if "offset" in p:
-        out["offset_N"] = p["offset"]["offset_N"]
-    return out
+def _loop_values(js: dict) -> dict:
+    """The reference model's terms from a contract JSON's (or a model file's) effects: each term
+    from the reported parameter that carries it (:data:`TERM_PARAMETERS`)."""
+    reported = {k: v for e in js["effects_added"] for k, v in e["params"].items()}
+    return {t: reported[k] for t, k in TERM_PARAMETERS.items() if k in reported}
 
 
 def _pct(a, b):
     return f"{100 * (a / b - 1):+.1f} %"
 
 
-def emps_markdown(study: RealLogStudy, figure_names: dict[str, str] | None = None) -> str:
-    """The document (deterministic text; figures are referenced by file name)."""
-    figs = figure_names or {}
-    ref_js, full_js = contract_json(study.reference), contract_json(study.full)
+def _reference_lines(study: RealLogStudy, ref_js: dict, figs: dict) -> list[str]:
+    """Section 1: the loop told only the reference model's terms, against the published values
+    and the independent IDIM-LS."""
     declared_mass = study.log.declared.seat_mass_kg
-    loop = _loop_values(ref_js, declared_mass)
+    loop = _loop_values(ref_js)
     PUBLISHED = study.published
     L = [
         "# The EMPS real log: the loop against the published reference model",
@@ -170,7 +173,13 @@ def emps_markdown(study: RealLogStudy, figure_names: dict[str, str] | None = Non
     ]
     if "reference" in figs:
         L += [f"![residual with the reference terms]({figs['reference']})", ""]
-    L += [
+    return L
+
+
+def _library_lines(study: RealLogStudy, full_js: dict, figs: dict) -> list[str]:
+    """Section 2: the loop with the whole library, the effects it adds and what the reference
+    model's offset is."""
+    L = [
         "## 2. What the reference model leaves: the whole library",
         "",
         "The loop with every effect of its library (`identify`, no restriction):",
@@ -186,7 +195,7 @@ def emps_markdown(study: RealLogStudy, figure_names: dict[str, str] | None = Non
         )
         L.append(f"| {e['effect']} | {ps} | {e['error_drop']:.0%} | {e['evidence']} |")
     cand = {c["effect"]: c for c in full_js["candidates"]}
-    offset_last = cand.get("offset", {}).get("last_score")
+    offset_last = cand.get(study.term_effects.get("offset_N"), {}).get("last_score")
     a = study.idim_abs_speed
     L += [
         "",
@@ -218,7 +227,12 @@ def emps_markdown(study: RealLogStudy, figure_names: dict[str, str] | None = Non
         L += [f"![residual with the whole library]({figs['full']})", ""]
     if "speed" in figs:
         L += [f"![residual against speed]({figs['speed']})", ""]
-    L += [
+    return L
+
+
+def _validation_lines(study: RealLogStudy) -> list[str]:
+    """Section 3: held-out validation of the loop's models and the published one."""
+    L = [
         "## 3. Held-out validation",
         "",
         "Each model is fitted on one half of the log (`identify --time-window`) and applied by "
@@ -255,7 +269,15 @@ def emps_markdown(study: RealLogStudy, figure_names: dict[str, str] | None = Non
         "here; `designspace validate` applies a model saved with `identify --save-model` to it "
         "as to any log with a sidecar.",
     ]
-    return "\n".join(L) + "\n"
+    return L
+
+
+def emps_markdown(study: RealLogStudy, figure_names: dict[str, str] | None = None) -> str:
+    """The document (deterministic text; figures are referenced by file name)."""
+    figs = figure_names or {}
+    ref_js, full_js = contract_json(study.reference), contract_json(study.full)
+    L = _reference_lines(study, ref_js, figs) + _library_lines(study, full_js, figs)
+    return "\n".join(L + _validation_lines(study)) + "\n"
 
 
 def residual_figures(study: RealLogStudy) -> dict:

@@ -53,12 +53,8 @@ def _parameters_sentence(p: RideParameters) -> str:
     )
 
 
-def ride_report_markdown() -> str:
-    """The markdown of ``docs/ride.md`` (about 20 s: a 60-point sweep and eight time
-    simulations)."""
-    p = ride_parameters()
-    df = comfort_tradeoff(p, ROAD_CLASS)
-    s = tradeoff_summary(df, p, ROAD_CLASS)
+def _covariance_lines(p, df, s) -> list[str]:
+    """The model, the best passive seat, FAS against it, and FASr against FAS (covariance)."""
     bp = s["best_passive"]
     pas = df[df["controller"] == "PAS"]["seat_damping_N_s_m"]
     b_lo, b_hi = PAPER_SEAT_DAMPING_N_S_M
@@ -128,6 +124,13 @@ def ride_report_markdown() -> str:
         "FASr RMS seat accel |",
         "|---|---:|---:|---:|---:|",
     ]
+    return L
+
+
+def _q_reading_lines(p, s) -> list[str]:
+    """Both readings of the paper's q, and the head of the time-simulation table."""
+    q_fas = PAPER_Q["FAS"]
+    L: list[str] = []
     readings = s["paper_q_readings"]
     for k, lab in (("si", "as printed, SI (m/s^2, m)"), ("per_g2", "q / g^2")):
         r = readings[k]
@@ -162,6 +165,13 @@ def ride_report_markdown() -> str:
         "peak actuator force |",
         "|---|---|---|---:|---:|---:|---:|",
     ]
+    return L
+
+
+def _time_simulation_lines(p) -> tuple[list[str], dict, dict]:
+    """Each controller and q reading on the bump and the road: the table's rows, the derived
+    requirements and the body's peak acceleration under the seat."""
+    L: list[str] = []
     derived, body_peaks = {}, {}
     for scal in ("per_g2", "si"):
         for ctrl in ("FAS", "FASr"):
@@ -182,11 +192,17 @@ def ride_report_markdown() -> str:
                 body = d["heave_accel_m_s2"] - p.seat_distance_m * d["pitch_accel_rad_s2"]
                 body_peaks[(scal, ctrl, name)] = float(np.max(np.abs(body))) / GRAVITY_M_S2
             derived[(scal, ctrl)] = requirements_from_simulations(sims, 1.25)[0]
+    return L, derived, body_peaks
+
+
+def _requirement_lines(derived: dict, body_peaks: dict) -> list[str]:
+    """The requirements derived from the simulations against Table 1."""
+    q_fas = PAPER_Q["FAS"]
     req = derived[("per_g2", "FAS")]
     t1 = Requirements()
     g_bump = body_peaks[("per_g2", "FAS", "bump 10 cm, 10 Hz")]
     g_road = body_peaks[("per_g2", "FAS", f"class {ROAD_CLASS} + bump + pothole")]
-    L += [
+    return [
         "",
         "Requirements derived with `designspace requirements --from-ride` defaults (FAS, "
         f"q = {_e(q_fas)} read as q / g^2, the two scenarios above, reserve 1.25), "
@@ -216,4 +232,14 @@ def ride_report_markdown() -> str:
         "the softer one. The paper took 'a certain reserve' without saying how much; 1.25 is ours.",
         "",
     ]
-    return "\n".join(L)
+
+
+def ride_report_markdown() -> str:
+    """The markdown of ``docs/ride.md`` (about 20 s: a 60-point sweep and eight time
+    simulations)."""
+    p = ride_parameters()
+    df = comfort_tradeoff(p, ROAD_CLASS)
+    s = tradeoff_summary(df, p, ROAD_CLASS)
+    sim_lines, derived, body_peaks = _time_simulation_lines(p)
+    L = _covariance_lines(p, df, s) + _q_reading_lines(p, s) + sim_lines
+    return "\n".join(L + _requirement_lines(derived, body_peaks))

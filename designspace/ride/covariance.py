@@ -22,6 +22,11 @@ OUTPUTS = (
 )
 
 
+# how the rear wheel's road input follows the front's: delayed by the wheelbase, independent or
+# the same
+CORRELATIONS = ("delay", "none", "same")
+
+
 def _closed_loop(model: RideModel, K: np.ndarray):
     Acl = model.A - model.B @ K
     Cacc = model.C_acc[None, :] - model.D_acc * K

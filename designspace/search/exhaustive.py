@@ -20,6 +20,7 @@ import numpy as np
 from ..design.checks import check_specs
 from ..design.evaluate import envelope, resolve
 from ..errors import DesignspaceError
+from ..models.mechanisms import get_mechanism
 from .problem import Problem, spec_constraint
 from .space import Point
 from .springs import SpringSolution, best_springs
@@ -75,7 +76,7 @@ def enumerate_designs(
         Ls = np.linspace(l_lo, l_hi, n_lever)
         LL, YY = np.meshgrid(Ls, ys, indexing="ij")
         LL, YY = LL.ravel(), YY.ravel()
-        ok = LL > 1.02 * (YY + req.stroke_m)
+        ok = LL > get_mechanism(mech).lever_length_min_m(YY + req.stroke_m)
         LL, YY = LL[ok], YY[ok]
         if LL.size == 0:
             continue

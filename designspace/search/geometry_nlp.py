@@ -6,8 +6,8 @@ every required check of :func:`designspace.design.checks.check_specs` at every p
 and of the duty cycle (the functions the evaluator uses, called with CasADi symbols, so the
 gradients are exact), and the objective is a weighted sum of the moving mass and the acceleration
 margin (epigraph form, so both stay smooth): ``theta`` in [0, 1] walks along the geometric part of
-the front. The lever length is written as ``L = 1.02 y_high (1 + rho)`` so that it always exceeds
-the seat height.
+the front. The lever length is written as ``L = m y_high (1 + rho)``, ``m`` the mechanism's lever
+margin (1.02 for both), so that it always exceeds the seat height.
 """
 
 from __future__ import annotations
@@ -115,8 +115,8 @@ class GeometryNLP:
                 lead_m=x[5],
             )
         y_hi = y_lo + req.stroke_m
-        L = 1.02 * y_hi * (1 + rho)
         mech_obj = get_mechanism(mechanism)
+        L = mech_obj.lever_length_min_m(y_hi) * (1 + rho)
         travel = ca.fabs(mech_obj.nut_position(y_hi, L) - mech_obj.nut_position(y_lo, L))
         # the design rounds the threaded length up to the next step: take the longest (heaviest)
         # case
@@ -160,7 +160,8 @@ class GeometryNLP:
             f"geometry_{mechanism}", "ipopt", {"x": x, "p": P, "f": f, "g": g}, opts
         )
         self.y_bounds = space.seat_height_low_bounds_m()
-        self.rho_max = max(l_hi / (1.02 * (self.y_bounds[0] + req.stroke_m)) - 1, 0.05)
+        l_min = get_mechanism(mechanism).lever_length_min_m(self.y_bounds[0] + req.stroke_m)
+        self.rho_max = max(l_hi / l_min - 1, 0.05)
         self.L_of = ca.Function("L", [x], [L])
         self.mass_of = ca.Function("mass", [x, P], [ca.mmax(env["reflected_mass_kg"])])
         self.n_solves = 0

@@ -25,7 +25,7 @@ from .. import __version__
 from ..catalogs import Catalogs, load_catalogs
 from ..design.duty import DutyCycle
 from ..design.schema import Requirements, requirements_from_dict
-from ..errors import DesignspaceError
+from ..errors import DesignspaceError, SearchError
 from .optuna_search import METHODS, TrialObjective, directions, make_sampler
 from .pareto import hypervolume, nondominated_mask
 from .problem import OBJECTIVES, Problem, reference_vector, to_minimization
@@ -33,10 +33,6 @@ from .space import DesignSpace
 
 DEFAULT_STORAGE = "sqlite:///.designspace/studies.db"
 HEARTBEAT_S = 2
-
-
-class SearchError(DesignspaceError):
-    """A study or storage problem: unreachable server, unknown study, inconsistent settings."""
 
 
 def quiet_optuna() -> None:

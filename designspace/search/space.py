@@ -19,11 +19,10 @@ from typing import Any
 import numpy as np
 
 from ..catalogs import DEFAULT_DIR, Catalogs
-from ..design.paper import PAPER_DESIGNS
 from ..design.schema import Design, Requirements, design_from_dict, load_design
 from ..errors import DesignError, ParameterError
 from ..files import read_yaml
-from ..models.mechanisms import get_mechanism, mechanism_names
+from ..models.mechanisms import get_mechanism, search_mechanisms
 from ..models.spring import wire_length_m
 
 SPRING_COUNTS = (2, 4, 6, 8)
@@ -32,7 +31,6 @@ COILS_RANGE = (3.0, 40.0)
 ARM_RANGE_M = (0.05, 0.25)
 SEAT_HEIGHT_MIN_M = 0.02
 THREAD_STEP_M = 0.005
-LEVER_RANGE_M = {"default": (0.08, 0.40)}
 
 
 @dataclass(frozen=True)
@@ -81,16 +79,17 @@ class DesignSpace:
     ):
         self.catalogs = catalogs
         self.requirements = requirements
-        names = tuple(mechanisms or [n for n in mechanism_names() if n in PAPER_DESIGNS])
+        names = tuple(mechanisms or [m.name for m in search_mechanisms()])
         for n in names:
             get_mechanism(n)
         self.mechanisms = names
         self.templates = dict(templates or {})
         for n in names:
             if n not in self.templates:
-                if n not in PAPER_DESIGNS:
+                path = get_mechanism(n).template_path()
+                if path is None:
                     raise ParameterError(f"mechanism {n!r} has no template design; pass one")
-                self.templates[n] = load_design(PAPER_DESIGNS[n])
+                self.templates[n] = load_design(path)
         self.motors = tuple(catalogs["servomotors"].parts)
         self.screws = tuple(catalogs["ball_screws"].parts)
         self.couplings = tuple(catalogs["couplings"].parts)
@@ -105,9 +104,12 @@ class DesignSpace:
         return SEAT_HEIGHT_MIN_M, max(hi, SEAT_HEIGHT_MIN_M)
 
     def lever_bounds_m(self, mechanism: str) -> tuple[float, float]:
-        lo, hi = LEVER_RANGE_M.get(mechanism, LEVER_RANGE_M["default"])
+        """The lever-length bounds [m]: the mechanism's range, above its shortest valid lever at
+        the lowest seat position the space allows."""
+        mech = get_mechanism(mechanism)
+        lo, hi = mech.lever_range_m
         y_hi_min = SEAT_HEIGHT_MIN_M + self.requirements.stroke_m
-        return max(lo, 1.02 * y_hi_min), hi
+        return max(lo, mech.lever_length_min_m(y_hi_min)), hi
 
     def wire_diameter_m(self, wire: str) -> float:
         return self.catalogs["spring_wire"][wire]["diameter_m"]

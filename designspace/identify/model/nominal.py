@@ -16,9 +16,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import signal
 
-from ..models.drive import nut_travel_per_motor_angle_m
-from ..models.mechanisms import get_mechanism
-from .logs import DEFAULT_ENCODER_COUNTS, DEFAULT_POSITION_RESOLUTION_M, RigLog
+from ...models.drive import nut_travel_per_motor_angle_m
+from ...models.mechanisms import get_mechanism
+from ..data.contract import DEFAULT_ENCODER_COUNTS, DEFAULT_POSITION_RESOLUTION_M, RigLog
 
 SG_WINDOW = 41  # Savitzky-Golay window [samples]: 20 ms at 2 kHz
 SG_ORDER = 3
@@ -89,7 +89,22 @@ class Context:
 
 def nominal_context(log: RigLog, lever_length_m: float | None = None) -> Context:
     """Kinematics, smoothed signals and the nominal predictions of one log (see the module
-    docstring)."""
+    docstring).
+
+    Parameters
+    ----------
+    log : RigLog
+        The log (SI columns).
+    lever_length_m : float, optional
+        A lever length [m] other than the declared one (an identified kinematic error).
+
+    Returns
+    -------
+    Context
+        The motor angle [rad], speed [rad/s] and acceleration [rad/s^2], the seat kinematics
+        (height [m], ratio [m/rad]), the declared model's torque [N m] and seat position [m], and
+        the residuals the effects explain.
+    """
     d = log.declared
     dt = log.dt_s
     t = log.data["time_s"]

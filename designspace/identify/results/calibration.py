@@ -9,65 +9,7 @@ from contextlib import contextmanager
 from datetime import UTC, datetime
 from pathlib import Path
 
-from ..models.mechanisms import get_mechanism
-from .selection import Diagnosis
-
-
-def contract_names(mechanism: str):
-    """The contract's names for a mechanism's channels, RMS keys and parameters (linear axes
-    report force in N where the loop computes a "torque")."""
-    mech = get_mechanism(mechanism)
-    chan = {k: v[0] for k, v in mech.channel_names.items()}
-    keys = {f"{k}_rms_Nm": v[1] for k, v in mech.channel_names.items()}
-
-    def param(name):
-        for old, new in mech.param_suffixes:
-            if name.endswith(old):
-                return None if new is None else name[: -len(old)] + new
-        return name
-
-    def params(d):
-        out = {}
-        for k, v in d.items():
-            n = param(k)
-            if n is not None:
-                out[n] = v
-        return out
-
-    return chan, keys, params
-
-
-def contract_json(diag: Diagnosis) -> dict:
-    logs = [c.log for c in diag.contexts]
-    chan, keys, params = contract_names(logs[0].declared.mechanism)
-    channels = sorted(
-        {ch for c in diag.contexts for ch in c.channels}, key=["torque", "position"].index
-    )
-    before = {keys.get(k, k): v for k, v in diag.before.items()}
-    after = {keys.get(k, k): v for k, v in diag.after.items()}
-    return {
-        "log": logs[0].csv_path.name if len(logs) == 1 else [lg.csv_path.name for lg in logs],
-        "experiment": logs[0].experiment if len(logs) == 1 else [lg.experiment for lg in logs],
-        "channels": [chan.get(ch, ch) for ch in channels],
-        "before": before,
-        "after": after,
-        "effects_added": [
-            {
-                "effect": e.effect,
-                "params": params(e.params),
-                "uncertainty": params(e.uncertainty),
-                "evidence": e.evidence,
-                "error_drop": float(e.error_drop),
-                "ambiguous_with": list(e.ambiguous_with),
-            }
-            for e in diag.effects_added
-        ],
-        "candidates": diag.candidates,
-        "unexplained_residual": bool(diag.unexplained),
-        "residual_note": diag.residual_note,
-        "warnings": list(diag.warnings),
-        "selection": diag.selection,
-    }
+from .diagnosis import Diagnosis
 
 
 @contextmanager
@@ -86,15 +28,49 @@ def folder_lock(folder: Path):
 
 def update_design(design_path: Path, diag, log_names) -> None:
     """Write the identified effects into the design's calibration section (atomically, validated,
-    under an advisory lock so that concurrent updates queue)."""
+    under an advisory lock so that concurrent updates queue).
+
+    Parameters
+    ----------
+    design_path : Path
+        The design file, edited in place (comments and layout kept).
+    diag : Diagnosis
+        The identification whose effects it takes (SI parameters).
+    log_names : sequence of str
+        The logs the calibration came from (its provenance).
+
+    Returns
+    -------
+    None
+        The file is replaced atomically [no unit].
+    """
     design_path = Path(design_path)
     with folder_lock(design_path.resolve().parent):
         _update_locked(design_path, diag, log_names)
 
 
 def calibrated(data: dict, diag: Diagnosis, log_names, source: str = "design") -> dict:
-    """A design file's mapping with the identified effects in its calibration (validated)."""
-    from ..design.schema import design_from_dict
+    """A design file's mapping with the identified effects in its calibration (validated).
+
+    Parameters
+    ----------
+    data : dict
+        The design file's mapping (as read from its YAML).
+    diag : Diagnosis
+        The identification whose effects go into the ``calibration`` block, each under its
+        name with its reported parameters (SI, the contract's names).
+    log_names : sequence of str
+        The logs the calibration came from (its provenance).
+    source : str
+        The name errors give for the design.
+
+    Returns
+    -------
+    dict
+        The mapping with ``calibration`` replaced (parameters in SI: torques [N m], ...), still a
+        valid design.
+    """
+    from ...design.schema import design_from_dict
 
     data = dict(data)
     cal = dict(data.get("calibration") or {})
@@ -113,7 +89,7 @@ def calibrated(data: dict, diag: Diagnosis, log_names, source: str = "design") -
 
 
 def _update_locked(design_path: Path, diag, log_names) -> None:
-    from ..files import atomic_write_text, read_yaml
+    from ...files import atomic_write_text, read_yaml
 
     data = calibrated(read_yaml(design_path), diag, log_names, str(design_path))
     atomic_write_text(design_path, round_trip_update(design_path.read_text(), data["calibration"]))

@@ -21,8 +21,9 @@ tie, statistically or in practice, the simpler wins.
 Nonlinear parameters (Stribeck speed, delay, ...) are found on their grids, first for each effect
 alone and then again with the first pass's support as the base, and the path is run again.
 
-The greedy (:func:`designspace.identify.selection.select_greedy`) and this method are compared on
-the stress test (``benchmarks/bench_stress.py --selection convex``, ``docs/stress-test.md``).
+The greedy (:func:`designspace.identify.methods.greedy.select_greedy`) and this method are
+compared on the stress test (``benchmarks/bench_stress.py --selection convex``,
+``docs/stress-test.md``).
 """
 
 from __future__ import annotations
@@ -31,19 +32,18 @@ import math
 
 import numpy as np
 
-from .effects import Effect
-from .selection import (
+from ..model.effects import Effect
+from ..model.problem import N_BLOCKS, Problem
+from .base import (
     MIN_GAIN,
-    N_BLOCKS,
     NOISE_STOP,
-    Problem,
     Selection,
-    _applies,
-    _assemble,
-    _best_nl,
-    _first_unphysical,
-    _n_params,
-    _observable,
+    applies,
+    assemble,
+    best_nl,
+    first_unphysical,
+    n_params,
+    observable,
 )
 
 PATH_POINTS = 40  # lambda values on the path, log-spaced
@@ -56,12 +56,12 @@ def _candidates(prob: Problem, pool, base) -> list[tuple[Effect, float | None]]:
     ``base`` (other than itself) fitted alongside."""
     out = []
     for eff in pool:
-        if not _applies(eff, prob):
+        if not applies(eff, prob):
             continue
         others = [(e, v) for e, v in base if e.name != eff.name]
-        X_o, f_o = _assemble(prob, others)
-        nl = _best_nl(prob, eff, X_o, f_o) if eff.nonlinear is not None else None
-        if _observable(prob, eff, nl):
+        X_o, f_o = assemble(prob, others)
+        nl = best_nl(prob, eff, X_o, f_o) if eff.nonlinear is not None else None
+        if observable(prob, eff, nl):
             out.append((eff, nl))
     return out
 
@@ -143,10 +143,10 @@ def _choose(prob: Problem, cands, supports):
         if sup in scored:
             return
         acc = [cands[k] for k in sup]
-        if acc and _first_unphysical(prob, acc) is not None:
+        if acc and first_unphysical(prob, acc) is not None:
             scored[sup] = (math.inf, np.zeros(N_BLOCKS), acc)
             return
-        blocks = prob.cv_block_sse(*_assemble(prob, acc))
+        blocks = prob.cv_block_sse(*assemble(prob, acc))
         scored[sup] = (float(blocks.sum()), blocks, acc)
 
     for sup in supports:
@@ -176,7 +176,7 @@ def _choose(prob: Problem, cands, supports):
             break
         current = min(tying, key=lambda sup: scored[sup][0])
     ties = ties_now()
-    return min((scored[s] for s in ties), key=lambda t: (_n_params(prob, t[2]), t[0]))[2]
+    return min((scored[s] for s in ties), key=lambda t: (n_params(prob, t[2]), t[0]))[2]
 
 
 def select_convex(prob: Problem, pool: list[Effect]) -> Selection:
@@ -193,7 +193,7 @@ def select_convex(prob: Problem, pool: list[Effect]) -> Selection:
         return Selection([], first_round, {}, dict(first_round), last_nl)
     cands = _candidates(prob, pool, [])
     for eff, nl in cands:
-        X, fixed = _assemble(prob, [(eff, nl)])
+        X, fixed = assemble(prob, [(eff, nl)])
         first_round[eff.name] = 1 - prob.cv_sse(X, fixed) / base_sse if base_sse > 0 else 0.0
         last_nl[eff.name] = nl
     chosen = _choose(prob, cands, _path_supports(prob, cands))
@@ -208,7 +208,7 @@ def select_convex(prob: Problem, pool: list[Effect]) -> Selection:
     sse = base_sse
     for a in chosen:
         so_far.append(a)
-        new = prob.cv_sse(*_assemble(prob, so_far))
+        new = prob.cv_sse(*assemble(prob, so_far))
         round_gain[a[0].name] = 1 - new / sse if sse > 0 else 0.0
         sse = new
     last_gain = dict(first_round)

@@ -13,13 +13,14 @@ naming the quantity and the likely cause; where they may still be right, it retu
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 
-from ..errors import LogError
-from ..models.drive import nut_travel_per_motor_angle_m
-from ..models.mechanisms import get_mechanism
-from .logs import DEFAULT_ENCODER_COUNTS, DEFAULT_POSITION_RESOLUTION_M
+from ...errors import LogError
+from ...models.drive import nut_travel_per_motor_angle_m
+from ...models.mechanisms import get_mechanism
+from .contract import DEFAULT_ENCODER_COUNTS, DEFAULT_POSITION_RESOLUTION_M, RigLog
 
 LOCKED_MAX_TRAVEL_M = 1e-3  # a locked seat moves less (paper 6.5.2: 0.23 mm of lock deflection)
 MIN_SAMPLES = 200  # fewer rows leave nothing to fit once the filter edges are dropped
@@ -56,7 +57,23 @@ def _fit_scale(measured: np.ndarray, predicted: np.ndarray) -> tuple[float, floa
 
 
 def check_log(log) -> list[str]:
-    """Raise on a log that cannot be right; return warnings for one that may be (see module)."""
+    """Raise on a log that cannot be right; return warnings for one that may be (see module).
+
+    Parameters
+    ----------
+    log : RigLog
+        A log as its reader built it (SI columns: time [s], angle [rad], torque [N m], ...).
+
+    Returns
+    -------
+    list of str
+        One-line warnings (the data may still be right) [text, no unit].
+
+    Raises
+    ------
+    LogError
+        One line naming the quantity and the likely cause (time in ms, an angle in degrees, ...).
+    """
     label = str(log.csv_path)
     d = log.declared
     mech = get_mechanism(d.mechanism)
@@ -174,3 +191,22 @@ def model_warnings(ctx) -> list[str]:
             "inertias far from the truth?"
         )
     return out
+
+
+def checked_log(csv_path, meta, declared, data, extra_columns, sensors) -> RigLog:
+    """The RigLog of a read sidecar and columns, after the plausibility checks (which raise, or
+    leave their warnings on the log)."""
+    from .plausibility import check_log
+
+    log = RigLog(
+        csv_path,
+        meta["experiment"],
+        str(meta.get("description", "")),
+        dict(meta.get("excitation") or {}),
+        declared,
+        data,
+        extra_columns,
+        sensors,
+    )
+    warnings = check_log(log)
+    return replace(log, warnings=tuple(warnings)) if warnings else log

@@ -17,6 +17,13 @@ import numpy as np
 from scipy import signal
 
 REFERENCE_TERMS = ("mass_kg", "viscous_N_s_m", "coulomb_N", "offset_N")
+# each IDIM-LS term as the loop reports it on a linear axis: the parameter that carries it
+TERM_PARAMETERS = {
+    "mass_kg": "moving_mass_kg",
+    "viscous_N_s_m": "viscous_N_s_m",
+    "coulomb_N": "coulomb_N",
+    "offset_N": "offset_N",
+}
 
 
 def idim_ls(
@@ -47,9 +54,9 @@ def idim_ls(
     Returns
     -------
     dict
-        ``mass_kg``, ``viscous_N_s_m``, ``coulomb_N``, ``offset_N``, any extra coefficient
-        (``abs_speed_N_s_m``), the relative error ``||F - F_model|| / ||F||`` on the samples used
-        (``relative_error``) and their number (``samples``).
+        ``mass_kg`` [kg], ``viscous_N_s_m`` [N s/m], ``coulomb_N`` and ``offset_N`` [N], any
+        extra coefficient (``abs_speed_N_s_m`` [N s/m]), the relative error ``||F - F_model|| /
+        ||F||`` on the samples used (``relative_error`` [1]) and their number (``samples``).
     """
     t = np.asarray(time_s, float)
     dt = float(np.median(np.diff(t)))

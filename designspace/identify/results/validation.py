@@ -1,10 +1,9 @@
 """Fitted models and their validation on logs they were not fitted on
-(``../shared/rig-log-format.md``,
-"Fitted models and validation on another log").
+(``../shared/rig-log-format.md``, "Fitted models and validation on another log").
 
 ``identify --save-model`` writes the declared quantities plus every effect added, with the
-parameters under the contract's names and the coefficients and nonlinear parameter that the
-effect's columns take (:mod:`.effects`), so that :func:`predict` applies it to another log without
+parameters under the contract's names and the coefficients and nonlinear parameter that the effect's
+columns take (:mod:`..model.effects`), so that :func:`predict` applies it to another log without
 refitting. Validation compares the declared model and the fitted model on every sample of the log:
 nothing is masked; the errors are given on the raw samples and, as published benchmarks compare,
 after the identification's zero-phase smoothing filter.
@@ -18,22 +17,35 @@ from typing import Any
 
 import numpy as np
 
-from .. import __version__
-from ..errors import LogError
-from ..files import dump_yaml, read_yaml
-from ..models.mechanisms import get_mechanism
-from .effects import EFFECTS, shift_samples
-from .logs import RigLog
-from .nominal import nominal_context
-from .plausibility import model_warnings
-from .results import contract_names
-from .selection import Diagnosis
+from ... import __version__
+from ...errors import LogError
+from ...files import dump_yaml, read_yaml
+from ...models.mechanisms import get_mechanism
+from ..data.contract import RigLog
+from ..data.plausibility import model_warnings
+from ..model.effects import EFFECTS, shift_samples
+from ..model.nominal import nominal_context
+from .diagnosis import Diagnosis
+from .report import contract_names
 
 MODEL_KIND = "designspace fitted model"
 
 
 def model_dict(diag: Diagnosis) -> dict[str, Any]:
-    """The fitted model of a diagnosis, as a YAML-ready mapping."""
+    """The fitted model of a diagnosis, as a YAML-ready mapping.
+
+    Parameters
+    ----------
+    diag : Diagnosis
+        What the identification found.
+
+    Returns
+    -------
+    dict
+        ``kind``, ``fitted_on``, ``time_window_s`` [s], ``mechanism``, ``declared`` (SI) and each
+        effect's ``params`` (the contract's names, SI), ``nonlinear`` parameter (SI) and
+        ``coefficients``.
+    """
     logs = [c.log for c in diag.contexts]
     _, _, params = contract_names(logs[0].declared.mechanism)
     return {
@@ -57,11 +69,35 @@ def model_dict(diag: Diagnosis) -> dict[str, Any]:
 
 
 def model_yaml(diag: Diagnosis) -> str:
+    """The fitted model of a diagnosis as YAML text (what ``identify --save-model`` writes).
+
+    Parameters
+    ----------
+    diag : Diagnosis
+        What the identification found.
+
+    Returns
+    -------
+    str
+        :func:`model_dict` as YAML (values in SI) [text].
+    """
     return "# designspace fitted model (SI units)\n" + dump_yaml(model_dict(diag))
 
 
 def load_model(path: str | Path) -> dict[str, Any]:
-    """Read and check a fitted-model file; every problem is one line naming the field."""
+    """Read and check a fitted-model file; every problem is one line naming the field.
+
+    Parameters
+    ----------
+    path : str or Path
+        A file written by ``identify --save-model`` (or by hand in that format).
+
+    Returns
+    -------
+    dict
+        The model: ``mechanism``, ``declared`` (SI), ``effects`` with their ``coefficients`` (in the
+        columns' units: torque [N m] per column unit) and ``nonlinear`` parameters (SI).
+    """
     data = read_yaml(path, LogError)
     where = str(path)
     if not isinstance(data, dict) or data.get("kind") != MODEL_KIND:
@@ -97,11 +133,21 @@ def predict(log: RigLog, model: dict[str, Any] | None) -> dict[str, np.ndarray]:
     """Each channel's prediction on every sample: the declared model (``model=None``) or the fitted
     one.
 
-    Returns ``torque_ref_pred_Nm`` (when the log has the torque channel) and
-    ``seat_position_pred_m``.
+    Parameters
+    ----------
+    log : RigLog
+        The log to predict (SI columns).
+    model : dict or None
+        A fitted model (:func:`load_model`, :func:`model_dict`); None: the declared model alone.
+
+    Returns
+    -------
+    dict of str to ndarray
+        ``torque_ref_pred_Nm`` [N m] (when the log has the torque channel) and
+        ``seat_position_pred_m`` [m].
     """
     effects = (model or {}).get("effects", [])
-    lever = next((e["nonlinear"] for e in effects if e["effect"] == "lever_length"), None)
+    lever = next((e["nonlinear"] for e in effects if EFFECTS[e["effect"]].sets_kinematics), None)
     ctx = nominal_context(log, lever)
     out = {"seat_position_pred_m": np.array(ctx.z_pred_raw, dtype=float)}
     if "torque" in ctx.channels:
@@ -109,7 +155,7 @@ def predict(log: RigLog, model: dict[str, Any] | None) -> dict[str, np.ndarray]:
     delays = []
     for e in effects:
         eff = EFFECTS[e["effect"]]
-        if eff.name == "lever_length":
+        if eff.sets_kinematics:
             continue  # already in the kinematics of the context
         key = "torque_ref_pred_Nm" if eff.channel == "torque" else "seat_position_pred_m"
         if key not in out:
@@ -136,6 +182,22 @@ def validate_log(log: RigLog, model: dict[str, Any], where: str = "model") -> di
     ratio after measured and predicted signals pass the identification's one smoothing filter
     (a zero-phase low-pass, as published benchmarks filter before they compare). Nothing is
     masked either way.
+
+    Parameters
+    ----------
+    log : RigLog
+        A log the model was not fitted on (of the model's mechanism).
+    model : dict
+        A fitted model (:func:`load_model`, :func:`model_dict`).
+    where : str
+        What an error names (the model's file).
+
+    Returns
+    -------
+    dict
+        ``before``/``after`` RMS errors (torque [N m] or force [N], position [m]), the relative
+        errors [1], the sample counts, warnings and the predictions (time [s], torque [N m] or
+        force [N], position [m]).
     """
     if model["mechanism"] != log.declared.mechanism:
         raise LogError(

@@ -19,11 +19,11 @@ from pathlib import Path
 
 import numpy as np
 
-from ..models.mechanisms import get_mechanism
-from .effects import EFFECTS
-from .logs import RigLog
-from .nominal import nominal_context, valid_mask
-from .selection import Diagnosis
+from ...models.mechanisms import get_mechanism
+from ..data.contract import RigLog
+from ..model.effects import EFFECTS
+from ..model.nominal import nominal_context, valid_mask
+from ..results.diagnosis import Diagnosis
 
 SEPARATION_RATIO = 3.0  # distinguishing signal at least 3 x the noise the fit left
 
@@ -95,8 +95,27 @@ def _separation(ctx, effect, nl, coef, alternative, others, noise) -> float:
 def suggest(
     log: RigLog, diag: Diagnosis, menu: dict | None = None, seed: int = 0
 ) -> list[Suggestion]:
-    """One suggestion per ambiguity that the diagnosis of ``log`` reports."""
-    from .virtual_rig import OutOfTravel, simulate_experiment
+    """One suggestion per ambiguity that the diagnosis of ``log`` reports.
+
+    Parameters
+    ----------
+    log : RigLog
+        The log the diagnosis came from.
+    diag : Diagnosis
+        Its diagnosis, with the effects reported as ambiguous.
+    menu : dict, optional
+        The experiments to choose from (default :data:`MENU`: experiment -> options in SI).
+    seed : int
+        The virtual rig's seed for the simulated separation.
+
+    Returns
+    -------
+    list of Suggestion
+        For each ambiguity, the experiment that tells the alternatives apart best and by how much
+        (the distinguishing signal over the noise the fit left [1]), with the ``rig`` command.
+    """
+    from .rig_physics import OutOfTravel
+    from .virtual_rig import simulate_experiment
 
     if get_mechanism(log.declared.mechanism).axis_log:
         return []

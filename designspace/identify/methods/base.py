@@ -1,0 +1,281 @@
+"""What every selection method shares: the nonlinear parameter's grid search on the training
+blocks, the assembly of accepted effects into columns, the acceptance tests (observable, physical,
+not confounded), the ambiguity search and the jackknife uncertainties.
+
+A selection method (:mod:`.greedy`, :mod:`.convex`) takes a :class:`~..model.problem.Problem` and a
+pool of effects and returns a :class:`Selection`; :mod:`.loop` runs it channel by channel.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy import optimize
+
+from ..model.effects import Effect
+from ..model.problem import N_BLOCKS, Problem, normal_solve, with_columns
+
+MIN_GAIN = 0.05  # an effect must remove at least 5 % of the held-out squared error
+NOISE_STOP = 1.5  # stop when the held-out RMS error is within 1.5 x the sensor floor
+
+
+def best_nl(prob: Problem, effect: Effect, base_X, base_fixed):
+    """Choose the nonlinear parameter on the training blocks only (then refine), so the CV stays
+    honest."""
+    grid = effect.grid(prob.ctxs[0])
+    if not grid:
+        return None
+    tr = prob.train & prob.mask
+    if effect.prescreen is not None:
+        grid = effect.prescreen(prob, base_X, base_fixed, grid, tr)
+
+    # the training rows once, and their normal equations: each grid value then only adds its own
+    # column's products (the base's X'X is not rebuilt 20 to 70 times over 40 000 rows)
+    Xb = None if base_X is None else base_X[tr]
+    yb = (prob.y - base_fixed)[tr]
+    G0 = None if Xb is None else Xb.T @ Xb
+    b0 = None if Xb is None else Xb.T @ yb
+    yy = float(yb @ yb)
+
+    def ols_sse(G, b, y_sq, rows):
+        """Residual sum of squares of the least-squares fit, from its normal equations:
+        ``y'y - b' coef``."""
+        return y_sq - float(b @ normal_solve(G, b, rows))
+
+    def train_sse(v):
+        col = prob.columns(effect, v)[tr]
+        if effect.fixed:
+            y = yb - col[:, 0]
+            if Xb is None:
+                return float(y @ y)
+            return ols_sse(G0, b0 - Xb.T @ col[:, 0], float(y @ y), lambda: (Xb, y))
+        if Xb is None:
+            return ols_sse(col.T @ col, col.T @ yb, yy, lambda: (col, yb))
+        cross = Xb.T @ col
+        G = np.block([[G0, cross], [cross.T, col.T @ col]])
+        b = np.concatenate([b0, col.T @ yb])
+        return ols_sse(G, b, yy, lambda: (np.column_stack([Xb, col]), yb))
+
+    scores = [train_sse(v) for v in grid]
+    i = int(np.argmin(scores))
+    if not effect.edge_ok and len(grid) > 2 and i in (0, len(grid) - 1):
+        return None  # optimum on the edge of the search range: not identified, refuse
+    best = grid[i]
+    if effect.refine:
+        lo, hi = grid[max(i - 1, 0)], grid[min(i + 1, len(grid) - 1)]
+        if lo < hi:
+            res = optimize.minimize_scalar(
+                train_sse,
+                bounds=(lo, hi),
+                method="bounded",
+                options={"xatol": 1e-7 * abs(best) + 1e-12},
+            )
+            if res.fun <= scores[i]:
+                best = float(res.x)
+    return best
+
+
+def leave_one_block_out(prob: Problem):
+    """The evaluation mask with one of the ten time blocks (of every log) left out, block by
+    block."""
+    for b in range(N_BLOCKS):
+        yield prob.mask & (prob.block != b)
+
+
+def jack_spread(vals) -> float:
+    vals = np.asarray(vals, float)
+    return float(math.sqrt((len(vals) - 1) / len(vals) * np.sum((vals - vals.mean()) ** 2)))
+
+
+def jackknife(prob: Problem, fit_fn):
+    """Parameter spread over the ten time blocks (leave one block out): honest for correlated
+    residuals."""
+    est = [fit_fn(keep) for keep in leave_one_block_out(prob)]
+    out = {}
+    for k in est[0]:
+        vals = [e[k] for e in est if isinstance(e.get(k), (int, float)) and math.isfinite(e[k])]
+        if len(vals) > 1:
+            out[k] = jack_spread(vals)
+    return out
+
+
+def nl_jackknife(prob: Problem, effect: Effect, nl: float, others) -> float | None:
+    """Jackknife spread of a fixed effect's nonlinear parameter: re-optimised with each time block
+    left out, the other accepted effects refitted alongside."""
+    X_o, fixed_o = assemble(prob, others)
+    lo, hi = 0.8 * nl, 1.25 * nl
+
+    def sse(v, rows):
+        y = prob.y - fixed_o - prob.columns(effect, v)[:, 0]
+        coef = prob.solve(X_o, y, rows)
+        r = y[rows] - (X_o[rows] @ coef if coef.size else 0.0)
+        return float(np.sum(r**2))
+
+    est = [
+        optimize.minimize_scalar(
+            lambda v, keep=keep: sse(v, keep),
+            bounds=(lo, hi),
+            method="bounded",
+            options={"xatol": 1e-6 * abs(nl)},
+        ).x
+        for keep in leave_one_block_out(prob)
+    ]
+    return jack_spread(est)
+
+
+def rms(x):
+    return float(np.sqrt(np.mean(x**2))) if len(x) else None
+
+
+def assemble(prob: Problem, accepted):
+    X, fixed = None, np.zeros_like(prob.y)
+    for eff, nl in accepted:
+        col = prob.columns(eff, nl)
+        if eff.fixed:
+            fixed = fixed + col[:, 0]
+        else:
+            X = with_columns(X, col)
+    return X, fixed
+
+
+PAIR_POOL = 6  # two-effect alternatives are sought among the six best single ones
+AMBIGUITY_TOL = 0.01  # held-out RMS within 1 % (or half the sensor floor): equally good
+
+
+def ambiguities(prob: Problem, accepted, tried) -> dict[str, list[str]]:
+    """For each accepted effect, the alternatives that explain the log as well: one candidate, or
+    two together, put in its place give a held-out RMS error within ``AMBIGUITY_TOL`` of the
+    accepted set's (or within half the sensor floor). Such a log cannot tell them apart."""
+    physical = [a for a in accepted if not a[0].nuisance]
+    if not physical:
+        return {}
+    names = {a[0].name for a in accepted}
+    alts = [t for t in tried if t[0].name not in names and not t[0].nuisance]
+    n = prob.n_eval
+    rms0 = math.sqrt(prob.cv_sse(*assemble(prob, accepted)) / n)
+    tol = max(AMBIGUITY_TOL * rms0, 0.5 * prob.floor)
+    out: dict[str, list[str]] = {}
+    for i, (eff, _nl) in enumerate(accepted):
+        if eff.nuisance:
+            continue
+        rest = accepted[:i] + accepted[i + 1 :]
+        rms_without = math.sqrt(prob.cv_sse(*assemble(prob, rest)) / n)
+        if rms_without - rms0 <= tol:
+            continue  # the effect barely matters: nothing to be ambiguous about
+        found, single = [], []
+        for a in alts:
+            rms = math.sqrt(prob.cv_sse(*assemble(prob, rest + [a])) / n)
+            single.append((rms, a))
+            if rms - rms0 <= tol:
+                found.append(a[0].name)
+        if not found:
+            # pairs among the alternatives that came closest on their own
+            best = [a for _, a in sorted(single, key=lambda t: t[0])[:PAIR_POOL]]
+            for j, a in enumerate(best):
+                for b in best[j + 1 :]:
+                    rms = math.sqrt(prob.cv_sse(*assemble(prob, rest + [a, b])) / n)
+                    if rms - rms0 <= tol:
+                        found.append(f"{a[0].name}+{b[0].name}")
+        if found:
+            out[eff.name] = found
+    return out
+
+
+def confounded(prob: Problem, eff: Effect, nl, base_X, base_fixed) -> bool:
+    """Whether what the effect explains on these logs could as well be another quantity's doing
+    that the library does not model: with its ``confounders`` basis in the model beside the base,
+    the effect no longer passes the acceptance thresholds (``MIN_GAIN`` of the held-out squared
+    error, half the sensor floor in RMS). On a sine the Coulomb level's curvature along the travel
+    is a friction that varies with the speed (the position's square is the speed's, mirrored),
+    and only an excitation that moves at one speed over the whole travel tells them apart."""
+    if eff.confounders is None:
+        return False
+    XB = with_columns(base_X, prob.confounders(eff))
+    without = prob.cv_sse(XB, base_fixed)
+    col = prob.columns(eff, nl)
+    X, fixed = (XB, base_fixed + col[:, 0]) if eff.fixed else (with_columns(XB, col), base_fixed)
+    full = prob.cv_sse(X, fixed)
+    gain = 1 - full / without if without > 0 else 0.0
+    drop = math.sqrt(without / prob.n_eval) - math.sqrt(full / prob.n_eval)
+    return gain < MIN_GAIN or drop < 0.5 * prob.floor
+
+
+def first_unphysical(prob: Problem, accepted) -> int | None:
+    """The first accepted effect whose parameters, in the joint fit of all of them, leave their
+    physical range, or that another quantity explains as well (:func:`confounded`) (None: every
+    one is in range)."""
+    X, fixed = assemble(prob, accepted)
+    coef = prob.fit(X, fixed)
+    col = 0
+    for i, (eff, nl) in enumerate(accepted):
+        w = 0 if eff.fixed else prob.columns(eff, nl).shape[1]
+        if w and eff.valid is not None:
+            if not eff.valid(eff.to_params(coef[col : col + w], nl, prob.ctxs[0])):
+                return i
+        if eff.confounders is not None:
+            if confounded(prob, eff, nl, *assemble(prob, accepted[:i] + accepted[i + 1 :])):
+                return i
+        col += w
+    return None
+
+
+def drop_unphysical(prob: Problem, accepted):
+    """Refit the accepted effects jointly and drop, one at a time, any whose fitted parameters
+    leave their physical range: no coefficient outside it is ever reported as an effect."""
+    accepted = list(accepted)
+    while accepted:
+        bad = first_unphysical(prob, accepted)
+        if bad is None:
+            return accepted
+        accepted.pop(bad)
+    return accepted
+
+
+def train_sse(prob: Problem, accepted) -> float:
+    """Squared error of the joint fit of ``accepted`` on the training blocks."""
+    X, fixed = assemble(prob, accepted)
+    tr = prob.train & prob.mask
+    y = prob.y - fixed
+    coef = prob.solve(X, y, tr)
+    r = y[tr] - (X[tr] @ coef if coef.size else 0.0)
+    return float(r @ r)
+
+
+def n_params(prob: Problem, accepted) -> int:
+    """Parameters of a set of effects: their columns' coefficients and nonlinear parameters."""
+    return sum(
+        (0 if eff.fixed else prob.columns(eff, nl).shape[1]) + (eff.nonlinear is not None)
+        for eff, nl in accepted
+    )
+
+
+def applies(eff: Effect, prob: Problem) -> bool:
+    """The effect is identifiable on these logs' experiments."""
+    return not eff.experiments or any(c.log.experiment in eff.experiments for c in prob.ctxs)
+
+
+def observable(prob: Problem, eff: Effect, nl) -> bool:
+    """A nonlinear optimum inside its grid, and a signature inside the measurement bandwidth (at
+    least half its RMS through the smoothing filter) in a training block and in a test block: a
+    chirp carries cogging inside the band at its slow start, though not at its fast end."""
+    if eff.nonlinear is not None and nl is None:
+        return False
+    if eff.fixed:
+        return True
+    inside = np.flatnonzero(prob.bandwidth_share(eff, nl, prob.columns(eff, nl)) >= 0.5)
+    return bool(np.any(inside % 2 == 0) and np.any(inside % 2 == 1))
+
+
+@dataclass
+class Selection:
+    """What a selection method returns for one channel: the accepted effects (each with its
+    nonlinear parameter) and, for the report, every candidate's held-out gain on its own, in the
+    last round it was tried and when it was accepted."""
+
+    accepted: list
+    first_round: dict[str, float] = field(default_factory=dict)
+    round_gain: dict[str, float] = field(default_factory=dict)
+    last_gain: dict[str, float] = field(default_factory=dict)
+    last_nl: dict[str, float | None] = field(default_factory=dict)

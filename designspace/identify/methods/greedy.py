@@ -1,0 +1,138 @@
+"""Greedy selection: effects added one at a time by how much of the held-out residual they remove
+(ties to the simpler effect), stopped at the sensor floor, with backfitting of the nonlinear
+parameters after each acceptance and backward elimination at the end."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..model.effects import Effect
+from ..model.problem import Problem, with_columns
+from .base import (
+    MIN_GAIN,
+    NOISE_STOP,
+    Selection,
+    applies,
+    assemble,
+    best_nl,
+    confounded,
+    n_params,
+    observable,
+    train_sse,
+)
+
+
+def refit_nonlinear(prob: Problem, accepted, passes: int = 2):
+    """Backfitting of the nonlinear parameters: each accepted effect's (a delay, a Stribeck
+    speed, ...) is sought again on its grid, on the training blocks, with every other accepted
+    effect fitted beside it. A value chosen while a larger effect was still unexplained (a delay
+    found before the Coulomb level) is otherwise kept and leaves a residual that the next
+    candidates take. A new value is kept only when the joint training error falls."""
+    accepted = list(accepted)
+    sse = train_sse(prob, accepted)
+    for _ in range(passes):
+        changed = False
+        for i, (eff, nl) in enumerate(accepted):
+            if eff.nonlinear is None or nl is None:
+                continue
+            others = accepted[:i] + accepted[i + 1 :]
+            new = best_nl(prob, eff, *assemble(prob, others))
+            if new is None or new == nl:
+                continue
+            trial = accepted[:i] + [(eff, new)] + accepted[i + 1 :]
+            trial_sse = train_sse(prob, trial)
+            if trial_sse < sse:
+                accepted, sse, changed = trial, trial_sse, True
+        if not changed:
+            break
+    return accepted
+
+
+def backward_eliminate(prob: Problem, accepted):
+    """Drop, one at a time, any accepted effect whose removal costs less than ``MIN_GAIN`` of
+    held-out error."""
+    accepted = list(accepted)
+    while len(accepted) > 1:
+        full = prob.cv_sse(*assemble(prob, accepted))
+        costs = []
+        for i in range(len(accepted)):
+            rest = accepted[:i] + accepted[i + 1 :]
+            costs.append(prob.cv_sse(*assemble(prob, rest)) / full - 1 if full > 0 else 0.0)
+        i = int(np.argmin(costs))
+        if costs[i] >= MIN_GAIN:
+            break
+        accepted.pop(i)
+    return accepted
+
+
+TIE_SHARE = 0.9  # candidates within this share of the best held-out gain count as ties
+
+
+def parsimonious(trials, prob):
+    """The best candidate, except that among those whose held-out gain is within ``TIE_SHARE`` of
+    the best, the one with the fewest parameters wins (the simpler explanation of the same data)."""
+    best = max(t[0] for t in trials)
+    close = [t for t in trials if t[0] >= best - (1 - TIE_SHARE) * abs(best)]
+    return min(close, key=lambda t: (n_params(prob, [(t[1], t[2])]), -t[0]))
+
+
+def select_greedy(prob: Problem, pool: list[Effect]) -> Selection:
+    """Forward selection by held-out gain (ties to the simpler effect, :func:`parsimonious`),
+    stopped at the sensor floor, then backward elimination."""
+    accepted: list[tuple[Effect, float | None]] = []
+    base_X, base_fixed = None, np.zeros_like(prob.y)
+    base_sse = prob.cv_sse(base_X, base_fixed)
+    first_round: dict[str, float] = {}
+    round_gain: dict[str, float] = {}  # held-out gain of each accepted effect when it was added
+    last_gain: dict[str, float] = {}  # held-out gain in the last round a candidate was tried
+    last_nl: dict[str, float | None] = {}  # its nonlinear parameter then
+    while pool:
+        trials = []
+        for eff in pool:
+            if not applies(eff, prob):
+                continue
+            nl = best_nl(prob, eff, base_X, base_fixed)
+            if not observable(prob, eff, nl):
+                first_round.setdefault(eff.name, 0.0)
+                continue  # no optimum inside the grid, or a signature beyond the bandwidth
+            col = prob.columns(eff, nl)
+            X, fixed = (
+                (base_X, base_fixed + col[:, 0])
+                if eff.fixed
+                else (with_columns(base_X, col), base_fixed)
+            )
+            if eff.valid is not None and not eff.fixed:
+                coef = prob.fit(X, fixed)
+                if not eff.valid(eff.to_params(coef[-col.shape[1] :], nl, prob.ctxs[0])):
+                    first_round.setdefault(eff.name, 0.0)
+                    continue  # the best fit is physically implausible: refuse
+            sse = prob.cv_sse(X, fixed)
+            gain = 1 - sse / base_sse if base_sse > 0 else 0.0
+            trials.append((gain, eff, nl, X, fixed))
+            last_nl[eff.name] = nl
+            first_round.setdefault(eff.name, gain)
+            last_gain[eff.name] = gain
+        # the round's choice, unless what it explains could as well be another quantity's doing
+        while trials:
+            pick = parsimonious(trials, prob)
+            if not confounded(prob, pick[1], pick[2], base_X, base_fixed):
+                break
+            trials = [t for t in trials if t[1] is not pick[1]]
+        if not trials:
+            break
+        gain, eff, nl, X, fixed = pick
+        heldout_rms = math.sqrt(base_sse / prob.n_eval)
+        rms_drop = heldout_rms * (1 - math.sqrt(max(0.0, 1 - gain)))
+        if gain < MIN_GAIN or heldout_rms < NOISE_STOP * prob.floor or rms_drop < 0.5 * prob.floor:
+            break  # nothing that generalises, or nothing above the sensors' resolution
+        accepted.append((eff, nl))
+        round_gain[eff.name] = gain
+        pool = [e for e in pool if e.name != eff.name]
+        if len(accepted) > 1 and any(e.nonlinear is not None for e, _ in accepted[:-1]):
+            accepted = refit_nonlinear(prob, accepted)
+            X, fixed = assemble(prob, accepted)
+        base_X, base_fixed, base_sse = X, fixed, prob.cv_sse(X, fixed)
+    accepted = backward_eliminate(prob, accepted)
+    return Selection(accepted, first_round, round_gain, last_gain, last_nl)

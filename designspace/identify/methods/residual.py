@@ -1,0 +1,122 @@
+"""What a residual still holds once the accepted effects are fitted: a narrow spectral line, or a
+dependence on time, position or speed that no effect of the library explains (held-out tests)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy import ndimage, signal
+
+from ..model.effects import hat_basis
+from ..model.nominal import valid_mask
+from ..model.problem import Problem
+
+PICKUP_RATIO = 40.0  # a spectral line this far above its neighbourhood counts as structure
+LINE_HALF_WIDTH = 2  # bins each side of a spectral peak that hold its power (Hann window's lobe)
+
+STRUCTURE_GAIN = 0.10  # a basis that removes this share of the held-out residual is structure
+
+
+def _unit(x):
+    lo, hi = float(np.min(x)), float(np.max(x))
+    return 2 * (x - lo) / (hi - lo) - 1 if hi > lo else 0 * x
+
+
+def _legendre(u, orders):
+    from numpy.polynomial import legendre
+
+    return np.column_stack([legendre.legval(u, np.eye(k + 1)[k]) for k in orders])
+
+
+# what the residual may still depend on: name -> (columns of one log, what it suggests)
+DEPENDENCE_BASES = {
+    "time": (
+        lambda c: _legendre(_unit(c.t), (1, 2, 3)),
+        "a slow drift in time (warming, creep, an offset that wanders)",
+    ),
+    "position": (
+        lambda c: np.column_stack(
+            [
+                _legendre(_unit(c.th), (1, 2, 3, 4)),
+                c.sgn[:, None] * _legendre(_unit(c.th), (1, 2, 3)),
+            ]
+        ),
+        "a force or friction that varies along the travel",
+    ),
+    "speed": (
+        lambda c: hat_basis(c.w_f),
+        "a speed dependence of another shape than the library's",
+    ),
+}
+
+
+def dependence(prob: Problem, resid: np.ndarray, channel: str) -> list[str]:
+    """Held-out test of what the residual still depends on (time, position, speed): a smooth basis
+    in that quantity that removes at least ``STRUCTURE_GAIN`` of the held-out squared residual, by
+    more than the sensor floor, is structure that no effect of the library explains."""
+    m = prob.mask
+    if m.sum() < 200:
+        return []
+    rms = float(np.sqrt(np.mean(resid[m] ** 2)))
+    if rms < 2 * prob.floor:
+        return []
+    fixed = prob.y - resid  # so that the target of the CV is the residual itself
+    ones = np.ones((len(resid), 1))  # a constant is no dependence: it is in the base
+    base = prob.cv_sse(ones, fixed)
+    notes = []
+    for name, (fn, meaning) in DEPENDENCE_BASES.items():
+        X = prob.smoothed(fn)  # log by log, smoothed as the effect columns are
+        X = X[:, np.std(X[m], axis=0) > 0]
+        if X.shape[1] == 0:
+            continue
+        gain = 1 - prob.cv_sse(np.column_stack([ones, X]), fixed) / base if base > 0 else 0.0
+        drop = rms * (1 - math.sqrt(max(0.0, 1 - gain)))
+        if gain >= STRUCTURE_GAIN and drop >= prob.floor:
+            notes.append(
+                f"the {channel} residual depends on {name} ({meaning}): a smooth function of "
+                f"{name} removes {gain:.0%} of it on held-out blocks"
+            )
+    return notes
+
+
+def structure(prob: Problem, resid: np.ndarray, channel: str, word: str = "") -> str:
+    """Structure that no effect explained: a narrow spectral line far above the residual's median
+    level, or a dependence on time, position or speed (:func:`dependence`). ``word`` is the
+    channel's name in the report (the force of a linear axis)."""
+    word = word or channel
+    notes = []
+    start = 0
+    for c in prob.ctxs:
+        seg = resid[start : start + len(c.t)][
+            valid_mask(c)
+        ]  # spectra need contiguous samples: keep standstill
+        start += len(c.t)
+        if len(seg) < 4096:
+            continue
+        if channel == "position" and np.sqrt(np.mean(seg**2)) < 2 * c.position_resolution_m:
+            continue  # at the linear encoder's resolution: sensor noise, not structure
+        f, P = signal.welch(seg - seg.mean(), fs=1 / c.dt, nperseg=4096)
+        band = np.flatnonzero(f > 2.0)
+        if band.size < 50:
+            continue
+        # a narrow line: a peak (the highest bin of its window's main lobe, so that a spectrum
+        # that only falls off is none) whose power over the lobe (so that a line between two
+        # bins counts as much as one on a bin) stands far above the median level of its own
+        # neighbourhood (the filter shapes broadband noise smoothly)
+        h = LINE_HALF_WIDTH
+        local = np.array([np.median(P[max(j - 25, 0) : j + 26]) for j in band])
+        lobe = np.convolve(P, np.ones(2 * h + 1), mode="same")[band]
+        peak = (P >= ndimage.maximum_filter1d(P, 2 * h + 1, mode="nearest"))[band]
+        excess = np.where(peak, lobe - (2 * h + 1) * local, 0.0)
+        ratio = excess / np.maximum(local, 1e-300)
+        i = int(np.argmax(ratio))
+        share = excess[i] * (f[1] - f[0]) / max(np.var(seg), 1e-30)
+        if ratio[i] > PICKUP_RATIO and share > 0.02:
+            notes.append(
+                f"a periodic component at {f[band[i]]:.1f} Hz in the {word} residual of "
+                f"{c.log.csv_path.name} "
+                f"that no effect in the library explains"
+            )
+    notes += dependence(prob, resid, word)
+    return "; ".join(dict.fromkeys(notes))

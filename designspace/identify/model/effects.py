@@ -1,0 +1,215 @@
+"""The effect library: every effect of the rig-log contract as a model term with a signature.
+
+An effect contributes columns that are linear in its parameters (``columns(context, nl)``), with at
+most one nonlinear parameter ``nl`` found by search on a grid (Stribeck speed, Dahl sigma0, cogging
+order, delay, backlash force scale, lever length). ``params(coef, nl, context)`` turns the fitted
+coefficients into the parameters under the contract's names. Effects are registered in
+:data:`EFFECTS` by the library's modules (:mod:`.friction`, :mod:`.drivetrain`, :mod:`.position`) or
+by anyone's code through :func:`register_effect`; the methods (:mod:`..methods`) know nothing of any
+single effect.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ...models.drive import nut_travel_per_motor_angle_m
+from .nominal import Context
+
+
+@dataclass(frozen=True)
+class StandardCase:
+    """An effect's standard test on the virtual rig: what is injected (``effects``, names and
+    parameters as the log contract reports them), the experiment and its options, and each
+    parameter the identification must recover: ``(parameter, injected value, relative
+    tolerance)`` (a tolerance of 0 asks for the exact value, as for an integer order)."""
+
+    effects: Mapping[str, Mapping[str, Any]]
+    experiment: str
+    options: Mapping[str, Any]
+    expect: tuple[tuple[str, float, float], ...]
+
+
+def log_uniform(rng, lo: float, hi: float) -> float:
+    """A draw between ``lo`` and ``hi``, uniform in the logarithm."""
+    return float(math.exp(rng.uniform(math.log(lo), math.log(hi))))
+
+
+@dataclass(frozen=True)
+class StressDraw:
+    """How the stress test draws an effect (:mod:`designspace.identify.simulation.stress`).
+
+    Attributes
+    ----------
+    seat, axis : callable, optional
+        ``draw(rng) -> parameters`` on the seat rig, and on a linear axis (in its units: N, N
+        s/m, kg, m/s); None: never drawn there.
+    seat_experiments, axis_experiments : tuple of str
+        The experiments whose cases may draw it.
+    drawn_on : callable, optional
+        ``drawn_on(mechanism) -> bool``: the mechanisms it is drawn on (default: those it
+        applies to).
+    other_form : callable, optional
+        ``other_form(parameters, rng, plant)`` may put the drawn parameters into a form other
+        than the library's (the plant is the rig with every drawn effect injected).
+    in_other_form : callable, optional
+        Whether parameters are in such a form (no parameter is then compared).
+    answers : callable, optional
+        ``answers(parameters) -> [(removed, added), ...]``: other effect sets that count as the
+        right answer, as the effects removed from and added to the injected set.
+    compare : callable, optional
+        ``compare(parameters, rig) -> reported parameters`` to compare with what the loop
+        reports (default: the injected parameters themselves).
+    comparable : callable, optional
+        ``comparable(reported, rig) -> reported`` with what ``compare`` adds (a change from the
+        declared value, say).
+    """
+
+    seat: Callable[[Any], dict] | None = None
+    axis: Callable[[Any], dict] | None = None
+    seat_experiments: tuple[str, ...] = ()
+    axis_experiments: tuple[str, ...] = ()
+    drawn_on: Callable[[Any], bool] | None = None
+    other_form: Callable[[dict, Any, Any], None] | None = None
+    in_other_form: Callable[[Mapping[str, Any]], bool] | None = None
+    answers: Callable[[Mapping[str, Any]], Sequence[tuple[set, set]]] | None = None
+    compare: Callable[[Mapping[str, Any], Mapping[str, Any]], dict] | None = None
+    comparable: Callable[[dict, Mapping[str, Any]], dict] | None = None
+
+
+@dataclass(frozen=True)
+class Effect:
+    """One model term: its columns, its parameters and how it may be searched and accepted."""
+
+    name: str
+    channel: str  # torque | position
+    signature: str  # what the residual correlates with
+    columns: Callable[[Context, float | None], np.ndarray]
+    to_params: Callable[[np.ndarray, float | None, Context], dict]
+    # grid of the nonlinear parameter
+    nonlinear: Sequence[float] | Callable[[Context], Sequence[float]] | None = None
+    refine: bool = (
+        False  # refine the best grid value between its neighbours (bounded scalar search)
+    )
+    experiments: tuple[str, ...] | None = (
+        None  # where the effect is identifiable (None: everywhere)
+    )
+    valid: Callable[[dict], bool] | None = None  # physical plausibility of the fitted parameters
+    fixed: bool = (
+        False  # the column enters with coefficient 1: the nonlinear parameter carries the size
+    )
+    edge_ok: bool = (
+        False  # the nonlinear parameter is a nuisance (order, smoothing): grid edge accepted
+    )
+    prescreen: Callable | None = (
+        None  # (problem, base X, base fixed, grid, rows) -> grid values to fit
+    )
+    # a nuisance term with no physics behind it: it may take its share of the fit (so that no
+    # physical effect is invented to explain it) but is reported as unexplained residual, never
+    # as an effect, and never saved in a model
+    nuisance: bool = False
+    # physical bounds on the coefficients of the columns, [(low, high)] with None for no bound,
+    # from the declared model (the convex selection constrains its path with them)
+    bounds: Callable[[Context], Sequence[tuple[float | None, float | None]]] | None = None
+    # a dead time: the nonlinear parameter [s] delays the whole predicted torque (the identification
+    # compares the logged reference moved back by it; a prediction is moved forward by it)
+    delays_prediction: bool = False
+    # a basis in another quantity that the library does not model (a Context -> columns): when
+    # the effect adds nothing beyond it, the log cannot tell them apart and the effect is not
+    # reported (``selection._confounded``)
+    confounders: Callable[[Context], np.ndarray] | None = None
+    # the effect scales the whole delivered torque (a torque constant): the other torque-channel
+    # coefficients are in reference units and are rescaled by it when reported
+    rescales_torque: bool = False
+    # the nonlinear parameter is a length of the kinematics (the lever): an accepted value rebuilds
+    # the nominal model of the other channel, and a prediction is made with it
+    sets_kinematics: bool = False
+    # the unit of every parameter ``to_params`` reports ("1" for a ratio, "" for a count)
+    units: Mapping[str, str] = field(default_factory=dict)
+    # the effect's term on the virtual rig: ``rig(parameters, plant)`` changes the plant's
+    # quantities or adds a friction or load term (:mod:`.plant`); None: the rig cannot inject it
+    rig: Callable[[Mapping[str, Any], Any], None] | None = None
+    # the standard test: injected on the rig, found by the identification (the conformance test)
+    case: StandardCase | None = None
+    # whether the effect can apply to a mechanism (None: to every one); a mechanism whose logs
+    # cannot show it is never offered it
+    applies_to: Callable[[Any], bool] | None = None
+    # the design parameters an identified effect calibrates (:mod:`designspace.calibration`):
+    # design parameter -> the reported parameter that gives it
+    calibrates: Mapping[str, str] = field(default_factory=dict)
+    # how the stress test draws it, in which forms, and what counts as finding it
+    stress: StressDraw | None = None
+
+    def grid(self, c: Context) -> Sequence[float]:
+        return tuple(self.nonlinear(c)) if callable(self.nonlinear) else tuple(self.nonlinear or ())
+
+    def applies(self, mechanism) -> bool:
+        """Whether the effect can apply to ``mechanism`` (a :class:`Mechanism`)."""
+        return self.applies_to is None or bool(self.applies_to(mechanism))
+
+
+EFFECTS: dict[str, Effect] = {}
+
+
+def register_effect(effect: Effect) -> Effect:
+    """Add ``effect`` to the library (the loop, the virtual rig, validation and the design's
+    calibration then know it); a second effect of the same name replaces the first.
+
+    Parameters
+    ----------
+    effect : Effect
+        The complete plug-in: its columns, parameters with their units, bounds, rig term,
+        standard case and calibration (``docs/extending.md``).
+
+    Returns
+    -------
+    Effect
+        The same effect (so that a definition can register itself) [no unit].
+    """
+    EFFECTS[effect.name] = effect
+    return effect
+
+
+# ----------------------------------------------------------------------------- helpers
+def torque_gain(c: Context) -> float:
+    return c.log.declared.torque_constant
+
+
+def stack(*cols):
+    return np.column_stack(cols)
+
+
+def nut_travel(c: Context) -> float:
+    return nut_travel_per_motor_angle_m(c.log.declared.screw_lead_m)
+
+
+def declared_coulomb(c: Context) -> float:
+    return c.log.declared.coulomb_friction_Nm
+
+
+def shift_samples(x, n):
+    """``x(t + n dt)`` by linear interpolation (edge values held)."""
+    idx = np.arange(len(x), dtype=float) + n
+    return np.interp(idx, np.arange(len(x)), x)
+
+
+def not_below_declared(declared):
+    """One column whose coefficient may not take the declared total below zero."""
+    return lambda c: [(-declared(c), None)]
+
+
+def positive(c):
+    return [(0.0, None)]
+
+
+def hat_basis(v, n=8):
+    """Piecewise-linear hat functions over the range of ``v`` (any smooth shape of dependence on
+    it; they sum to one)."""
+    knots = np.linspace(float(np.min(v)), float(np.max(v)), n)
+    step = knots[1] - knots[0] if n > 1 and knots[1] > knots[0] else 1.0
+    return np.column_stack([np.clip(1 - np.abs(v - k) / step, 0, None) for k in knots])
