@@ -14,6 +14,7 @@ from designspace.identify.data.logs import read_log
 from designspace.identify.methods.loop import identify_logs
 from designspace.identify.model import effects
 from designspace.identify.results.calibration import calibrated
+from designspace.identify.results.report import contract_json
 from designspace.identify.results.validation import model_dict, validate_log
 from designspace.identify.simulation.cases import standard_cases
 from designspace.identify.simulation.virtual_rig import PAPER_DESIGN1_RIG, write_experiment
@@ -24,7 +25,7 @@ TOY = "toy_quadratic_drag"
 
 def _columns(c, nl):
     # a drag that grows with the square of the speed, against the motion: c w |w|
-    return effects.stack(c.w * np.abs(c.w) / effects.torque_gain(c))
+    return effects.stack(c.w * np.abs(c.w) / effects.declared_torque_constant(c))
 
 
 def _params(p, nl, c):
@@ -114,3 +115,28 @@ def test_without_the_fixture_the_library_does_not_know_it(tmp_path):
     assert TOY not in effects.EFFECTS
     with pytest.raises(ValueError, match=TOY):
         _log(tmp_path, "unknown", 3)
+
+
+def test_the_stress_test_draws_the_toy_effect_and_scores_it(monkeypatch, tmp_path):
+    """With a stress draw of its own, the generator offers it to its experiments' cases, the rig
+    simulates such a case and the scorer compares its parameter."""
+    from dataclasses import replace
+
+    from designspace.identify.simulation.stress import draw_cases, simulate_case
+    from designspace.identify.simulation.stress_score import judge
+
+    drawn = replace(
+        TOY_EFFECT,
+        stress=effects.StressDraw(
+            seat=lambda rng: {"drag_Nm_s2_rad2": effects.log_uniform(rng, 1.5e-5, 3e-5)},
+            seat_experiments=("slow_sine",),
+        ),
+    )
+    monkeypatch.setitem(effects.EFFECTS, TOY, drawn)
+    cases = [c for c in draw_cases(120, 7, n_axis=0) if c.effects == {TOY: c.effects.get(TOY)}]
+    assert cases, "no case drew the toy effect alone"
+    case = min(cases, key=lambda c: c.options.get("duration_s", 99))
+    log = read_log(simulate_case(case, tmp_path / "case.csv"))
+    out = judge(case, contract_json(identify_logs([log])), 0.0)
+    assert out.found == {TOY}
+    assert out.param_errors[f"{TOY}.drag_Nm_s2_rad2"] < 0.10

@@ -33,7 +33,11 @@ def tradeoff_figure(df, measure: str = "rms_seat_accel_m_s2"):
     return fig
 
 
+# the one place where plotted traces are thinned: lines by min-max decimation (every peak kept),
+# clouds of points by an even stride
 DISPLAY_POINTS = 600  # a time response is drawn with at most this many points per trace
+SCATTER_POINTS = 6000  # a cloud of samples is drawn with at most this many points
+RESIDUAL_POINTS = 4000  # a residual over a whole log, min-max decimated
 
 
 def display_points(x, y, max_points: int = DISPLAY_POINTS):
@@ -54,6 +58,14 @@ def display_points(x, y, max_points: int = DISPLAY_POINTS):
         idx.extend(sorted({a, b}))
     idx = np.asarray(sorted(set(idx + [0, n - 1])))
     return x[idx], y[idx]
+
+
+def sample_points(x, y, max_points: int = SCATTER_POINTS):
+    """``(x, y)`` thinned to at most ``max_points`` by an even stride (for a scatter of samples,
+    where no single point matters); short series pass unchanged."""
+    x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+    step = max(1, -(-len(y) // max_points))
+    return x[::step], y[::step]
 
 
 def scenario_figure(sims: dict):
@@ -101,14 +113,10 @@ def residual_figure(diag):
     for i, ch in enumerate(channels, start=1):
         prob, after = diag.residuals_after[ch]
         t = np.concatenate([c.t for c in prob.ctxs])
-        step = max(1, len(t) // 20000)
         m = prob.mask
-        fig.add_scatter(
-            x=t[m][::step], y=prob.y[m][::step], name=f"{ch} before", mode="lines", row=i, col=1
-        )
-        fig.add_scatter(
-            x=t[m][::step], y=after[m][::step], name=f"{ch} after", mode="lines", row=i, col=1
-        )
+        for y, name in ((prob.y, "before"), (after, "after")):
+            xs, ys = display_points(t[m], y[m], RESIDUAL_POINTS)
+            fig.add_scatter(x=xs, y=ys, name=f"{ch} {name}", mode="lines", row=i, col=1)
         fig.update_yaxes(title_text="N m" if ch == "torque" else "m", row=i, col=1)
     fig.update_layout(
         height=380 * max(1, len(channels)),

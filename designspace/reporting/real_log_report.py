@@ -25,6 +25,7 @@ from ..identify.model.nominal import nominal_context, valid_mask
 from ..identify.results.diagnosis import Diagnosis
 from ..identify.results.report import contract_json
 from ..identify.results.validation import load_model, model_dict, validate_log
+from .figures import RESIDUAL_POINTS, display_points, sample_points
 from .format import fmt as _fmt
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -296,16 +297,18 @@ def residual_figures(study: RealLogStudy) -> dict:
         fig = go.Figure()
         if key == "full":  # the reference terms' residual behind, on the same samples
             base = study.reference.residuals_after["torque"][1]
+            xs, ys = display_points(t[m], base[m], RESIDUAL_POINTS)
             fig.add_scatter(
-                x=t[m][::4],
-                y=base[m][::4],
+                x=xs,
+                y=ys,
                 mode="lines",
                 name="reference terms",
                 line={"color": "#bbbbbb", "width": 1},
             )
+        xs, ys = display_points(t[m], resid[m], RESIDUAL_POINTS)
         fig.add_scatter(
-            x=t[m][::4],
-            y=resid[m][::4],
+            x=xs,
+            y=ys,
             mode="lines",
             name=title,
             line={"color": "#1f77b4" if key == "reference" else "#d62728", "width": 1},
@@ -327,9 +330,10 @@ def residual_figures(study: RealLogStudy) -> dict:
         prob, resid = diag.residuals_after["torque"]
         m = prob.mask
         w = np.concatenate([c.w_f for c in prob.ctxs])
+        xs, ys = sample_points(w[m], resid[m])
         fig.add_scatter(
-            x=w[m][::8],
-            y=resid[m][::8],
+            x=xs,
+            y=ys,
             mode="markers",
             name=name,
             marker={"size": 3, "color": color, "opacity": 0.5},

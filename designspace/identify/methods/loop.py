@@ -12,7 +12,6 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from ...models.mechanisms import get_mechanism
 from ..data.contract import RigLog
 from ..model.effects import EFFECTS
 from ..model.nominal import nominal_context
@@ -43,7 +42,7 @@ def diagnose_channel(ctxs, channel, names, diag, selection: str = DEFAULT_SELECT
         return None
     key = "torque_rms_Nm" if channel == "torque" else "position_rms_m"
     diag.before[key] = rms(prob.y[prob.mask])
-    mech = get_mechanism(prob.ctxs[0].log.declared.mechanism)
+    mech = prob.ctxs[0].mechanism
     channel_word = mech.channel_names.get(channel, (channel,))[0]
     pool = [EFFECTS[n] for n in names if EFFECTS[n].channel == channel and EFFECTS[n].applies(mech)]
     sel = SELECTIONS[selection](prob, pool)
@@ -68,13 +67,13 @@ def diagnose_channel(ctxs, channel, names, diag, selection: str = DEFAULT_SELECT
         col += w
     # torque-channel coefficients are in reference units: a delivered torque is coefficient x
     # K_m(true)/K_m(declared)
-    km_col = next((lo for (eff, _), (lo, _) in zip(accepted, spans) if eff.rescales_torque), None)
+    gain_col = next((lo for (eff, _), (lo, _) in zip(accepted, spans) if eff.rescales_torque), None)
 
-    def km_ratio_of(cf):
-        return 1.0 / (1.0 + cf[km_col]) if km_col is not None and cf.size else 1.0
+    def delivered_ratio_of(cf):
+        return 1.0 / (1.0 + cf[gain_col]) if gain_col is not None and cf.size else 1.0
 
     def params_of(eff, nl, cf, lo, w):
-        scale = 1.0 if eff.rescales_torque or channel != "torque" else km_ratio_of(cf)
+        scale = 1.0 if eff.rescales_torque or channel != "torque" else delivered_ratio_of(cf)
         return eff.to_params(cf[lo : lo + w] * scale if cf.size else cf, nl, prob.ctxs[0])
 
     sse_chain = prob.cv_sse(None, np.zeros_like(prob.y))
@@ -87,19 +86,10 @@ def diagnose_channel(ctxs, channel, names, diag, selection: str = DEFAULT_SELECT
         def refit(keep, lo=lo, w=w, eff=eff, nl=nl):
             return params_of(eff, nl, prob.solve(base_X, prob.y - base_fixed, keep), lo, w)
 
-        unc = jackknife(prob, refit) if w else {}
-        if eff.fixed and nl is not None:
-            others = [a for a in accepted if a[0].name != eff.name]
-            spread = nl_jackknife(prob, eff, float(nl), others)
-            nl_name = next(
-                k for k, v in params.items() if isinstance(v, float) and math.isclose(v, float(nl))
-            )
-            # every parameter that follows the nonlinear one (the same quantity in other units)
-            moved = params_of(eff, nl + spread, coef, lo, w)
-            unc = {nl_name: spread}
-            unc.update(
-                (k, abs(moved[k] - v)) for k, v in params.items() if k != nl_name and moved[k] != v
-            )
+        def at_nl(v, lo=lo, w=w, eff=eff):
+            return params_of(eff, v, coef, lo, w)
+
+        unc = _uncertainty(prob, accepted, eff, nl, params, refit if w else None, at_nl)
         colv = prob.columns(eff, nl)
         if eff.fixed:
             fixed_so_far = fixed_so_far + colv[:, 0]
@@ -109,11 +99,10 @@ def diagnose_channel(ctxs, channel, names, diag, selection: str = DEFAULT_SELECT
         drop = 1 - math.sqrt(sse_new / sse_chain) if sse_chain > 0 else 0.0
         sse_chain = sse_new
         if eff.nuisance:
-            change = params.get("change_over_log_Nm")
+            size = f", {eff.describe(params, unit)}" if eff.describe else ""
             nuisance_notes.append(
-                f"the {channel_word} residual drifts in time ({eff.signature}"
-                + (f", {change:+.3g} {unit} over the log" if change is not None else "")
-                + f"): no physical effect explains it; it takes {drop:.0%} of the error"
+                f"the {channel_word} residual drifts in time ({eff.signature}{size}): no "
+                f"physical effect explains it; it takes {drop:.0%} of the error"
             )
             continue
         diag.effects_added.append(
@@ -156,6 +145,26 @@ def diagnose_channel(ctxs, channel, names, diag, selection: str = DEFAULT_SELECT
         diag.unexplained = True
         diag.residual_note = (diag.residual_note + "; " if diag.residual_note else "") + note
     return accepted
+
+
+def _uncertainty(prob, accepted, eff, nl, params, refit, at_nl) -> dict:
+    """Jackknife uncertainties of an accepted effect's parameters: of its coefficients'
+    parameters by refitting with each time block left out (``refit``), of a fixed effect's
+    nonlinear parameter by re-optimising it, with every parameter that follows it (the same
+    quantity in other units, ``at_nl``)."""
+    unc = jackknife(prob, refit) if refit is not None else {}
+    if eff.fixed and nl is not None:
+        others = [a for a in accepted if a[0].name != eff.name]
+        spread = nl_jackknife(prob, eff, float(nl), others)
+        nl_name = next(
+            k for k, v in params.items() if isinstance(v, float) and math.isclose(v, float(nl))
+        )
+        moved = at_nl(nl + spread)
+        unc = {nl_name: spread}
+        unc.update(
+            (k, abs(moved[k] - v)) for k, v in params.items() if k != nl_name and moved[k] != v
+        )
+    return unc
 
 
 def diagnose(

@@ -8,17 +8,16 @@ import warnings
 
 import numpy as np
 
-from ...models.mechanisms import get_mechanism
 from .effects import (
     Effect,
     StandardCase,
     StressDraw,
+    declared_torque_constant,
     log_uniform,
     not_below_declared,
     register_effect,
     shift_samples,
     stack,
-    torque_gain,
 )
 from .nominal import Context
 
@@ -29,7 +28,7 @@ from .nominal import Context
 # the torque constant's correction keeps K_m positive
 def _declared_inertia(c: Context) -> float:
     d = c.log.declared
-    return d.seat_mass_kg if get_mechanism(d.mechanism).axis_log else d.drive_inertia_kg_m2
+    return d.seat_mass_kg if c.mechanism.axis_log else d.drive_inertia_kg_m2
 
 
 def _torque_constant_columns(c, nl):
@@ -47,12 +46,12 @@ def _torque_constant_valid(q):
 
 
 def _inertia_columns(c, nl):
-    return stack(c.a / torque_gain(c))
+    return stack(c.a / declared_torque_constant(c))
 
 
 def _inertia_params(p, nl, c):
     d = c.log.declared
-    if get_mechanism(d.mechanism).axis_log:
+    if c.mechanism.axis_log:
         # a bare axis: the "motor" is the axis itself, the extra inertia is moving mass [kg]
         return {"inertia_extra_kg_m2": p[0], "moving_mass_kg": d.seat_mass_kg + p[0]}
     return {"inertia_extra_kg_m2": p[0], "drive_inertia_kg_m2": d.drive_inertia_kg_m2 + p[0]}
@@ -63,7 +62,7 @@ def _inertia_valid(q):
 
 
 def _payload_columns(c, nl):
-    return stack((c.ydd + c.log.declared.gravity_m_s2) * c.dydth / torque_gain(c))
+    return stack((c.ydd + c.log.declared.gravity_m_s2) * c.dydth / declared_torque_constant(c))
 
 
 def _payload_params(p, nl, c):
@@ -75,7 +74,9 @@ def _payload_valid(q):
 
 
 def _spring_columns(c, nl):
-    return stack(c.z_meas * c.dydth / torque_gain(c), -c.dydth / torque_gain(c))
+    return stack(
+        c.z_meas * c.dydth / declared_torque_constant(c), -c.dydth / declared_torque_constant(c)
+    )
 
 
 def _spring_params(p, nl, c):
@@ -105,7 +106,7 @@ def _delay_params(p, nl, c):
 
 
 def _offset_columns(c, nl):
-    return stack(np.ones_like(c.t) / torque_gain(c))
+    return stack(np.ones_like(c.t) / declared_torque_constant(c))
 
 
 def _offset_params(p, nl, c):
@@ -115,14 +116,14 @@ def _offset_params(p, nl, c):
 # ----------------------------------------------------------------------------- rig terms
 def _torque_constant_rig(p, plant):
     if "torque_constant" in p:
-        plant.torque_gain = float(p["torque_constant"])
+        plant.torque_constant = float(p["torque_constant"])
     elif "K_m" in p:  # the name before the torque constant had one name everywhere
         warnings.warn(
             "torque_constant.K_m is deprecated: name it torque_constant.torque_constant",
             DeprecationWarning,
             stacklevel=2,
         )
-        plant.torque_gain = float(p["K_m"])
+        plant.torque_constant = float(p["K_m"])
 
 
 def _inertia_rig(p, plant):

@@ -18,7 +18,6 @@ from typing import Any
 
 import numpy as np
 
-from ...models.drive import nut_travel_per_motor_angle_m
 from .nominal import Context
 
 
@@ -144,6 +143,8 @@ class Effect:
     calibrates: Mapping[str, str] = field(default_factory=dict)
     # how the stress test draws it, in which forms, and what counts as finding it
     stress: StressDraw | None = None
+    # a nuisance term's size in words, ``describe(parameters, unit) -> text`` (its note says so)
+    describe: Callable[[Mapping[str, Any], str], str] | None = None
 
     def grid(self, c: Context) -> Sequence[float]:
         return tuple(self.nonlinear(c)) if callable(self.nonlinear) else tuple(self.nonlinear or ())
@@ -176,7 +177,7 @@ def register_effect(effect: Effect) -> Effect:
 
 
 # ----------------------------------------------------------------------------- helpers
-def torque_gain(c: Context) -> float:
+def declared_torque_constant(c: Context) -> float:
     return c.log.declared.torque_constant
 
 
@@ -185,7 +186,7 @@ def stack(*cols):
 
 
 def nut_travel(c: Context) -> float:
-    return nut_travel_per_motor_angle_m(c.log.declared.screw_lead_m)
+    return c.nut_travel_m_per_rad
 
 
 def declared_coulomb(c: Context) -> float:

@@ -13,13 +13,13 @@ from .effects import (
     StandardCase,
     StressDraw,
     declared_coulomb,
+    declared_torque_constant,
     log_uniform,
     not_below_declared,
     nut_travel,
     positive,
     register_effect,
     stack,
-    torque_gain,
 )
 from .nominal import Context
 from .problem import Problem
@@ -67,7 +67,7 @@ def _cogging_prescreen(prob: Problem, base_X, base_fixed, grid, rows, keep: int 
 
 # ----------------------------------------------------------------------------- torque channel
 def _coulomb_columns(c, nl):
-    return stack(c.sgn / torque_gain(c))
+    return stack(c.sgn / declared_torque_constant(c))
 
 
 def _coulomb_params(p, nl, c):
@@ -75,7 +75,7 @@ def _coulomb_params(p, nl, c):
 
 
 def _viscous_columns(c, nl):
-    return stack(c.w / torque_gain(c))
+    return stack(c.w / declared_torque_constant(c))
 
 
 def _viscous_params(p, nl, c):
@@ -95,7 +95,7 @@ def _coulomb_valid(q):
 
 
 def _stribeck_columns(c, nl):
-    return stack(c.sgn * np.exp(-((c.w_f / nl) ** 2)) / torque_gain(c))
+    return stack(c.sgn * np.exp(-((c.w_f / nl) ** 2)) / declared_torque_constant(c))
 
 
 def _stribeck_params(p, nl, c):
@@ -117,7 +117,7 @@ def _stribeck_valid(q):
 
 def _presliding_columns(c, nl):
     fc = max(declared_coulomb(c), 1e-6)
-    return stack(fc * (dahl_unit(c.th, c.w_f, nl / fc) - c.sgn) / torque_gain(c))
+    return stack(fc * (dahl_unit(c.th, c.w_f, nl / fc) - c.sgn) / declared_torque_constant(c))
 
 
 def _presliding_params(p, nl, c):
@@ -125,7 +125,7 @@ def _presliding_params(p, nl, c):
 
 
 def _position_friction_columns(c, nl):
-    return stack(c.sgn * np.abs(c.dydth) / torque_gain(c))
+    return stack(c.sgn * np.abs(c.dydth) / declared_torque_constant(c))
 
 
 def _position_friction_params(p, nl, c):
@@ -137,7 +137,10 @@ def _position_friction_valid(q):
 
 
 def _cogging_columns(c, nl):
-    return stack(np.sin(nl * c.th) / torque_gain(c), np.cos(nl * c.th) / torque_gain(c))
+    return stack(
+        np.sin(nl * c.th) / declared_torque_constant(c),
+        np.cos(nl * c.th) / declared_torque_constant(c),
+    )
 
 
 def _cogging_params(p, nl, c):

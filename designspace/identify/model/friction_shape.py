@@ -5,11 +5,18 @@ from __future__ import annotations
 
 import numpy as np
 
-from .effects import Effect, StandardCase, hat_basis, register_effect, stack, torque_gain
+from .effects import (
+    Effect,
+    StandardCase,
+    declared_torque_constant,
+    hat_basis,
+    register_effect,
+    stack,
+)
 
 
 def _viscous_asymmetry_columns(c, nl):
-    return stack(np.abs(c.w) / torque_gain(c))
+    return stack(np.abs(c.w) / declared_torque_constant(c))
 
 
 def _viscous_asymmetry_params(p, nl, c):
@@ -20,12 +27,14 @@ def _viscous_asymmetry_params(p, nl, c):
 def _travel_friction_columns(c, nl):
     # the Coulomb level as a quadratic in the motor angle (the axis position on a linear axis),
     # about the angle zero of the log; the constant part is the coulomb effect's
-    return stack(c.sgn * c.th / torque_gain(c), c.sgn * c.th**2 / torque_gain(c))
+    return stack(
+        c.sgn * c.th / declared_torque_constant(c), c.sgn * c.th**2 / declared_torque_constant(c)
+    )
 
 
 def _speed_shaped_friction(c):
     # a Coulomb level that depends on the speed in any smooth way (sign times hats in |speed|)
-    return c.sgn[:, None] * hat_basis(np.abs(c.w_f)) / torque_gain(c)
+    return c.sgn[:, None] * hat_basis(np.abs(c.w_f)) / declared_torque_constant(c)
 
 
 def _travel_friction_params(p, nl, c):

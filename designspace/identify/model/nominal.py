@@ -17,7 +17,7 @@ import numpy as np
 from scipy import signal
 
 from ...models.drive import nut_travel_per_motor_angle_m
-from ...models.mechanisms import get_mechanism
+from ...models.mechanisms import Mechanism, get_mechanism
 from ..data.contract import DEFAULT_ENCODER_COUNTS, DEFAULT_POSITION_RESOLUTION_M, RigLog
 
 SG_WINDOW = 41  # Savitzky-Golay window [samples]: 20 ms at 2 kHz
@@ -31,13 +31,11 @@ def _sg(x, dt, deriv=0, window=SG_WINDOW):
 
 
 def seat_kinematics(
-    mechanism: str, lever_length_m: float, central_height_m: float, lead_m: float, th, w, a
+    mechanism: Mechanism, lever_length_m: float, central_height_m: float, lead_m: float, th, w, a
 ):
     """Seat height, speed, acceleration and dy/dth from the motor motion (positive angle raises the
     seat)."""
-    return get_mechanism(mechanism).seat_from_motor(
-        th, w, a, lever_length_m, central_height_m, lead_m
-    )
+    return mechanism.seat_from_motor(th, w, a, lever_length_m, central_height_m, lead_m)
 
 
 @dataclass
@@ -50,6 +48,11 @@ class Context:
     """
 
     log: RigLog
+    # resolved once from the log's declaration: what the effects and the methods ask, never the
+    # raw log again
+    mechanism: Mechanism
+    nut_travel_m_per_rad: float  # nut travel per motor angle (1 m per rad on a linear axis)
+    lead_m: float
     t: np.ndarray
     th: np.ndarray
     w: np.ndarray
@@ -117,10 +120,11 @@ def nominal_context(log: RigLog, lever_length_m: float | None = None) -> Context
     a[0], a[-1] = a[1], a[-2]
     w_f = _sg(w, dt)
     L = d.lever_length_m if lever_length_m is None else lever_length_m
-    y, _, ydd, dydth = seat_kinematics(d.mechanism, L, d.central_height_m, d.screw_lead_m, th, w, a)
+    mech, lead = get_mechanism(d.mechanism), d.screw_lead_m
+    y, _, ydd, dydth = seat_kinematics(mech, L, d.central_height_m, lead, th, w, a)
     zero = np.zeros(1)
-    y0 = seat_kinematics(d.mechanism, L, d.central_height_m, d.screw_lead_m, zero, zero, zero)[0][0]
-    k = nut_travel_per_motor_angle_m(d.screw_lead_m)
+    y0 = seat_kinematics(mech, L, d.central_height_m, lead, zero, zero, zero)[0][0]
+    k = nut_travel_per_motor_angle_m(lead)
     z = y - y0
     # the logged reference acts over the following sample (zero-order hold): align it with centred
     # derivatives
@@ -146,6 +150,9 @@ def nominal_context(log: RigLog, lever_length_m: float | None = None) -> Context
     ) / k - d.carrier_mass_kg * k * a
     return Context(
         log,
+        mech,
+        k,
+        lead,
         t,
         th,
         w,
@@ -213,7 +220,7 @@ def noise_floor(c: Context, channel: str) -> float:
             * float(np.linalg.norm(signal.savgol_coeffs(SG_WINDOW, SG_ORDER)))
         )
     d = c.log.declared
-    k = nut_travel_per_motor_angle_m(d.screw_lead_m)
+    k = c.nut_travel_m_per_rad
     j_eff = (
         d.drive_inertia_kg_m2
         + d.carrier_mass_kg * k**2

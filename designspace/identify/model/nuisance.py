@@ -33,5 +33,6 @@ register_effect(
         _time_drift_params,
         nuisance=True,
         units={"change_over_log_Nm": "N m", "duration_s": "s"},
+        describe=lambda p, unit: f"{p['change_over_log_Nm']:+.3g} {unit} over the log",
     )
 )

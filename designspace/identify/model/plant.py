@@ -36,7 +36,7 @@ class Plant:
     force as the torque."""
 
     drive_inertia_kg_m2: float
-    torque_gain: float  # delivered torque per reference torque (the true K_m)
+    torque_constant: float  # delivered torque per reference torque (the true K_m)
     seat_mass_kg: float
     carrier_mass_kg: float
     spring_stiffness_N_m: float
@@ -64,7 +64,7 @@ def declared_plant(declared: Mapping[str, Any], default_sigma0_Nm_rad: float) ->
     """The plant as declared (no effect injected): the rig's starting point."""
     return Plant(
         drive_inertia_kg_m2=float(declared["drive_inertia_kg_m2"]),
-        torque_gain=float(declared["torque_constant"]),
+        torque_constant=float(declared["torque_constant"]),
         seat_mass_kg=float(declared["seat_mass_kg"]),
         carrier_mass_kg=float(declared["carrier_mass_kg"]),
         spring_stiffness_N_m=float(declared["spring_stiffness_N_m"]),

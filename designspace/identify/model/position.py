@@ -7,7 +7,6 @@ import math
 
 import numpy as np
 
-from ...models.mechanisms import get_mechanism
 from .effects import (
     Effect,
     StandardCase,
@@ -23,14 +22,14 @@ from .nominal import Context, seat_kinematics
 def _z_with_lever(c: Context, L: float):
     d = c.log.declared
     z0 = np.zeros(1)
-    y, *_ = seat_kinematics(d.mechanism, L, d.central_height_m, d.screw_lead_m, c.th, c.w, c.a)
-    y0 = seat_kinematics(d.mechanism, L, d.central_height_m, d.screw_lead_m, z0, z0, z0)[0][0]
+    y, *_ = seat_kinematics(c.mechanism, L, d.central_height_m, c.lead_m, c.th, c.w, c.a)
+    y0 = seat_kinematics(c.mechanism, L, d.central_height_m, c.lead_m, z0, z0, z0)[0][0]
     return y - y0
 
 
 def _lever_grid(c: Context):
     L = c.log.declared.lever_length_m
-    if not get_mechanism(c.log.declared.mechanism).lever_length_sets_kinematics:
+    if not c.mechanism.lever_length_sets_kinematics:
         return ()
     yc = c.log.declared.central_height_m
     return tuple(L * f for f in np.linspace(0.9, 1.1, 41) if L * f > yc + 0.05)

@@ -3,14 +3,14 @@ names of the log's mechanism (a linear axis reports force in N where the loop co
 
 from __future__ import annotations
 
-from ...models.mechanisms import get_mechanism
+from ...models.mechanisms import Mechanism, get_mechanism
 from .diagnosis import Diagnosis
 
 
-def contract_names(mechanism: str):
+def contract_names(mechanism):
     """The contract's names for a mechanism's channels, RMS keys and parameters (linear axes
     report force in N where the loop computes a "torque")."""
-    mech = get_mechanism(mechanism)
+    mech = mechanism if isinstance(mechanism, Mechanism) else get_mechanism(mechanism)
     chan = {k: v[0] for k, v in mech.channel_names.items()}
     keys = {f"{k}_rms_Nm": v[1] for k, v in mech.channel_names.items()}
 
@@ -48,7 +48,7 @@ def contract_json(diag: Diagnosis) -> dict:
         ``residual_note``, ``warnings`` and ``selection``.
     """
     logs = [c.log for c in diag.contexts]
-    chan, keys, params = contract_names(logs[0].declared.mechanism)
+    chan, keys, params = contract_names(diag.contexts[0].mechanism)
     channels = sorted(
         {ch for c in diag.contexts for ch in c.channels}, key=["torque", "position"].index
     )

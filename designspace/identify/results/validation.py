@@ -20,7 +20,6 @@ import numpy as np
 from ... import __version__
 from ...errors import LogError
 from ...files import dump_yaml, read_yaml
-from ...models.mechanisms import get_mechanism
 from ..data.contract import RigLog
 from ..data.plausibility import model_warnings
 from ..model.effects import EFFECTS, shift_samples
@@ -47,14 +46,14 @@ def model_dict(diag: Diagnosis) -> dict[str, Any]:
         ``coefficients``.
     """
     logs = [c.log for c in diag.contexts]
-    _, _, params = contract_names(logs[0].declared.mechanism)
+    _, _, params = contract_names(diag.contexts[0].mechanism)
     return {
         "schema_version": 1,
         "kind": MODEL_KIND,
         "designspace": __version__,
         "fitted_on": [lg.csv_path.name for lg in logs],
         "time_window_s": [None if lg.window_s is None else list(lg.window_s) for lg in logs],
-        "mechanism": logs[0].declared.mechanism,
+        "mechanism": diag.contexts[0].mechanism.name,
         "declared": logs[0].declared.as_dict(),
         "effects": [
             {
@@ -204,9 +203,9 @@ def validate_log(log: RigLog, model: dict[str, Any], where: str = "model") -> di
             f"{where}: field mechanism: the model is of {model['mechanism']!r}, the log "
             f"{log.csv_path.name} declares {log.declared.mechanism!r}"
         )
-    _, rms_key, _ = contract_names(log.declared.mechanism)
-    pred_name = get_mechanism(log.declared.mechanism).prediction_names
     ctx = nominal_context(log)
+    _, rms_key, _ = contract_names(ctx.mechanism)
+    pred_name = ctx.mechanism.prediction_names
     measured = {"seat_position_pred_m": np.asarray(log.data["seat_position_m"], float)}
     if "torque" in ctx.channels:
         measured["torque_ref_pred_Nm"] = np.asarray(ctx.tau_meas_raw, float)

@@ -19,7 +19,6 @@ from pathlib import Path
 
 import numpy as np
 
-from ...models.mechanisms import get_mechanism
 from ..data.contract import RigLog
 from ..model.effects import EFFECTS
 from ..model.nominal import nominal_context, valid_mask
@@ -117,7 +116,7 @@ def suggest(
     from .rig_physics import OutOfTravel
     from .virtual_rig import simulate_experiment
 
-    if get_mechanism(log.declared.mechanism).axis_log:
+    if diag.contexts[0].mechanism.axis_log:
         return []
     menu = MENU if menu is None else menu
     pending = [(e, alt) for e in diag.effects_added for alt in e.ambiguous_with]

@@ -208,13 +208,17 @@ class Substeps:
             built_terms(kin, plant.friction_terms),
             built_terms(kin, plant.load_terms),
         )
-        self.Km, self.Fc0, self.b = plant.torque_gain, plant.coulomb_Nm, plant.viscous_Nm_s_rad
+        self.torque_constant, self.Fc0, self.b = (
+            plant.torque_constant,
+            plant.coulomb_Nm,
+            plant.viscous_Nm_s_rad,
+        )
 
     def run(self, t: float, th: float, w: float, tau_ref: float) -> tuple[float, float, float]:
         """The motor angle [rad], speed [rad/s] and acceleration [rad/s^2] after one sample."""
         buf, dt, n, derivs = self.buf, self.dt, self.substeps, self.kin.derivs
         levels, loads, step, accel = self.levels, self.loads, self.friction.step, self.body.accel
-        Km, Fc0, b, ramped = self.Km, self.Fc0, self.b, self.ramped
+        torque_constant, Fc0, b, ramped = self.torque_constant, self.Fc0, self.b, self.ramped
         tau_prev, alpha = self.tau_prev, 0.0
         for j in range(n):
             if ramped:  # the drive ramps to each new reference across the sample
@@ -229,7 +233,7 @@ class Substeps:
             Q = step(w, w * dt, dt, Fc) + b * w
             for load in loads:
                 Q += load(t, th, w)
-            alpha = accel(th, w, y, yp, ypp, Km * buf.pop(0), Q)
+            alpha = accel(th, w, y, yp, ypp, torque_constant * buf.pop(0), Q)
             w += alpha * dt
             th += w * dt
         self.tau_prev = tau_ref

@@ -99,7 +99,6 @@ def truth_ambiguities(case: Case, log) -> dict[str, list[str]]:
     and the same swap test as the loop's (:func:`~..methods.base.ambiguities`) asks whether another
     candidate explains the log as well. A case with an answer here is not identifiable from
     its log alone."""
-    from ...models.mechanisms import get_mechanism
     from ..methods.base import ambiguities, applies, best_nl
     from ..model.effects import EFFECTS
     from ..model.nominal import nominal_context
@@ -115,7 +114,7 @@ def truth_ambiguities(case: Case, log) -> dict[str, list[str]]:
         None,
     )
     ctxs = [nominal_context(log, lever)]
-    mech = get_mechanism(log.declared.mechanism)
+    mech = ctxs[0].mechanism
     out: dict[str, list[str]] = {}
     for channel in ("position", "torque"):
         prob = Problem(ctxs, channel)
