@@ -243,3 +243,25 @@ def test_empty_deep_and_recursive_requirements_are_one_line_errors(tmp_path, cap
     assert main(["evaluate", str(DESIGN1), "--requirements", str(req), "--json"]) == 2
     err = capsys.readouterr().err.strip()
     assert expect in err and "r.yaml" in err and "\n" not in err
+
+
+@pytest.mark.parametrize(
+    "text,expect",
+    [
+        ("colomb: {coulomb_Nm: 0.1}\n", "effect 'colomb' is not one the virtual rig can inject"),
+        ("- coulomb\n- viscous\n", "expected a mapping of effect name -> parameters"),
+        ("coulomb: {coulomb_Nm: abc}\n", "effect coulomb"),
+        ("coulomb: {coulomb_N: 1}\n", "unknown parameter 'coulomb_N' (valid: coulomb_Nm)"),
+        ("coulomb: {coulomb_Nm: .nan}\n", "coulomb_Nm: nan is not a number"),
+        ("coulomb: {coulomb_Nm: true}\n", "coulomb_Nm: True is not a number"),
+        ("presliding: {form: lugr}\n", "form 'lugr' is not one of dahl, lugre, maxwell"),
+        ("coulomb: 3\n", "effect coulomb: expected a mapping of its parameters"),
+    ],
+)
+def test_rig_effects_files_are_checked(tmp_path, text, expect):
+    """What the rig cannot inject is one line naming the file, exit 2, and no log written."""
+    (tmp_path / "eff.yaml").write_text(text)
+    res = run("rig", "out.csv", "--effects", "eff.yaml", "--duration-s", "1", cwd=tmp_path)
+    one_line_error(res, expect)
+    assert "eff.yaml" in res.stderr
+    assert not (tmp_path / "out.csv").exists() and not (tmp_path / "out.yaml").exists()

@@ -47,6 +47,7 @@ TOY_EFFECT = effects.Effect(
     bounds=effects.positive,
     units={"drag_Nm_s2_rad2": "N m s^2/rad^2"},
     rig=_rig,
+    rig_params=("drag_Nm_s2_rad2",),
     case=effects.StandardCase(
         {TOY: {"drag_Nm_s2_rad2": 2e-5}},
         "slow_sine",

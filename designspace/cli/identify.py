@@ -183,7 +183,7 @@ def cmd_emps_report(args) -> int:
 
 
 def cmd_rig(args) -> int:
-    from ..errors import LogError
+    from ..errors import LogError, ParameterError
     from ..files import read_yaml
     from ..identify.data.logs import read_log
     from ..identify.simulation.virtual_rig import PAPER_DESIGN1_RIG, write_experiment
@@ -221,14 +221,17 @@ def cmd_rig(args) -> int:
         )
         if v is not None
     }
-    path = write_experiment(
-        args.output,
-        declared,
-        effects or {},
-        experiment=args.experiment,
-        seed=args.seed,
-        **kw,
-    )
+    try:
+        path = write_experiment(
+            args.output,
+            declared,
+            effects or {},
+            experiment=args.experiment,
+            seed=args.seed,
+            **kw,
+        )
+    except ParameterError as exc:  # the effects file names what the rig cannot inject
+        raise LogError(f"{args.effects or 'rig'}: {exc}") from None
     print(path)
     return 0
 

@@ -20,6 +20,7 @@ from .effects import (
     stack,
 )
 from .nominal import Context
+from .plant import HOLDS
 
 
 # ----------------------------------------------------------------------------- physical bounds
@@ -143,6 +144,8 @@ def _delay_rig(p, plant):
     # the library's drive holds each reference over the sample; the rig also ramps across it
     plant.delay_s = float(p.get("delay_s", 0.0))
     plant.hold = str(p.get("hold", "zoh"))
+    if plant.hold not in HOLDS:
+        raise ValueError(f"hold {plant.hold!r} is not one of {', '.join(HOLDS)}")
 
 
 def _offset_rig(p, plant):
@@ -177,6 +180,7 @@ register_effect(
         rescales_torque=True,
         units={"torque_constant": "1"},
         rig=_torque_constant_rig,
+        rig_params=("torque_constant", "K_m"),
         case=StandardCase(
             {"torque_constant": {"torque_constant": 1.27}},
             "speed_step",
@@ -212,6 +216,7 @@ register_effect(
             "moving_mass_kg": "kg",
         },
         rig=_inertia_rig,
+        rig_params=("inertia_extra_kg_m2",),
         case=StandardCase(
             {"inertia": {"inertia_extra_kg_m2": 0.5e-4}},
             "speed_step",
@@ -238,6 +243,7 @@ register_effect(
         bounds=not_below_declared(lambda c: c.log.declared.seat_mass_kg),
         units={"seat_payload_kg": "kg", "seat_mass_kg": "kg"},
         rig=_payload_rig,
+        rig_params=("seat_payload_kg",),
         case=StandardCase(
             {"payload": {"seat_payload_kg": 5.0}},
             "speed_step",
@@ -263,6 +269,7 @@ register_effect(
         bounds=lambda c: [(-c.log.declared.spring_stiffness_N_m, None), (None, None)],
         units={"stiffness_N_m": "N/m", "preload_N": "N", "total_stiffness_N_m": "N/m"},
         rig=_spring_rig,
+        rig_params=("stiffness_N_m", "preload_N"),
         case=StandardCase(
             {"spring": {"stiffness_N_m": 9230.0, "preload_N": 50.0}},
             "spring",
@@ -292,6 +299,7 @@ register_effect(
         delays_prediction=True,
         units={"delay_s": "s"},
         rig=_delay_rig,
+        rig_params=("delay_s", "hold"),
         # stated resolution: half the 0.5 ms sample (0.25 ms)
         case=StandardCase(
             {"delay": {"delay_s": 1e-3}},
@@ -319,6 +327,7 @@ register_effect(
         _offset_params,
         units={"offset_Nm": "N m"},
         rig=_offset_rig,
+        rig_params=("offset_Nm",),
         case=StandardCase(
             {"offset": {"offset_Nm": 0.05}},
             "slow_sine",

@@ -133,6 +133,7 @@ class Effect:
     # the effect's term on the virtual rig: ``rig(parameters, plant)`` changes the plant's
     # quantities or adds a friction or load term (:mod:`.plant`); None: the rig cannot inject it
     rig: Callable[[Mapping[str, Any], Any], None] | None = None
+    rig_params: tuple[str, ...] = ()  # the parameters its rig term reads (others are refused)
     # the standard test: injected on the rig, found by the identification (the conformance test)
     case: StandardCase | None = None
     # whether the effect can apply to a mechanism (None: to every one); a mechanism whose logs

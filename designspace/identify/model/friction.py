@@ -22,6 +22,7 @@ from .effects import (
     stack,
 )
 from .nominal import Context
+from .plant import FRICTION_FORMS
 from .problem import Problem
 
 
@@ -179,6 +180,8 @@ def _presliding_rig(p, plant):
     if "sigma0_Nm_rad" in p:
         plant.presliding_stiffness_Nm_rad = float(p["sigma0_Nm_rad"])
     plant.friction_form = str(p.get("form", "dahl"))
+    if plant.friction_form not in FRICTION_FORMS:
+        raise ValueError(f"form {plant.friction_form!r} is not one of {', '.join(FRICTION_FORMS)}")
     plant.bristle_damping_Nm_s_rad = float(p.get("sigma1_Nm_s_rad", 0.0))
 
 
@@ -280,6 +283,7 @@ register_effect(
         bounds=not_below_declared(declared_coulomb),
         units={"coulomb_Nm": "N m", "total_coulomb_Nm": "N m"},
         rig=_coulomb_rig,
+        rig_params=("coulomb_Nm",),
         case=StandardCase(
             {"coulomb": {"coulomb_Nm": 0.115}},
             "slow_sine",
@@ -312,6 +316,7 @@ register_effect(
             "total_viscous_Nm_s_rad": "N m s/rad",
         },
         rig=_viscous_rig,
+        rig_params=("viscous_Nm_s_rad",),
         case=StandardCase(
             {"viscous": {"viscous_Nm_s_rad": 0.03 / RAD_S_PER_100RPM}},
             "slow_sine",
@@ -340,6 +345,7 @@ register_effect(
         bounds=positive,
         units={"static_extra_Nm": "N m", "stribeck_speed_rad_s": "rad/s"},
         rig=_stribeck_rig,
+        rig_params=("static_extra_Nm", "stribeck_speed_rad_s", "exponent"),
         case=StandardCase(
             {"stribeck": {"static_extra_Nm": 0.1, "stribeck_speed_rad_s": 2.0}},
             "slow_sine",
@@ -371,6 +377,7 @@ register_effect(
         experiments=("presliding",),
         units={"sigma0_Nm_rad": "N m/rad", "sigma0_Nm_deg": "N m/deg"},
         rig=_presliding_rig,
+        rig_params=("sigma0_Nm_rad", "form", "sigma1_Nm_s_rad"),
         case=StandardCase(
             {"presliding": {"sigma0_Nm_rad": 0.5 * 180 / math.pi}},
             "presliding",
@@ -398,6 +405,7 @@ register_effect(
         bounds=positive,
         units={"seat_friction_N": "N"},
         rig=_position_friction_rig,
+        rig_params=("seat_friction_N", "shape_exponent"),
         case=StandardCase(
             {"position_friction": {"seat_friction_N": 20.0}},
             "slow_sine",
@@ -429,6 +437,7 @@ register_effect(
         prescreen=_cogging_prescreen,
         units={"amplitude_Nm": "N m", "periods_per_rev": "1/rev", "phase_rad": "rad"},
         rig=_cogging_rig,
+        rig_params=("amplitude_Nm", "periods_per_rev", "phase_rad"),
         case=StandardCase(
             {"cogging": {"amplitude_Nm": 0.04, "periods_per_rev": 8, "phase_rad": 0.3}},
             "slow_sine",

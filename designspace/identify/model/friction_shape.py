@@ -69,6 +69,7 @@ register_effect(
         _viscous_asymmetry_params,
         units={"viscous_asymmetry_Nm_s_rad": "N m s/rad"},
         rig=_viscous_asymmetry_rig,
+        rig_params=("viscous_asymmetry_Nm_s_rad",),
         case=StandardCase(
             {"viscous_asymmetry": {"viscous_asymmetry_Nm_s_rad": 2e-4}},
             "slow_sine",
@@ -93,6 +94,7 @@ register_effect(
             "variation_over_travel_Nm": "N m",
         },
         rig=_travel_friction_rig,
+        rig_params=("slope_Nm_per_rad", "curvature_Nm_per_rad2"),
         # on a slow sine the level's slope along the travel is not a speed dependence (its
         # curvature would be: the position's square is the speed's, mirrored)
         case=StandardCase(

@@ -109,6 +109,7 @@ register_effect(
         sets_kinematics=True,
         units={"lever_length_m": "m"},
         rig=_lever_length_rig,
+        rig_params=("lever_length_m",),
         case=StandardCase(
             {"lever_length": {"lever_length_m": 0.264}},
             "slow_sine",
@@ -142,6 +143,7 @@ register_effect(
         valid=_compliance_valid,
         units={"stiffness_N_m": "N/m", "stiffness_kN_mm": "kN/mm"},
         rig=_compliance_rig,
+        rig_params=("stiffness_N_m",),
         case=StandardCase(
             {"compliance": {"stiffness_N_m": 5.6e6}},
             "locked",
@@ -168,6 +170,7 @@ register_effect(
         edge_ok=True,
         units={"backlash_m": "m", "force_scale_N": "N"},
         rig=_backlash_rig,
+        rig_params=("backlash_m",),
         case=StandardCase(
             {"backlash": {"backlash_m": 0.1e-3}},
             "locked",

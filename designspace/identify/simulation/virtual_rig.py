@@ -28,6 +28,7 @@ from typing import Any
 import numpy as np
 
 from ...constants import GRAVITY_M_S2
+from ...errors import ParameterError
 from ...models.mechanisms import LINEAR_AXIS, SCOTT_RUSSELL, get_mechanism
 from ..data.axis import axis_declared
 from ..data.contract import DEFAULT_ENCODER_COUNTS as ENCODER_COUNTS
@@ -80,6 +81,34 @@ def rig_drive(declared: Mapping[str, Any]) -> dict[str, Any]:
     return dict(declared)
 
 
+def _check_effects(effects) -> None:
+    """Every injected name is an effect with a rig term or a disturbance, every parameter one it
+    reads, every number a finite one: a one-line :class:`ParameterError` naming the first that is
+    not, with the valid ones."""
+    if not isinstance(effects, Mapping):
+        raise ParameterError("effects: expected a mapping of effect name -> parameters")
+    valid = {e.name: e.rig_params for e in EFFECTS.values() if e.rig is not None}
+    valid.update(DISTURBANCES)
+    for name, params in effects.items():
+        if name not in valid:
+            raise ParameterError(
+                f"effect {name!r} is not one the virtual rig can inject (valid: {', '.join(valid)})"
+            )
+        if not isinstance(params, Mapping):
+            raise ParameterError(f"effect {name}: expected a mapping of its parameters")
+        for key, v in params.items():
+            if key not in valid[name]:
+                raise ParameterError(
+                    f"effect {name}: unknown parameter {key!r} (valid: {', '.join(valid[name])})"
+                )
+            if (
+                isinstance(v, bool)
+                or (isinstance(v, (int, float)) and not math.isfinite(v))
+                or not isinstance(v, (int, float, str))
+            ):
+                raise ParameterError(f"effect {name}: parameter {key}: {v!r} is not a number")
+
+
 def rig_plant(
     declared: Mapping[str, Any],
     effects: Mapping[str, Mapping[str, Any]],
@@ -90,18 +119,13 @@ def rig_plant(
     outside the library. An effect the library does not have, or one without a rig term, is a
     ``ValueError`` naming the valid ones."""
     plant = declared_plant(declared, default_sigma0_Nm_rad)
-    unknown = [k for k in effects if k not in EFFECTS and k not in DISTURBANCES]
-    if unknown:
-        valid = [e.name for e in EFFECTS.values() if e.rig is not None] + list(DISTURBANCES)
-        raise ValueError(
-            f"effect {unknown[0]!r} is not one the virtual rig can inject (valid: "
-            f"{', '.join(valid)})"
-        )
+    _check_effects(effects)
     for eff in EFFECTS.values():
         if eff.name in effects:
-            if eff.rig is None:
-                raise ValueError(f"effect {eff.name!r} has no term on the virtual rig")
-            eff.rig(dict(effects[eff.name]), plant)
+            try:
+                eff.rig(dict(effects[eff.name]), plant)
+            except (ValueError, TypeError) as exc:
+                raise ParameterError(f"effect {eff.name}: {exc}") from None
     dist = {
         k: {p: float(effects[k].get(p, 0.0)) for p in DISTURBANCES[k]}
         for k in DISTURBANCES
