@@ -265,3 +265,33 @@ def test_rig_effects_files_are_checked(tmp_path, text, expect):
     one_line_error(res, expect)
     assert "eff.yaml" in res.stderr
     assert not (tmp_path / "out.csv").exists() and not (tmp_path / "out.yaml").exists()
+
+
+@pytest.mark.parametrize("duration", ["0", "-1", "nan", "0.5"])
+def test_requirements_from_a_road_too_short_is_refused(tmp_path, duration):
+    res = run("requirements", "--from-ride", "--duration-s", duration, cwd=tmp_path)
+    one_line_error(res, "--duration-s")
+
+
+def test_update_of_a_design_that_is_a_list_is_refused(tmp_path):
+    from designspace.identify.simulation.virtual_rig import write_experiment
+
+    write_experiment(tmp_path / "log.csv", duration_s=4.0)
+    design = tmp_path / "d.yaml"
+    design.write_text("- a\n- b\n")
+    res = run("identify", "log.csv", "--update", "d.yaml", cwd=tmp_path)
+    one_line_error(res, "d.yaml: expected a mapping at the top level")
+    assert design.read_text() == "- a\n- b\n"
+
+
+@pytest.mark.parametrize("value", [".nan", ".inf"])
+def test_a_design_number_must_be_finite(tmp_path, value):
+    text = DESIGN1.read_text() + f"stiffness:\n  extra_series_N_m: [{value}]\n"
+    if "stiffness:" in DESIGN1.read_text():
+        data = yaml.safe_load(DESIGN1.read_text())
+        data["stiffness"]["extra_series_N_m"] = [float(value.replace(".", ""))]
+        text = yaml.safe_dump(data)
+    one_line_error(
+        run("evaluate", str(_design(tmp_path, text)), cwd=tmp_path),
+        "stiffness.extra_series_N_m.0: Input should be a finite number",
+    )

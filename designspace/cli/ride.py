@@ -95,7 +95,10 @@ def cmd_requirements(args) -> int:
     for f in args.bump_frequencies:
         t, fr, rr = bump_scenario(params, args.bump_height_m, frequency_Hz=f)
         sims[f"bump {f:g} Hz"] = simulate(params, K, t, fr, rr)
-    t, fr, rr = stochastic_scenario(params, args.road_class, args.duration_s, seed=args.seed)
+    try:
+        t, fr, rr = stochastic_scenario(params, args.road_class, args.duration_s, seed=args.seed)
+    except ParameterError as exc:
+        raise ParameterError(f"--duration-s: {exc}") from None
     sims[f"ISO 8608 class {args.road_class}"] = simulate(params, K, t, fr, rr)
     req, peaks = requirements_from_simulations(
         sims,

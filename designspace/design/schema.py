@@ -19,7 +19,8 @@ from ..models.mechanisms import get_mechanism
 
 
 class _Frozen(BaseModel):
-    model_config = ConfigDict(frozen=True, extra="forbid")
+    # every number of a design or requirements file is finite (NaN and infinity are refused)
+    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
 
 
 class Parts(_Frozen):

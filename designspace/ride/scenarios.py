@@ -3,11 +3,15 @@ and the requirements that the peaks of a set of simulations give."""
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from ..errors import ParameterError
 from ..models.road import add_events, cosine_bump_profile, stochastic_profile
 from .model import I_VSEAT, I_ZSS, RideParameters, discretise, ride_model
+
+MIN_ROAD_S = 1.0  # a road shorter than this holds too little to size anything on
 
 
 def simulate(params: RideParameters, K: np.ndarray, time_s, road_front_m, road_rear_m, dt_s=None):
@@ -80,6 +84,10 @@ def stochastic_scenario(
     events=None,
 ):
     """ISO 8608 road with added bumps and potholes (default: a 6 cm bump and a 5 cm pothole)."""
+    if not (math.isfinite(duration_s) and duration_s >= MIN_ROAD_S):
+        raise ParameterError(
+            f"duration_s {duration_s!r}: a road simulation needs at least {MIN_ROAD_S:g} s"
+        )
     v = params.speed_m_s
     length = v * duration_s + params.wheelbase_m + 5.0
     dx = v * dt_s

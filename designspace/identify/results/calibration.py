@@ -71,7 +71,10 @@ def calibrated(data: dict, diag: Diagnosis, log_names, source: str = "design") -
         valid design.
     """
     from ...design.schema import design_from_dict
+    from ...errors import DesignError
 
+    if not isinstance(data, dict):
+        raise DesignError(f"{source}: expected a mapping at the top level (a design file)")
     data = dict(data)
     cal = dict(data.get("calibration") or {})
     for e in diag.effects_added:
