@@ -15,6 +15,7 @@ from .effects import (
     declared_torque_constant,
     log_uniform,
     not_below_declared,
+    on_seat_rig,
     register_effect,
     shift_samples,
     stack,
@@ -163,11 +164,6 @@ def _delay_ramped(p, rng, plant):
         p["hold"] = "ramp"
 
 
-def _seat_rig(m) -> bool:
-    """The mechanism has a motor and a seat (not a bare linear axis)."""
-    return not m.axis_log
-
-
 register_effect(
     Effect(
         "torque_constant",
@@ -188,7 +184,7 @@ register_effect(
             (("torque_constant", 1.27, 0.10),),
         ),
         # a linear axis declares its force gain (the log gives force, not a reference)
-        applies_to=_seat_rig,
+        applies_to=on_seat_rig,
         calibrates={"torque_constant": "torque_constant"},
         stress=StressDraw(
             seat=lambda rng: {
@@ -250,7 +246,7 @@ register_effect(
             {"duration_s": 8.0},
             (("seat_payload_kg", 5.0, 0.10),),
         ),
-        applies_to=_seat_rig,
+        applies_to=on_seat_rig,
         stress=StressDraw(
             seat=lambda rng: {"seat_payload_kg": log_uniform(rng, 4.0, 12.0)},
             seat_experiments=("speed_step",),

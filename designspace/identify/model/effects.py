@@ -158,6 +158,12 @@ class Effect:
 EFFECTS: dict[str, Effect] = {}
 
 
+def on_seat_rig(mechanism) -> bool:
+    """The mechanism has a motor and a seat with its encoder (not a bare linear axis): what an
+    effect of the drive or of the seat's kinematics needs to apply."""
+    return not mechanism.axis_log
+
+
 def register_effect(effect: Effect) -> Effect:
     """Add ``effect`` to the library (the loop, the virtual rig, validation and the design's
     calibration then know it); a second effect of the same name replaces the first.

@@ -17,6 +17,7 @@ from .effects import (
     log_uniform,
     not_below_declared,
     nut_travel,
+    on_seat_rig,
     positive,
     register_effect,
     stack,
@@ -267,11 +268,6 @@ def _position_friction_answers(p):
     ]
 
 
-def _seat_rig(m) -> bool:
-    """The mechanism has a motor and a seat (not a bare linear axis)."""
-    return not m.axis_log
-
-
 register_effect(
     Effect(
         "coulomb",
@@ -444,7 +440,7 @@ register_effect(
             {"frequency_Hz": 0.1, "duration_s": 20.0},
             (("amplitude_Nm", 0.04, 0.10), ("periods_per_rev", 8, 0.0)),
         ),
-        applies_to=_seat_rig,
+        applies_to=on_seat_rig,
         stress=StressDraw(
             seat=lambda rng: {
                 "amplitude_Nm": log_uniform(rng, 0.025, 0.06),

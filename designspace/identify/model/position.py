@@ -13,6 +13,7 @@ from .effects import (
     StressDraw,
     log_uniform,
     nut_travel,
+    on_seat_rig,
     register_effect,
     stack,
 )
@@ -91,11 +92,6 @@ def _lever_change(found, rig):
     return found
 
 
-def _seat_rig(m) -> bool:
-    """The mechanism has a motor and a seat encoder (not a bare linear axis)."""
-    return not m.axis_log
-
-
 register_effect(
     Effect(
         "lever_length",
@@ -116,7 +112,7 @@ register_effect(
             {"frequency_Hz": 0.5, "duration_s": 10.0},
             (("lever_length_m", 0.264, 0.10),),
         ),
-        applies_to=_seat_rig,
+        applies_to=on_seat_rig,
         stress=StressDraw(
             seat=lambda rng: {
                 "lever_length_m": 0.260
@@ -150,7 +146,7 @@ register_effect(
             {"duration_s": 20.0},
             (("stiffness_N_m", 5.6e6, 0.10),),
         ),
-        applies_to=_seat_rig,
+        applies_to=on_seat_rig,
         stress=StressDraw(
             seat=lambda rng: {"stiffness_N_m": log_uniform(rng, 3.0e6, 8.0e6)},
             seat_experiments=("locked",),
@@ -177,7 +173,7 @@ register_effect(
             {"duration_s": 20.0},
             (("backlash_m", 0.1e-3, 0.10),),
         ),
-        applies_to=_seat_rig,
+        applies_to=on_seat_rig,
         stress=StressDraw(
             seat=lambda rng: {"backlash_m": log_uniform(rng, 0.07e-3, 0.2e-3)},
             seat_experiments=("locked",),
