@@ -92,7 +92,9 @@ def _entries(calibration: Mapping[str, Any]):
             yield effect, params
 
 
-def calibrated_values(calibration: Mapping[str, Any] | None) -> dict[str, float]:
+def calibrated_values(
+    calibration: Mapping[str, Any] | None, mechanism: str | None = None
+) -> dict[str, float]:
     """Every design parameter of :data:`CALIBRATION` from a design file's calibration block.
 
     Parameters
@@ -100,6 +102,9 @@ def calibrated_values(calibration: Mapping[str, Any] | None) -> dict[str, float]
     calibration : mapping or None
         The design's ``calibration`` block: effect name -> its reported parameters (SI), and
         the ``provenance``.
+    mechanism : str, optional
+        The design's mechanism: a calibration whose provenance names another one is refused
+        (its parameters are in that mechanism's units).
 
     Returns
     -------
@@ -114,6 +119,13 @@ def calibrated_values(calibration: Mapping[str, Any] | None) -> dict[str, float]
         One line naming ``calibration.EFFECT.KEY`` when a value is outside its range.
     """
     cal = calibration or {}
+    prov = cal.get(PROVENANCE_KEY)
+    source = prov.get("mechanism") if isinstance(prov, Mapping) else None
+    if mechanism is not None and source is not None and source != mechanism:
+        raise DesignError(
+            f"calibration.{PROVENANCE_KEY}.mechanism: the calibration comes from a {source!r} "
+            f"log, the design is a {mechanism!r}; a calibration applies to its own mechanism only"
+        )
     out = {}
     for target in CALIBRATION:
         out[target.parameter] = target.default

@@ -160,6 +160,9 @@ def test_identification_page_with_the_emps_real_log():
     assert {"coulomb", "viscous", "inertia", "viscous_asymmetry"} <= effects
     force = next(m for m in at.metric if m.label.startswith("force"))
     assert force.value.endswith(" N") and force.delta.startswith("-")
+    # an axis's calibration is in its own units: no seat design is offered, and the page says why
+    assert "Calibrated design (YAML)" not in [b.label for b in at.get("download_button")]
+    assert any("applies to a design of that mechanism only" in i.value for i in at.info)
 
 
 def test_an_upload_is_named_in_errors_and_leaves_no_temp_folder(tmp_path):

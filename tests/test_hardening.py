@@ -295,3 +295,25 @@ def test_a_design_number_must_be_finite(tmp_path, value):
         run("evaluate", str(_design(tmp_path, text)), cwd=tmp_path),
         "stiffness.extra_series_N_m.0: Input should be a finite number",
     )
+
+
+def test_a_calibration_does_not_cross_mechanisms(tmp_path):
+    """An axis log's or another mechanism's calibration is refused for a seat design, naming
+    both mechanisms; a design file carrying such a calibration does not evaluate."""
+    from designspace.identify.simulation.virtual_rig import LINEAR_AXIS_RIG, write_experiment
+
+    design = tmp_path / "d.yaml"
+    design.write_text(DESIGN1.read_text())
+    write_experiment(
+        tmp_path / "axis.csv", LINEAR_AXIS_RIG, {"coulomb": {"coulomb_Nm": 20.0}}, duration_s=4.0
+    )
+    res = run("identify", "axis.csv", "--update", "d.yaml", cwd=tmp_path)
+    one_line_error(res, "calibration applies to a design of its own mechanism only")
+    assert DESIGN1.read_text() == design.read_text()
+    data = yaml.safe_load(DESIGN1.read_text())
+    data["calibration"] = {
+        "coulomb": {"total_coulomb_Nm": 0.2},
+        "provenance": {"mechanism": "another", "logs": ["x.csv"]},
+    }
+    design.write_text(yaml.safe_dump(data))
+    one_line_error(run("evaluate", "d.yaml", cwd=tmp_path), "calibration.provenance.mechanism")

@@ -153,18 +153,30 @@ c4.download_button(
     file_name=f"{log.csv_path.stem}_model.yaml",
     mime="application/x-yaml",
 )
-designs = sorted(p.name for p in DESIGNS_DIR.glob("*.yaml"))
-target = c3.selectbox("Design to calibrate", designs)
-try:
-    cal = calibrated(read_yaml(DESIGNS_DIR / target), diag, [log.csv_path.name], target)
-    c3.download_button(
-        "Calibrated design (YAML)",
-        dump_yaml(cal),
-        file_name=target.replace(".yaml", "_calibrated.yaml"),
-        mime="application/x-yaml",
+# a calibration applies to a design of the log's own mechanism only (its units are that
+# mechanism's): only those designs are offered
+mech = diag.contexts[0].mechanism
+designs = sorted(
+    p.name for p in DESIGNS_DIR.glob("*.yaml") if read_yaml(p).get("mechanism") == mech.name
+)
+if not designs:
+    c3.info(
+        f"No calibrated design: the log is of a {mech.label}, and no bundled design is one. A "
+        "calibration carries its mechanism's units and applies to a design of that mechanism "
+        "only."
     )
-except DesignspaceError as exc:
-    c3.error(str(exc))
+else:
+    target = c3.selectbox("Design to calibrate", designs)
+    try:
+        cal = calibrated(read_yaml(DESIGNS_DIR / target), diag, [log.csv_path.name], target)
+        c3.download_button(
+            "Calibrated design (YAML)",
+            dump_yaml(cal),
+            file_name=target.replace(".yaml", "_calibrated.yaml"),
+            mime="application/x-yaml",
+        )
+    except DesignspaceError as exc:
+        c3.error(str(exc))
 
 st.subheader("Validate on a second log")
 st.caption(

@@ -134,7 +134,7 @@ def resolve(design: Design, catalogs: Catalogs | None = None) -> DesignParameter
         + screw["nut_length_m"] / 2
     )
     extra = sum(1 / k for k in st.extra_series_N_m) / st.parallel_paths
-    cal = calibrated_values(design.calibration)
+    cal = calibrated_values(design.calibration, design.mechanism)
     return DesignParameters(
         mechanism=design.mechanism,
         lever_length_m=g.lever_length_m,

@@ -75,6 +75,15 @@ def calibrated(data: dict, diag: Diagnosis, log_names, source: str = "design") -
 
     if not isinstance(data, dict):
         raise DesignError(f"{source}: expected a mapping at the top level (a design file)")
+    mech = diag.contexts[0].mechanism
+    if data.get("mechanism") != mech.name:
+        # a log's parameters are in its own mechanism's units and motor-side quantities (a linear
+        # axis's friction in N, its inertia as a moving mass): they mean nothing to another one
+        raise DesignError(
+            f"{source}: field mechanism: the design is a {data.get('mechanism')!r}, the "
+            f"calibration comes from a {mech.name!r} log ({', '.join(log_names)}); a "
+            "calibration applies to a design of its own mechanism only"
+        )
     data = dict(data)
     cal = dict(data.get("calibration") or {})
     for e in diag.effects_added:
@@ -83,6 +92,7 @@ def calibrated(data: dict, diag: Diagnosis, log_names, source: str = "design") -
         }
     cal["provenance"] = {
         "source": "designspace identify",
+        "mechanism": mech.name,  # the parameters are this mechanism's, in SI on the motor side
         "logs": list(log_names),
         "date": datetime.now(UTC).strftime("%Y-%m-%dT%H:%M:%SZ"),
     }
