@@ -317,3 +317,29 @@ def test_a_calibration_does_not_cross_mechanisms(tmp_path):
     }
     design.write_text(yaml.safe_dump(data))
     one_line_error(run("evaluate", "d.yaml", cwd=tmp_path), "calibration.provenance.mechanism")
+
+
+@pytest.mark.parametrize(
+    "body,expect",
+    [
+        ("", "(top level): expected a mapping with families"),
+        ("- a\n", "(top level): expected a mapping with families"),
+        ("schema_version: 1\n", "families: missing or not a mapping"),
+        (
+            "families: {servomotors: {file: servomotors.csv, columns: {rated_power_W: "
+            "{unit: W, min: abc, max: 3}}}}\n",
+            "families.servomotors.columns.rated_power_W.min: 'abc' is not a finite number",
+        ),
+        (
+            "families: {servomotors: {file: servomotors.csv, columns: {rated_power_W: "
+            "{unit: W, min: 3, max: 1}}}}\n",
+            "min 3 is not below max 1",
+        ),
+        ("families: {servomotors: {columns: {}}}\n", "families.servomotors.file"),
+    ],
+)
+def test_a_broken_catalogue_schema_is_one_line(tmp_path, body, expect):
+    cats = tmp_path / "cats"
+    shutil.copytree(ROOT / "catalogs", cats)
+    (cats / "schema.yaml").write_text(body)
+    one_line_error(run("--catalogs", str(cats), "catalog", cwd=tmp_path), expect)

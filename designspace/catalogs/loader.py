@@ -201,6 +201,58 @@ def load_family(name: str, spec: Mapping[str, Any], directory: Path) -> Family:
     return Family(name, path, units, MappingProxyType(parts), hashlib.sha256(raw).hexdigest())
 
 
+CHECK_OPS = (">=", ">")  # what the row checks evaluate
+
+
+def _check_schema(schema: Any, label: str) -> None:
+    """The schema's own shape: a mapping of families, each a file and a mapping of columns, each
+    column a unit, a finite range and whether it is required; a one-line :class:`CatalogError`
+    naming the field otherwise."""
+
+    def fail(where: str, what: str):
+        raise CatalogError(f"{label}: {where}: {what}")
+
+    if not isinstance(schema, Mapping):
+        fail("(top level)", "expected a mapping with families")
+    fams = schema.get("families")
+    if not isinstance(fams, Mapping) or not fams:
+        fail("families", "missing or not a mapping of family -> file and columns")
+    for name, spec in fams.items():
+        if not isinstance(spec, Mapping):
+            fail(f"families.{name}", "expected a mapping with file and columns")
+        if not isinstance(spec.get("file"), str) or not spec["file"]:
+            fail(f"families.{name}.file", "missing or not a file name")
+        cols = spec.get("columns")
+        if not isinstance(cols, Mapping) or not cols:
+            fail(f"families.{name}.columns", "missing or not a mapping of column -> declaration")
+        for col, decl in cols.items():
+            where = f"families.{name}.columns.{col}"
+            if not isinstance(decl, Mapping):
+                fail(where, "expected a mapping (unit, min, max, required)")
+            bounds = {}
+            for key in ("min", "max"):
+                v = decl.get(key)
+                if v is None:
+                    continue
+                try:  # YAML reads 1.0e6 (no sign in the exponent) as text
+                    bounds[key] = float(v) if not isinstance(v, bool) else math.nan
+                except (TypeError, ValueError):
+                    bounds[key] = math.nan
+                if not math.isfinite(bounds[key]):
+                    fail(f"{where}.{key}", f"{v!r} is not a finite number")
+            if len(bounds) == 2 and not bounds["min"] < bounds["max"]:
+                fail(where, f"min {decl['min']!r} is not below max {decl['max']!r}")
+            if "required" in decl and not isinstance(decl["required"], bool):
+                fail(f"{where}.required", f"{decl['required']!r} is not true or false")
+        checks = spec.get("checks", [])
+        if not isinstance(checks, list):
+            fail(f"families.{name}.checks", "expected a list of [column, operator, column]")
+        for i, chk in enumerate(checks):
+            ok = isinstance(chk, list) and len(chk) == 3 and chk[1] in CHECK_OPS
+            if not ok or chk[0] not in cols or chk[2] not in cols:
+                fail(f"families.{name}.checks[{i}]", f"{chk!r} is not [column, operator, column]")
+
+
 def load_catalogs(directory: str | Path | None = None) -> Catalogs:
     """Load every family declared in ``<directory>/schema.yaml`` (default: the bundled
     catalogues)."""
@@ -212,5 +264,6 @@ def load_catalogs(directory: str | Path | None = None) -> Catalogs:
         schema = load_yaml_text(schema_path.read_text())
     except yaml.YAMLError as exc:
         raise CatalogError(f"{schema_path}: invalid YAML ({str(exc).splitlines()[0]})") from None
+    _check_schema(schema, str(schema_path))
     fams = {name: load_family(name, spec, directory) for name, spec in schema["families"].items()}
     return Catalogs(directory, MappingProxyType(fams))
