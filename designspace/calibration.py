@@ -38,7 +38,7 @@ class CalibrationTarget:
     unit : str
         Its unit (``"1"`` for a ratio).
     low, high : float
-        Its physical range; ``low_open`` excludes the low end.
+        Its physical range (both ends included).
     default : float
         Its value when no effect gives it.
     deprecated_keys : tuple of str
@@ -50,7 +50,6 @@ class CalibrationTarget:
     unit: str
     low: float
     high: float
-    low_open: bool
     default: float
     deprecated_keys: tuple[str, ...] = ()
 
@@ -61,13 +60,11 @@ class CalibrationTarget:
             isinstance(value, (int, float))
             and not isinstance(value, bool)
             and math.isfinite(value)
-            and (value > self.low if self.low_open else value >= self.low)
-            and value <= self.high
+            and self.low <= value <= self.high
         )
         if not ok:
-            bracket = "(" if self.low_open else "["
             raise DesignError(
-                f"{where}: {value!r} outside its physical range {bracket}{self.low:g}, "
+                f"{where}: {value!r} outside its physical range [{self.low:g}, "
                 f"{self.high:g}] {self.unit}"
             )
         return float(value)
@@ -75,12 +72,10 @@ class CalibrationTarget:
 
 CALIBRATION: tuple[CalibrationTarget, ...] = (
     # the delivered torque per reference torque (K_m in the paper, §6.5)
-    CalibrationTarget(
-        "torque_constant", ("torque_constant",), "1", 1e-3, 100.0, False, 1.0, ("K_m",)
-    ),
+    CalibrationTarget("torque_constant", ("torque_constant",), "1", 1e-3, 100.0, 1.0, ("K_m",)),
     # the Coulomb friction at the motor shaft (the drive overcomes it in the duty cycle)
     CalibrationTarget(
-        "coulomb_friction_Nm", ("total_coulomb_Nm", "coulomb_Nm"), "N m", 0.0, 1e3, False, 0.0
+        "coulomb_friction_Nm", ("total_coulomb_Nm", "coulomb_Nm"), "N m", 0.0, 1e3, 0.0
     ),
 )
 TARGETS: dict[str, CalibrationTarget] = {t.parameter: t for t in CALIBRATION}
@@ -124,7 +119,8 @@ def calibrated_values(
     if mechanism is not None and source is not None and source != mechanism:
         raise DesignError(
             f"calibration.{PROVENANCE_KEY}.mechanism: the calibration comes from a {source!r} "
-            f"log, the design is a {mechanism!r}; a calibration applies to its own mechanism only"
+            f"log, the design is a {mechanism!r}; a calibration applies to a design of its own "
+            "mechanism only"
         )
     out = {}
     for target in CALIBRATION:

@@ -281,6 +281,9 @@ def toy_template(toy, tmp_path, monkeypatch):
     path = tmp_path / "toy_template.yaml"
     path.write_text(yaml.safe_dump(data))
     monkeypatch.setattr(toy, "template", str(path), raising=False)
+    # a margin and a range of its own, so that a bound hard-coded anywhere would show
+    monkeypatch.setattr(toy, "lever_margin", 1.5, raising=False)
+    monkeypatch.setattr(toy, "lever_range_m", (0.05, 0.5), raising=False)
     return toy
 
 
@@ -301,8 +304,9 @@ def test_a_toy_mechanism_runs_through_a_short_study(toy_template, tmp_path, cata
     assert len(done) == 12
     assert {t.user_attrs["point"]["mechanism"] for t in done} == {toy_template.name}
     space = jobs.problem_for(study, catalogs).space
-    lo, _ = space.lever_bounds_m(toy_template.name)
-    assert lo >= toy_template.lever_length_min_m(0.02 + Requirements().stroke_m)
+    lo, hi = space.lever_bounds_m(toy_template.name)
+    assert lo == pytest.approx(1.5 * (0.02 + Requirements().stroke_m)) and hi == 0.5
+    assert all(t.user_attrs["point"]["lever_length_m"] >= lo * (1 - 1e-9) for t in done)
 
 
 def test_a_toy_mechanism_runs_through_the_explorer_page(toy_template, catalogs):

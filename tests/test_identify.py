@@ -17,8 +17,8 @@ from designspace.cli import main
 from designspace.errors import LogError
 from designspace.identify.data.logs import read_log
 from designspace.identify.methods.loop import identify_logs
+from designspace.identify.model.friction import RAD_S_PER_100RPM
 from designspace.identify.results.report import contract_json
-from designspace.identify.simulation.cases import W_PER_100RPM
 from designspace.identify.simulation.virtual_rig import PAPER_DESIGN1_RIG, write_experiment
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -48,7 +48,10 @@ def test_clean_logs_get_no_effect(tmp_path, exp, kw):
 
 
 def test_two_effects_are_both_found(tmp_path):
-    eff = {"coulomb": {"coulomb_Nm": 0.115}, "viscous": {"viscous_Nm_s_rad": 0.03 / W_PER_100RPM}}
+    eff = {
+        "coulomb": {"coulomb_Nm": 0.115},
+        "viscous": {"viscous_Nm_s_rad": 0.03 / RAD_S_PER_100RPM},
+    }
     js = _identify(
         write_experiment(
             tmp_path / "two.csv", PAPER_DESIGN1_RIG, eff, frequency_Hz=0.5, duration_s=10.0, seed=2
@@ -72,7 +75,10 @@ def test_disturbance_outside_the_library_is_flagged_not_explained(tmp_path):
 
 
 def test_several_logs_share_parameters(tmp_path):
-    eff = {"coulomb": {"coulomb_Nm": 0.115}, "viscous": {"viscous_Nm_s_rad": 0.03 / W_PER_100RPM}}
+    eff = {
+        "coulomb": {"coulomb_Nm": 0.115},
+        "viscous": {"viscous_Nm_s_rad": 0.03 / RAD_S_PER_100RPM},
+    }
     paths = [
         write_experiment(
             tmp_path / f"s{f}.csv", PAPER_DESIGN1_RIG, eff, frequency_Hz=f, duration_s=d, seed=i

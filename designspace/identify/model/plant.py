@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 from typing import Any, Protocol
 
 
-class Kinematics(Protocol):
+class RigKinematics(Protocol):
     """What a term may ask of the rig's kinematics: the seat height and its first two derivatives
     with respect to the motor angle, ``derivs(th) -> (y [m], y' [m/rad], y'' [m/rad^2])``."""
 
@@ -23,10 +23,10 @@ class Kinematics(Protocol):
 
 # a friction-level term: built once from the kinematics, then called each substep with the motor
 # angle th [rad], speed w [rad/s] and the ratio y' [m/rad]; returns a Coulomb level [N m]
-FrictionTerm = Callable[[Kinematics], Callable[[float, float, float], float]]
+FrictionTerm = Callable[[RigKinematics], Callable[[float, float, float], float]]
 # a load term: built once, then called each substep with the time t [s], the motor angle th [rad]
 # and speed w [rad/s]; returns a torque the drive must overcome [N m]
-LoadTerm = Callable[[Kinematics], Callable[[float, float, float], float]]
+LoadTerm = Callable[[RigKinematics], Callable[[float, float, float], float]]
 
 
 @dataclass

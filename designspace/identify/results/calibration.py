@@ -70,20 +70,13 @@ def calibrated(data: dict, diag: Diagnosis, log_names, source: str = "design") -
         The mapping with ``calibration`` replaced (parameters in SI: torques [N m], ...), still a
         valid design.
     """
+    from ...calibration import calibrated_values
     from ...design.schema import design_from_dict
     from ...errors import DesignError
 
     if not isinstance(data, dict):
         raise DesignError(f"{source}: expected a mapping at the top level (a design file)")
     mech = diag.contexts[0].mechanism
-    if data.get("mechanism") != mech.name:
-        # a log's parameters are in its own mechanism's units and motor-side quantities (a linear
-        # axis's friction in N, its inertia as a moving mass): they mean nothing to another one
-        raise DesignError(
-            f"{source}: field mechanism: the design is a {data.get('mechanism')!r}, the "
-            f"calibration comes from a {mech.name!r} log ({', '.join(log_names)}); a "
-            "calibration applies to a design of its own mechanism only"
-        )
     data = dict(data)
     cal = dict(data.get("calibration") or {})
     for e in diag.effects_added:
@@ -97,6 +90,12 @@ def calibrated(data: dict, diag: Diagnosis, log_names, source: str = "design") -
         "date": datetime.now(UTC).strftime("%Y-%m-%dT%H:%M:%SZ"),
     }
     data["calibration"] = cal
+    # a log's parameters are in its own mechanism's units (a linear axis's friction in N): the
+    # contract refuses them for a design of another mechanism, as the evaluation does
+    try:
+        calibrated_values(cal, data.get("mechanism"))
+    except DesignError as exc:
+        raise DesignError(f"{source}: {exc} ({', '.join(log_names)})") from None
     design_from_dict(data, source)  # still a valid design
     return data
 

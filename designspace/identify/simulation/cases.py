@@ -9,9 +9,6 @@ from __future__ import annotations
 from typing import Any
 
 from ..model.effects import EFFECTS
-from ..model.friction import RAD_S_PER_100RPM
-
-W_PER_100RPM = RAD_S_PER_100RPM
 
 
 def standard_cases() -> dict[str, tuple[dict, str, dict[str, Any], list[tuple]]]:

@@ -100,16 +100,15 @@ def truth_ambiguities(case: Case, log) -> dict[str, list[str]]:
     candidate explains the log as well. A case with an answer here is not identifiable from
     its log alone."""
     from ..methods.base import ambiguities, applies, best_nl
-    from ..model.effects import EFFECTS
     from ..model.nominal import nominal_context
     from ..model.problem import Problem
 
     # the injected value of an effect that sets the kinematics (a lever length) rebuilds the model
     lever = next(
         (
-            next(iter(p.values()))
+            p[EFFECTS[name].rig_params[0]]
             for name, p in case.effects.items()
-            if EFFECTS[name].sets_kinematics and p
+            if EFFECTS[name].sets_kinematics
         ),
         None,
     )
