@@ -328,24 +328,6 @@ def test_coulomb_on_a_speed_step_adds_nothing_else(tmp_path):
     assert [e["effect"] for e in js["effects_added"]] == ["coulomb"]
 
 
-def test_sensor_resolutions_come_from_the_sidecar(good_log):
-    """A coarser seat encoder declared in ``sensors`` raises the position noise floor in ratio."""
-    from designspace.identify.model.nominal import noise_floor, nominal_context
-
-    base = noise_floor(nominal_context(read_log(good_log)), "position")
-    side = good_log.with_suffix(".yaml")
-    meta = yaml.safe_load(side.read_text())
-    meta["sensors"] = {"seat_position_resolution_m": 1e-5, "encoder_counts_per_rev": 4096}
-    side.write_text(yaml.safe_dump(meta))
-    ctx = nominal_context(read_log(good_log))
-    assert noise_floor(ctx, "position") == pytest.approx(base * 5, rel=1e-12)
-    assert ctx.encoder_counts == 4096
-    meta["sensors"] = {"encoder_counts_per_rev": -3}
-    side.write_text(yaml.safe_dump(meta))
-    with pytest.raises(LogError, match="sensors.encoder_counts_per_rev"):
-        read_log(good_log)
-
-
 def test_a_saved_model_validates_on_another_log(tmp_path, capsys):
     """Fit on one log, apply to another of the same rig (other seed and frequency), no refitting."""
     effects = {"coulomb": {"coulomb_Nm": 0.115}, "viscous": {"viscous_Nm_s_rad": 0.003}}

@@ -60,6 +60,9 @@ class Mechanism:
     # the design the search starts from (masses, efficiencies, joints, materials): a file in
     # designs/ or an absolute path; None: the search does not offer the mechanism
     template: str | None = None
+    # the identification's channels for this mechanism's logs (a locked test keeps the position)
+    log_channels: tuple = ("torque", "position")
+    motor_angle_logged: bool = True  # the log's angle is a motor's (an effect periodic in it)
 
     # -- what the rest of the product asks of a mechanism
     def lever_length_min_m(self, seat_height_high_m):
@@ -327,6 +330,46 @@ class LinearAxis(Kempe):
         ("_Nm_deg", None),
     )
     constant_ratio = True
+    # the log contract of this kind of axis: contract column -> (the loop's column, required)
+    log_columns = {
+        "time_s": ("time_s", True),
+        "axis_position_m": ("motor_angle_rad", True),
+        "force_N": ("torque_ref_Nm", True),
+        "axis_position_ref_m": ("angle_ref_rad", False),
+    }
+    # declared field -> (min, max, default; None: required)
+    log_fields = {
+        "moving_mass_kg": (1e-3, 1e5, None),
+        "gravity_along_axis_m_s2": (-30.0, 30.0, None),
+        "coulomb_friction_N": (0.0, 1e5, None),
+        "viscous_N_s_m": (0.0, 1e7, None),
+        "force_gain": (1e-6, 1e6, None),
+        "spring_stiffness_N_m": (0.0, 1e9, 0.0),
+        "spring_preload_N": (-1e6, 1e6, 0.0),
+    }
+    log_channels = ("torque", "position")  # the loop's channels (the position repeats the angle)
+    motor_angle_logged = False  # the position along the axis, not a motor's angle
+    moving_inertia_name = "moving_mass_kg"  # the reported total of an inertia correction
+
+    def loop_declared(self, v: dict) -> dict:
+        """The declared fields ``v`` (SI) as the loop's ratio-1 drive: 1 m of travel per rad, the
+        moving mass as the seat mass, the force gain as the torque constant."""
+        return {
+            "seat_mass_kg": v["moving_mass_kg"],
+            "torque_constant": v["force_gain"],
+            "spring_stiffness_N_m": v["spring_stiffness_N_m"],
+            "spring_preload_N": v["spring_preload_N"],
+            "coulomb_friction_Nm": v["coulomb_friction_N"],
+            "gravity_m_s2": v["gravity_along_axis_m_s2"],
+            "viscous_Nm_s_rad": v["viscous_N_s_m"],
+        }
+
+    def contract_column(self, loop_column: str) -> str:
+        """The contract's name of one of the loop's columns, for this kind of log."""
+        for name, (col, _) in self.log_columns.items():
+            if col == loop_column:
+                return name
+        return loop_column
 
     def motor_angle_travel_rad(self, lever_length_m, central_height_m, lead_m):
         return -math.inf, math.inf
@@ -338,13 +381,61 @@ class LinearAxis(Kempe):
         return {}
 
 
+class RotaryAxis(LinearAxis):
+    """A rigid rotor, direct or through a gear, angle at the motor (``../shared/rig-log-format.md``,
+    "Linear axes and logs from elsewhere"): inertia [kg m^2], torque [N m], angle [rad]. The loop
+    reads it as the same ratio-1 drive as a linear axis (1 rad of "travel" per rad), so every
+    axis effect serves it in its own units; an unbalanced load adds ``gravity_torque_Nm`` times the
+    sine of the output angle (the motor angle over the gear ratio; 0 where the unbalance hangs
+    down)."""
+
+    name = "rotary_axis"
+    label = "rotary axis (a rotor, direct or through a gear)"
+    channel_names: dict = {}
+    prediction_names = {"torque": "torque_ref_pred_Nm"}
+    param_suffixes = ()
+    log_columns = {
+        "time_s": ("time_s", True),
+        "motor_angle_rad": ("motor_angle_rad", True),
+        "torque_ref_Nm": ("torque_ref_Nm", True),
+        "motor_speed_rad_s": ("motor_speed_rad_s", False),
+        "motor_angle_ref_rad": ("angle_ref_rad", False),
+    }
+    log_fields = {
+        "inertia_kg_m2": (1e-9, 1e4, None),
+        "gear_ratio": (1e-3, 1e4, 1.0),
+        "gravity_torque_Nm": (0.0, 1e5, 0.0),
+        "coulomb_friction_Nm": (0.0, 1e5, 0.0),
+        "viscous_Nm_s_rad": (0.0, 1e6, 0.0),
+        "torque_gain": (1e-6, 1e6, 1.0),
+    }
+    log_channels = ("torque",)  # the angle is the only position: nothing to predict of it
+    motor_angle_logged = True
+    moving_inertia_name = "inertia_kg_m2"
+
+    def loop_declared(self, v: dict) -> dict:
+        return {
+            "seat_mass_kg": v["inertia_kg_m2"],
+            "torque_constant": v["torque_gain"],
+            "spring_stiffness_N_m": 0.0,
+            "spring_preload_N": 0.0,
+            "coulomb_friction_Nm": v["coulomb_friction_Nm"],
+            "gravity_m_s2": 0.0,
+            "viscous_Nm_s_rad": v["viscous_Nm_s_rad"],
+            "gear_ratio": v["gear_ratio"],
+            "unbalance_torque_Nm": v["gravity_torque_Nm"],
+        }
+
+
 SCOTT_RUSSELL = ScottRussell()
 KEMPE = Kempe()
 LINEAR_AXIS = LinearAxis()
+ROTARY_AXIS = RotaryAxis()
 MECHANISMS: dict[str, Mechanism] = {
     SCOTT_RUSSELL.name: SCOTT_RUSSELL,
     KEMPE.name: KEMPE,
     LINEAR_AXIS.name: LINEAR_AXIS,
+    ROTARY_AXIS.name: ROTARY_AXIS,
 }
 
 

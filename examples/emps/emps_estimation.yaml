@@ -17,8 +17,5 @@ declared:
   coulomb_friction_N: 0.0
   viscous_N_s_m: 0.0
   force_gain: 1.0
-sensors:
-  # the position quantum seen in qm: 5e-8 m (its smallest step); the loop reads the axis position as a
-  # "motor angle" of 1 m per rad, so the encoder has 2 pi / 5e-8 counts per "revolution"
-  encoder_counts_per_rev: 125663706.1
-  seat_position_resolution_m: 5.0e-8
+# no sensors: block: the loop measures the position quantum (5e-8 m, the smallest step of qm) and
+# the force channel's noise from the log itself

@@ -58,6 +58,7 @@ SENSOR_FIELDS = {
     # name: (min, max)
     "encoder_counts_per_rev": (1.0, 1e9),
     "seat_position_resolution_m": (1e-12, 1e-2),
+    "torque_noise_rms": (0.0, 1e6),
 }
 
 
@@ -82,7 +83,9 @@ class Declared:
     spring_preload_N: float
     coulomb_friction_Nm: float
     gravity_m_s2: float
-    viscous_Nm_s_rad: float = 0.0  # declared viscous friction (linear axes declare it)
+    viscous_Nm_s_rad: float = 0.0  # declared viscous friction (axes declare it)
+    gear_ratio: float = 1.0  # motor turns per output turn (a rotary axis)
+    unbalance_torque_Nm: float = 0.0  # an unbalanced load's torque amplitude (a rotary axis)
 
     def as_dict(self) -> dict[str, Any]:
         return dict(self.__dict__)
@@ -97,9 +100,12 @@ class RigLog:
     declared: Declared
     data: Mapping[str, np.ndarray]
     extra_columns: tuple[str, ...] = field(default=())
-    sensors: Mapping[str, float] = field(default_factory=dict)  # optional sidecar resolutions
+    # the sensors as the data show them (:mod:`.sensors`), a declared figure where they show none
+    sensors: Mapping[str, float] = field(default_factory=dict)
     window_s: tuple[float, float] | None = None  # the time window kept (None: the whole log)
     warnings: tuple[str, ...] = ()  # plausibility warnings (the data may still be right)
+    declared_sensors: Mapping[str, float] = field(default_factory=dict)  # the sidecar's own
+    declared_values: Mapping[str, float] = field(default_factory=dict)  # the sidecar's numbers
 
     @property
     def n(self) -> int:

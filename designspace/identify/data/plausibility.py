@@ -21,6 +21,7 @@ from ...errors import LogError
 from ...models.drive import nut_travel_per_motor_angle_m
 from ...models.mechanisms import get_mechanism
 from .contract import DEFAULT_ENCODER_COUNTS, DEFAULT_POSITION_RESOLUTION_M, RigLog
+from .sensors import compare_sensors, measured_sensors
 
 LOCKED_MAX_TRAVEL_M = 1e-3  # a locked seat moves less (paper 6.5.2: 0.23 mm of lock deflection)
 MIN_SAMPLES = 200  # fewer rows leave nothing to fit once the filter edges are dropped
@@ -87,8 +88,8 @@ def check_log(log) -> list[str]:
             f"{label}: only {len(t)} data rows; identification needs at least {MIN_SAMPLES} "
             "(a few seconds of samples)"
         )
-    force = "force_N" if mech.axis_log else "torque_ref_Nm"
-    angle = "axis_position_m" if mech.axis_log else "motor_angle_rad"
+    force = mech.contract_column("torque_ref_Nm") if mech.axis_log else "torque_ref_Nm"
+    angle = mech.contract_column("motor_angle_rad") if mech.axis_log else "motor_angle_rad"
     if np.ptp(tq) == 0:
         raise LogError(
             f"{label} column {force}: constant ({tq[0]:g}) over the whole log: a dead channel?"
@@ -196,8 +197,16 @@ def model_warnings(ctx) -> list[str]:
 def checked_log(csv_path, meta, declared, data, extra_columns, sensors) -> RigLog:
     """The RigLog of a read sidecar and columns, after the plausibility checks (which raise, or
     leave their warnings on the log)."""
-    from .plausibility import check_log
-
+    label = str(csv_path)
+    seat = None if get_mechanism(declared.mechanism).axis_log else data["seat_position_m"]
+    dt = float(np.median(np.diff(data["time_s"]))) if len(data["time_s"]) > 1 else 1.0
+    measured = (
+        measured_sensors(data["motor_angle_rad"], data["torque_ref_Nm"], seat, dt)
+        if len(data["time_s"]) >= MIN_SAMPLES
+        else {}
+    )
+    # the data's figures are used; a declared figure only where the data show none
+    used = {**dict(sensors), **measured}
     log = RigLog(
         csv_path,
         meta["experiment"],
@@ -206,7 +215,16 @@ def checked_log(csv_path, meta, declared, data, extra_columns, sensors) -> RigLo
         declared,
         data,
         extra_columns,
-        sensors,
+        used,
+        declared_sensors=dict(sensors),
+        declared_values={
+            **{k: v for k, v in declared.as_dict().items() if isinstance(v, float)},
+            **{
+                k: float(v)
+                for k, v in (meta.get("declared") or {}).items()
+                if isinstance(v, (int, float)) and not isinstance(v, bool)
+            },
+        },
     )
-    warnings = check_log(log)
+    warnings = compare_sensors(sensors, measured, label) + check_log(log)
     return replace(log, warnings=tuple(warnings)) if warnings else log

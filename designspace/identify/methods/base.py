@@ -12,13 +12,97 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy import optimize
+from scipy import optimize, stats
 
 from ..model.effects import Effect
+from ..model.nominal import SG_WINDOW
 from ..model.problem import N_BLOCKS, Problem, normal_solve, with_columns
 
-MIN_GAIN = 0.05  # an effect must remove at least 5 % of the held-out squared error
-NOISE_STOP = 1.5  # stop when the held-out RMS error is within 1.5 x the sensor floor
+MIN_GAIN = 0.05  # the convex path's practical minimum: 5 % of the held-out squared error
+NOISE_STOP = 1.5  # the convex path stops when the held-out RMS is within 1.5 x the floor
+# selection by evidence (greedy): the held-out gain, paired segment by segment, must be
+# significant (one-sided Student's t over the segments) and material against the measured sensor
+# floor (an RMS drop the sensors can vouch for)
+EVIDENCE_P = 0.005  # one-sided significance of the paired block test
+WEAK_P = 0.05  # evidence below this p that is not taken is listed as weak, never dropped silently
+MATERIAL_FLOOR_SHARE = 0.25  # the held-out RMS must fall by this share of the sensor floor
+
+
+@dataclass(frozen=True)
+class Evidence:
+    """What the held-out samples say of one model against another: the share of the held-out
+    squared error removed, the paired segment test's t and one-sided p, and the RMS drop [the
+    channel's unit]."""
+
+    gain: float
+    t: float
+    p: float
+    rms_drop: float
+    criterion: float = 0.0  # the held-out information criterion's margin (> 0: significant)
+
+    def significant(self) -> bool:
+        """The paired test, or the information criterion on the held-out error (a gain that a few
+        segments carry, as a presliding loop's, fails the first and passes the second)."""
+        return self.p < EVIDENCE_P or self.criterion > 0
+
+    def taken(self, floor: float) -> bool:
+        """Significant, material against the sensor floor, and a gain."""
+        return (
+            self.gain > 0 and self.significant() and self.rms_drop >= MATERIAL_FLOOR_SHARE * floor
+        )
+
+    def weak(self, floor: float) -> bool:
+        """Some evidence, not enough to be taken."""
+        return not self.taken(floor) and self.gain > 0 and (self.p < WEAK_P or self.criterion > 0)
+
+    def words(self) -> str:
+        return (
+            f"held-out gain {self.gain:.1%}, paired test t = {self.t:.2f} (p = {self.p:.2g}), "
+            f"information criterion margin {self.criterion:.3g}"
+        )
+
+
+EVIDENCE_SEGMENTS = 40  # the paired test's segments of held-out samples (each hundreds long)
+
+
+def _criterion(prob: Problem, base: float, new: float, n_params: int) -> float:
+    """The held-out information criterion's margin: ``n_eff ln(base / new) - k ln(n_eff)``, with
+    ``n_eff`` the valid samples over the smoothing window (the residual's correlation length) and
+    ``k`` the effect's parameter count (> 0: the effect earns its parameters on data it was not
+    fitted on)."""
+    if base <= 0 or new <= 0:
+        return 0.0
+    n_eff = max(prob.n_eval / SG_WINDOW, 2.0)
+    return n_eff * math.log(base / new) - n_params * math.log(n_eff)
+
+
+def evidence(
+    prob: Problem, base_squares: np.ndarray, X, fixed, n_params: int = 1
+) -> tuple[Evidence, np.ndarray]:
+    """The evidence for the model ``(X, fixed)`` against a base whose held-out squared errors
+    are ``base_squares`` (:meth:`Problem.cv_squares`); and the model's own.
+
+    The held-out gain is summed over ``EVIDENCE_SEGMENTS`` contiguous segments of the valid
+    samples (each far longer than the smoothing filter, so nearly independent), and the paired
+    one-sided t-test asks whether its mean over the segments is above zero."""
+    squares = prob.cv_squares(X, fixed)
+    k = min(EVIDENCE_SEGMENTS, len(squares) // 50)
+    base, new = float(base_squares.sum()), float(squares.sum())
+    gain = 1 - new / base if base > 0 else 0.0
+    n = prob.n_eval
+    drop = math.sqrt(base / n) - math.sqrt(new / n)
+    crit = _criterion(prob, base, new, n_params)
+    if k < 3:
+        return Evidence(gain, 0.0, 1.0, drop, crit), squares
+    d = np.array([seg.sum() for seg in np.array_split(base_squares - squares, k)])
+    sd = float(np.std(d, ddof=1))
+    mean = float(np.mean(d))
+    if sd > 0:
+        t = mean / (sd / math.sqrt(k))
+        p = float(stats.t.sf(t, k - 1))
+    else:
+        t, p = (math.inf, 0.0) if mean > 0 else (0.0, 1.0)
+    return Evidence(gain, t, p, drop, crit), squares
 
 
 def best_nl(prob: Problem, effect: Effect, base_X, base_fixed):
@@ -186,20 +270,18 @@ def ambiguities(prob: Problem, accepted, tried) -> dict[str, list[str]]:
 def confounded(prob: Problem, eff: Effect, nl, base_X, base_fixed) -> bool:
     """Whether what the effect explains on these logs could as well be another quantity's doing
     that the library does not model: with its ``confounders`` basis in the model beside the base,
-    the effect no longer passes the acceptance thresholds (``MIN_GAIN`` of the held-out squared
-    error, half the sensor floor in RMS). On a sine the Coulomb level's curvature along the travel
-    is a friction that varies with the speed (the position's square is the speed's, mirrored),
-    and only an excitation that moves at one speed over the whole travel tells them apart."""
+    the effect no longer has the evidence to be taken (:class:`Evidence`). On a sine the Coulomb
+    level's curvature along the travel is a friction that varies with the speed (the position's
+    square is the speed's, mirrored), and only an excitation that moves at one speed over the
+    whole travel tells them apart."""
     if eff.confounders is None:
         return False
     XB = with_columns(base_X, prob.confounders(eff))
-    without = prob.cv_sse(XB, base_fixed)
+    without = prob.cv_squares(XB, base_fixed)
     col = prob.columns(eff, nl)
     X, fixed = (XB, base_fixed + col[:, 0]) if eff.fixed else (with_columns(XB, col), base_fixed)
-    full = prob.cv_sse(X, fixed)
-    gain = 1 - full / without if without > 0 else 0.0
-    drop = math.sqrt(without / prob.n_eval) - math.sqrt(full / prob.n_eval)
-    return gain < MIN_GAIN or drop < 0.5 * prob.floor
+    k = n_params(prob, [(eff, nl)])
+    return not evidence(prob, without, X, fixed, k)[0].taken(prob.floor)
 
 
 def first_unphysical(prob: Problem, accepted) -> int | None:
@@ -279,3 +361,4 @@ class Selection:
     round_gain: dict[str, float] = field(default_factory=dict)
     last_gain: dict[str, float] = field(default_factory=dict)
     last_nl: dict[str, float | None] = field(default_factory=dict)
+    last_evidence: dict[str, Evidence] = field(default_factory=dict)  # in the last round tried

@@ -1,23 +1,22 @@
 """Greedy selection: effects added one at a time by how much of the held-out residual they remove
-(ties to the simpler effect), stopped at the sensor floor, with backfitting of the nonlinear
-parameters after each acceptance and backward elimination at the end."""
+(ties to the simpler effect), each taken only on evidence (a significant paired gain over the
+held-out time blocks, material against the measured sensor floor: :class:`.base.Evidence`), with
+backfitting of the nonlinear parameters after each acceptance and backward elimination at the
+end."""
 
 from __future__ import annotations
-
-import math
 
 import numpy as np
 
 from ..model.effects import Effect
 from ..model.problem import Problem, with_columns
 from .base import (
-    MIN_GAIN,
-    NOISE_STOP,
     Selection,
     applies,
     assemble,
     best_nl,
     confounded,
+    evidence,
     n_params,
     observable,
     train_sse,
@@ -51,17 +50,18 @@ def refit_nonlinear(prob: Problem, accepted, passes: int = 2):
 
 
 def backward_eliminate(prob: Problem, accepted):
-    """Drop, one at a time, any accepted effect whose removal costs less than ``MIN_GAIN`` of
-    held-out error."""
+    """Drop, one at a time, the accepted effect with the least evidence for it beside the others,
+    while that evidence would not be enough to take it (:class:`.base.Evidence`)."""
     accepted = list(accepted)
     while len(accepted) > 1:
-        full = prob.cv_sse(*assemble(prob, accepted))
-        costs = []
+        X, fixed = assemble(prob, accepted)
+        ev = []
         for i in range(len(accepted)):
             rest = accepted[:i] + accepted[i + 1 :]
-            costs.append(prob.cv_sse(*assemble(prob, rest)) / full - 1 if full > 0 else 0.0)
-        i = int(np.argmin(costs))
-        if costs[i] >= MIN_GAIN:
+            k = n_params(prob, [accepted[i]])
+            ev.append(evidence(prob, prob.cv_squares(*assemble(prob, rest)), X, fixed, k)[0])
+        i = min(range(len(ev)), key=lambda j: (ev[j].taken(prob.floor), -ev[j].p, ev[j].gain))
+        if ev[i].taken(prob.floor):
             break
         accepted.pop(i)
     return accepted
@@ -80,14 +80,15 @@ def parsimonious(trials, prob):
 
 def select_greedy(prob: Problem, pool: list[Effect]) -> Selection:
     """Forward selection by held-out gain (ties to the simpler effect, :func:`parsimonious`),
-    stopped at the sensor floor, then backward elimination."""
+    each effect taken on evidence (:class:`.base.Evidence`), then backward elimination."""
     accepted: list[tuple[Effect, float | None]] = []
     base_X, base_fixed = None, np.zeros_like(prob.y)
-    base_sse = prob.cv_sse(base_X, base_fixed)
+    base_squares = prob.cv_squares(base_X, base_fixed)
     first_round: dict[str, float] = {}
     round_gain: dict[str, float] = {}  # held-out gain of each accepted effect when it was added
     last_gain: dict[str, float] = {}  # held-out gain in the last round a candidate was tried
     last_nl: dict[str, float | None] = {}  # its nonlinear parameter then
+    last_evidence: dict = {}  # its evidence then
     while pool:
         trials = []
         for eff in pool:
@@ -108,31 +109,31 @@ def select_greedy(prob: Problem, pool: list[Effect]) -> Selection:
                 if not eff.valid(eff.to_params(coef[-col.shape[1] :], nl, prob.ctxs[0])):
                     first_round.setdefault(eff.name, 0.0)
                     continue  # the best fit is physically implausible: refuse
-            sse = prob.cv_sse(X, fixed)
-            gain = 1 - sse / base_sse if base_sse > 0 else 0.0
-            trials.append((gain, eff, nl, X, fixed))
+            ev, blocks = evidence(prob, base_squares, X, fixed, n_params(prob, [(eff, nl)]))
+            trials.append((ev.gain, eff, nl, X, fixed, ev, blocks))
             last_nl[eff.name] = nl
-            first_round.setdefault(eff.name, gain)
-            last_gain[eff.name] = gain
+            first_round.setdefault(eff.name, ev.gain)
+            last_gain[eff.name] = ev.gain
+            last_evidence[eff.name] = ev
         # the round's choice, unless what it explains could as well be another quantity's doing
+        # or the evidence is not enough
         while trials:
             pick = parsimonious(trials, prob)
-            if not confounded(prob, pick[1], pick[2], base_X, base_fixed):
+            if pick[5].taken(prob.floor) and not confounded(
+                prob, pick[1], pick[2], base_X, base_fixed
+            ):
                 break
             trials = [t for t in trials if t[1] is not pick[1]]
         if not trials:
-            break
-        gain, eff, nl, X, fixed = pick
-        heldout_rms = math.sqrt(base_sse / prob.n_eval)
-        rms_drop = heldout_rms * (1 - math.sqrt(max(0.0, 1 - gain)))
-        if gain < MIN_GAIN or heldout_rms < NOISE_STOP * prob.floor or rms_drop < 0.5 * prob.floor:
-            break  # nothing that generalises, or nothing above the sensors' resolution
+            break  # no candidate with the evidence to be taken
+        gain, eff, nl, X, fixed, ev, blocks = pick
         accepted.append((eff, nl))
         round_gain[eff.name] = gain
         pool = [e for e in pool if e.name != eff.name]
         if len(accepted) > 1 and any(e.nonlinear is not None for e, _ in accepted[:-1]):
             accepted = refit_nonlinear(prob, accepted)
             X, fixed = assemble(prob, accepted)
-        base_X, base_fixed, base_sse = X, fixed, prob.cv_sse(X, fixed)
+            blocks = prob.cv_squares(X, fixed)
+        base_X, base_fixed, base_squares = X, fixed, blocks
     accepted = backward_eliminate(prob, accepted)
-    return Selection(accepted, first_round, round_gain, last_gain, last_nl)
+    return Selection(accepted, first_round, round_gain, last_gain, last_nl, last_evidence)

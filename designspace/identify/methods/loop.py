@@ -27,10 +27,9 @@ from .base import (
 )
 from .convex import select_convex
 from .greedy import select_greedy
-from .residual import structure
+from .residual import remains, structure
 
-LEFT_FLOOR_RATIO = 10.0  # a residual this far above the sensor floor ...
-LEFT_SHARE = 0.25  # ... that keeps this share of the declared model's error is never "explained"
+LEFT_FLOOR_RATIO = 2.0  # a final residual this far above the measured floor is never "explained"
 
 SELECTIONS = {"greedy": select_greedy, "convex": select_convex}
 DEFAULT_SELECTION = "greedy"
@@ -120,27 +119,39 @@ def diagnose_channel(ctxs, channel, names, diag, selection: str = DEFAULT_SELECT
                 ambiguity.get(eff.name, []),
             )
         )
+    weak = []
     for name, g in first_round.items():
-        diag.candidates.append(
-            {
-                "effect": name,
-                "channel": channel,
-                "score": float(g),
-                "last_score": float(last_gain.get(name, g)),
-                "accepted": any(e.name == name for e, _ in accepted),
-            }
-        )
+        ev = sel.last_evidence.get(name)
+        taken = any(e.name == name for e, _ in accepted)
+        row = {
+            "effect": name,
+            "channel": channel,
+            "score": float(g),
+            "last_score": float(last_gain.get(name, g)),
+            "accepted": taken,
+        }
+        if ev is not None:
+            row.update(evidence_t=ev.t, evidence_p=ev.p, weak_evidence=ev.weak(prob.floor))
+            if not taken and ev.weak(prob.floor):
+                weak.append(f"{name} ({ev.words()})")
+        diag.candidates.append(row)
     diag.after[key] = rms(resid[prob.mask])
+    diag.floor[key] = prob.floor
     left = diag.after[key] or 0.0
-    if left > LEFT_FLOOR_RATIO * prob.floor and left > LEFT_SHARE * (diag.before[key] or 0.0):
-        nuisance_notes.append(
-            f"the model leaves {left / diag.before[key]:.0%} of the declared model's "
-            f"{channel_word} error, {left / prob.floor:.0f} times the sensor floor"
-        )
     diag.residuals_after[channel] = (prob, resid)
-    note = "; ".join(
-        nuisance_notes + ([n] if (n := structure(prob, resid, channel, channel_word)) else [])
-    )
+    found = structure(prob, resid, channel, channel_word)
+    if left > LEFT_FLOOR_RATIO * prob.floor:
+        what = found or remains(prob, resid, channel_word)
+        nuisance_notes.append(
+            f"the model leaves a {channel_word} residual of {left:.3g} {unit}, "
+            f"{left / prob.floor:.1f} times the floor the sensors set ({prob.floor:.3g} {unit}, "
+            f"measured from the log)" + (f": {what}" if what else "")
+        )
+        found = ""
+    # listed with their evidence, never dropped silently (they do not make the residual
+    # unexplained: the floor decides that)
+    diag.weak_evidence.extend(f"{channel_word}: {w}" for w in weak)
+    note = "; ".join(nuisance_notes + ([found] if found else []))
     if note:
         diag.unexplained = True
         diag.residual_note = (diag.residual_note + "; " if diag.residual_note else "") + note

@@ -51,6 +51,44 @@ DEPENDENCE_BASES = {
 }
 
 
+def dependence_gains(prob: Problem, resid: np.ndarray) -> dict[str, float]:
+    """The held-out share of the residual that a smooth function of time, of position and of
+    speed removes (:data:`DEPENDENCE_BASES`), each on its own [share, no unit]."""
+    m = prob.mask
+    fixed = prob.y - resid  # so that the target of the CV is the residual itself
+    ones = np.ones((len(resid), 1))
+    base = prob.cv_sse(ones, fixed)
+    out = {}
+    for name, (fn, _) in DEPENDENCE_BASES.items():
+        X = prob.smoothed(fn)
+        X = X[:, np.std(X[m], axis=0) > 0]
+        if X.shape[1] == 0 or base <= 0:
+            continue
+        out[name] = max(0.0, 1 - prob.cv_sse(np.column_stack([ones, X]), fixed) / base)
+    return out
+
+
+def remains(prob: Problem, resid: np.ndarray, word: str) -> str:
+    """What a residual that no effect explained still holds, in words: its dominant frequency and
+    how much of it a smooth function of speed, position or time removes on held-out blocks."""
+    if prob.mask.sum() < 200:
+        return ""
+    c, seg = prob.ctxs[0], resid[: len(prob.ctxs[0].t)][prob.mask[: len(prob.ctxs[0].t)]]
+    parts = []
+    if len(seg) >= 256:
+        f, P = signal.welch(seg - seg.mean(), fs=1 / c.dt, nperseg=min(4096, len(seg)))
+        parts.append(f"its spectrum peaks at {f[int(np.argmax(P[1:])) + 1]:.3g} Hz")
+    gains = dependence_gains(prob, resid)
+    if gains:
+        parts.append(
+            "a smooth function removes "
+            + ", ".join(
+                f"{g:.0%} of it in {n}" for n, g in sorted(gains.items(), key=lambda t: -t[1])
+            )
+        )
+    return "; ".join(parts) + ("; no effect of the library explains it" if parts else "")
+
+
 def dependence(prob: Problem, resid: np.ndarray, channel: str) -> list[str]:
     """Held-out test of what the residual still depends on (time, position, speed): a smooth basis
     in that quantity that removes at least ``STRUCTURE_GAIN`` of the held-out squared residual, by

@@ -55,12 +55,12 @@ def _inertia_params(p, nl, c):
     d = c.log.declared
     if c.mechanism.axis_log:
         # a bare axis: the "motor" is the axis itself, the extra inertia is moving mass [kg]
-        return {"inertia_extra_kg_m2": p[0], "moving_mass_kg": d.seat_mass_kg + p[0]}
+        return {"inertia_extra_kg_m2": p[0], c.mechanism.moving_inertia_name: d.seat_mass_kg + p[0]}
     return {"inertia_extra_kg_m2": p[0], "drive_inertia_kg_m2": d.drive_inertia_kg_m2 + p[0]}
 
 
 def _inertia_valid(q):
-    return q.get("drive_inertia_kg_m2", q.get("moving_mass_kg", 0.0)) > 0
+    return min(v for k, v in q.items() if k != "inertia_extra_kg_m2") > 0
 
 
 def _payload_columns(c, nl):

@@ -17,7 +17,6 @@ from .effects import (
     log_uniform,
     not_below_declared,
     nut_travel,
-    on_seat_rig,
     positive,
     register_effect,
     stack,
@@ -440,7 +439,7 @@ register_effect(
             {"frequency_Hz": 0.1, "duration_s": 20.0},
             (("amplitude_Nm", 0.04, 0.10), ("periods_per_rev", 8, 0.0)),
         ),
-        applies_to=on_seat_rig,
+        applies_to=lambda m: m.motor_angle_logged,  # a motor's angle (a seat rig, a rotor)
         stress=StressDraw(
             seat=lambda rng: {
                 "amplitude_Nm": log_uniform(rng, 0.025, 0.06),

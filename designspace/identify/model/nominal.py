@@ -4,8 +4,8 @@ The torque reference is predicted by inverse dynamics of the declared mechanism 
 from the mechanism object, with its velocity terms; position-dependent reflected inertia; gravity;
 declared springs and Coulomb friction; torque constant), the seat position from the motor angle.
 Every prediction and measured signal passes one identical smoothing filter, so linear model terms
-match whatever the filter does. Sensor resolutions come from the sidecar's ``sensors`` where it
-gives them.
+match whatever the filter does. Sensor resolutions and noise are those the data show
+(:mod:`..data.sensors`).
 """
 
 from __future__ import annotations
@@ -77,6 +77,7 @@ class Context:
         DEFAULT_POSITION_RESOLUTION_M  # seat-position (linear encoder) resolution [m]
     )
     tau_meas_raw: np.ndarray | None = None  # logged reference, aligned with the hold (unsmoothed)
+    torque_noise_rms: float = 0.0  # the torque channel's white noise the data show [its unit]
 
     @property
     def r_tau(self):
@@ -142,6 +143,7 @@ def nominal_context(log: RigLog, lever_length_m: float | None = None) -> Context
         + f_seat * dydth
         + d.coulomb_friction_Nm * sgn
         + (d.viscous_Nm_s_rad * w if d.viscous_Nm_s_rad else 0.0)
+        + (d.unbalance_torque_Nm * np.sin(th / d.gear_ratio) if d.unbalance_torque_Nm else 0.0)
     )
     tau_pred_raw = tau_need / d.torque_constant
     locked = log.experiment == "locked"
@@ -169,12 +171,13 @@ def nominal_context(log: RigLog, lever_length_m: float | None = None) -> Context
         tau_pred_raw,
         nut_force,
         sgn,
-        ("position",) if locked else ("torque", "position"),
+        ("position",) if locked else tuple(mech.log_channels),
         dt,
         L,
         counts,
         resolution,
         tq_aligned,
+        float(log.sensors.get("torque_noise_rms", 0.0)),
     )
 
 
@@ -210,9 +213,10 @@ def valid_mask(c: Context, channel: str = "position"):
 
 
 def noise_floor(c: Context, channel: str) -> float:
-    """Residual RMS that sensor resolution alone leaves after the filters: encoder quantisation
-    through the acceleration filter times the reflected inertia (torque), or linear-encoder
-    quantisation (position)."""
+    """Residual RMS that the sensors alone leave after the filters, from what the data show of
+    them (:mod:`..data.sensors`): encoder quantisation through the acceleration filter times the
+    reflected inertia, and the torque channel's own noise through the smoothing (torque), or
+    linear-encoder quantisation (position)."""
     if channel == "position":
         return (
             c.position_resolution_m
@@ -230,4 +234,7 @@ def noise_floor(c: Context, channel: str) -> float:
         np.array([1.0, -2.0, 1.0]) / c.dt**2, signal.savgol_coeffs(SG_WINDOW, SG_ORDER)
     )
     q = 2 * math.pi / c.encoder_counts
-    return j_eff * q / math.sqrt(12) * float(np.linalg.norm(h2)) / d.torque_constant
+    quantised = j_eff * q / math.sqrt(12) * float(np.linalg.norm(h2)) / d.torque_constant
+    # and the torque channel's own white noise through the smoothing filter
+    own = c.torque_noise_rms * float(np.linalg.norm(signal.savgol_coeffs(SG_WINDOW, SG_ORDER)))
+    return math.hypot(quantised, own)

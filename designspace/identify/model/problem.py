@@ -120,6 +120,13 @@ class Problem:
             out += np.bincount(self.block[te], weights=r**2, minlength=N_BLOCKS)
         return out
 
+    def cv_squares(self, X, fixed) -> np.ndarray:
+        """Each valid sample's held-out squared error (of :meth:`cv_sse`), in sample order."""
+        out = np.zeros(len(self.y))
+        for te, r in self._heldout(X, fixed):
+            out[te] = r**2
+        return out[self.mask]
+
     def fit(self, X, fixed):
         return self.solve(X, self.y - fixed, self.mask)
 

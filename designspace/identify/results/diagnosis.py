@@ -36,6 +36,8 @@ class Diagnosis:
     residuals_after: dict = field(default_factory=dict)
     warnings: list[str] = field(default_factory=list)  # plausibility warnings on the logs
     selection: str = "greedy"  # the selection method (:data:`SELECTIONS`)
+    floor: dict = field(default_factory=dict)  # each channel's measured sensor floor (RMS key)
+    weak_evidence: list[str] = field(default_factory=list)  # candidates not taken, with evidence
 
 
 def clean(d: Mapping[str, Any]) -> dict:

@@ -45,15 +45,19 @@ def contract_json(diag: Diagnosis) -> dict:
         ``log``, ``experiment``, ``channels``, ``before``/``after`` RMS errors (torque [N m] or a
         linear axis's force [N], position [m]), ``effects_added`` (parameters and uncertainties
         under the mechanism's contract names, SI), ``candidates``, ``unexplained_residual``,
-        ``residual_note``, ``warnings`` and ``selection``.
+        ``residual_note``, ``warnings`` and ``selection``; beyond the contract, ``noise_floor``
+        (each channel's floor as the sensors set it, measured from the log), ``sensors``
+        (measured and declared), ``weak_evidence`` (candidates not taken, with their evidence)
+        and ``priors_corrected`` (declared quantities the data replace).
     """
     logs = [c.log for c in diag.contexts]
     chan, keys, params = contract_names(diag.contexts[0].mechanism)
     channels = sorted(
         {ch for c in diag.contexts for ch in c.channels}, key=["torque", "position"].index
     )
-    before = {keys.get(k, k): v for k, v in diag.before.items()}
-    after = {keys.get(k, k): v for k, v in diag.after.items()}
+    # only the channels the log has (a rotary axis has no position channel)
+    before = {keys.get(k, k): v for k, v in diag.before.items() if v is not None}
+    after = {keys.get(k, k): v for k, v in diag.after.items() if v is not None}
     return {
         "log": logs[0].csv_path.name if len(logs) == 1 else [lg.csv_path.name for lg in logs],
         "experiment": logs[0].experiment if len(logs) == 1 else [lg.experiment for lg in logs],
@@ -76,4 +80,30 @@ def contract_json(diag: Diagnosis) -> dict:
         "residual_note": diag.residual_note,
         "warnings": list(diag.warnings),
         "selection": diag.selection,
+        "noise_floor": {keys.get(k, k): v for k, v in diag.floor.items()},
+        "sensors": {"measured": dict(logs[0].sensors), "declared": dict(logs[0].declared_sensors)},
+        "weak_evidence": list(diag.weak_evidence),
+        "priors_corrected": priors_corrected(diag, params),
     }
+
+
+def priors_corrected(diag: Diagnosis, params) -> list[dict]:
+    """The declared quantities (a mass, an inertia, a gain) that an added effect's fit replaces:
+    each with the value the sidecar declared, the value the data give, and the evidence."""
+    log = diag.contexts[0].log
+    out = []
+    for e in diag.effects_added:
+        for name, value in params(e.params).items():
+            declared = log.declared_values.get(name)
+            if declared is None or not isinstance(value, (int, float)):
+                continue
+            out.append(
+                {
+                    "prior": name,
+                    "declared": float(declared),
+                    "identified": float(value),
+                    "effect": e.effect,
+                    "evidence": e.evidence,
+                }
+            )
+    return out

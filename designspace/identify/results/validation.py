@@ -206,7 +206,9 @@ def validate_log(log: RigLog, model: dict[str, Any], where: str = "model") -> di
     ctx = nominal_context(log)
     _, rms_key, _ = contract_names(ctx.mechanism)
     pred_name = ctx.mechanism.prediction_names
-    measured = {"seat_position_pred_m": np.asarray(log.data["seat_position_m"], float)}
+    measured = {}
+    if "position" in ctx.channels:
+        measured["seat_position_pred_m"] = np.asarray(log.data["seat_position_m"], float)
     if "torque" in ctx.channels:
         measured["torque_ref_pred_Nm"] = np.asarray(ctx.tau_meas_raw, float)
     keys = {
@@ -225,12 +227,12 @@ def validate_log(log: RigLog, model: dict[str, Any], where: str = "model") -> di
             out[keys[k]] = float(np.linalg.norm(m - f(pred[k])) / max(np.linalg.norm(m), 1e-300))
         return out
 
-    order = [keys["torque_ref_pred_Nm"], "position_rms_m"]
+    order = [keys[k] for k in ("torque_ref_pred_Nm", "seat_position_pred_m") if k in measured]
     before, after = rms(before_p), rms(after_p)
     window = None if log.window_s is None else [float(v) for v in log.window_s]
     renamed = {
-        "torque_ref_pred_Nm": pred_name["torque"],
-        "seat_position_pred_m": pred_name["position"],
+        "torque_ref_pred_Nm": pred_name.get("torque"),
+        "seat_position_pred_m": pred_name.get("position"),
     }
     return {
         "log": log.csv_path.name,
@@ -249,6 +251,6 @@ def validate_log(log: RigLog, model: dict[str, Any], where: str = "model") -> di
         "warnings": list(log.warnings) + model_warnings(ctx),
         "predictions": {
             "time_s": np.asarray(log.data["time_s"], float),
-            **{renamed[k]: v for k, v in after_p.items()},
+            **{renamed[k]: v for k, v in after_p.items() if k in measured},
         },
     }

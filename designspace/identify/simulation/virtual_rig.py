@@ -29,7 +29,7 @@ import numpy as np
 
 from ...constants import GRAVITY_M_S2
 from ...errors import ParameterError
-from ...models.mechanisms import LINEAR_AXIS, SCOTT_RUSSELL, get_mechanism
+from ...models.mechanisms import LINEAR_AXIS, ROTARY_AXIS, SCOTT_RUSSELL, get_mechanism
 from ..data.axis import axis_declared
 from ..data.contract import DEFAULT_ENCODER_COUNTS as ENCODER_COUNTS
 from ..data.contract import DEFAULT_POSITION_RESOLUTION_M as LINEAR_RESOLUTION_M
@@ -72,12 +72,18 @@ DISTURBANCES = {
 
 
 def rig_drive(declared: Mapping[str, Any]) -> dict[str, Any]:
-    """The declared rig as the simulation runs it: a seat rig as it is, a linear axis as the
-    loop's ratio-1 drive (1 m of travel per rad, its moving mass as the seat mass, its force gain
-    as the torque constant)."""
+    """The declared rig as the simulation runs it: a seat rig as it is, an axis as the loop's
+    ratio-1 drive (1 m or 1 rad of travel per rad, its moving mass or inertia as the seat mass, its
+    force or torque gain as the torque constant)."""
     if get_mechanism(declared["mechanism"]).axis_log:
         mech = declared["mechanism"]
-        return axis_declared(declared, mech, "the axis to simulate").as_dict()
+        drive = axis_declared(declared, mech, "the axis to simulate").as_dict()
+        if drive.pop("unbalance_torque_Nm", 0.0) or drive.pop("gear_ratio", 1.0) != 1.0:
+            raise ParameterError(
+                "the virtual rig simulates a balanced direct drive: gravity_torque_Nm 0 and "
+                "gear_ratio 1"
+            )
+        return drive
     return dict(declared)
 
 
@@ -335,6 +341,8 @@ LINEAR_AXIS_RIG = {
     "viscous_N_s_m": 0.0,
     "force_gain": 1.0,
 }
+# a direct-drive rotor with a load (a servo test bench of that size): 0.01 kg m^2, a 17-bit encoder
+ROTARY_AXIS_RIG = {"mechanism": ROTARY_AXIS.name, "inertia_kg_m2": 0.01}
 AXIS_POSITION_QUANTUM_M = 5e-8
 # what the axis's drive and experiments look like (forces in N, positions in m, speeds in m/s)
 AXIS_OPTIONS = {
@@ -344,36 +352,41 @@ AXIS_OPTIONS = {
     "amplitude_rad": 0.10,  # sine amplitude: 0.1 m
     "speed_rad_s": 0.2,  # speed steps: 0.2 m/s
 }
+ROTARY_OPTIONS = {
+    "encoder_counts": float(2**17),
+    "torque_max_Nm": 20.0,
+    "default_sigma0_Nm_rad": 2.0e4,
+    "amplitude_rad": 6.0,  # sine amplitude: about one turn
+    "speed_rad_s": 30.0,  # speed steps
+}
+AXIS_RUNS = {LINEAR_AXIS.name: AXIS_OPTIONS, ROTARY_AXIS.name: ROTARY_OPTIONS}
 
 
 def _write_axis_experiment(path, axis, effects, experiment, description, **kw) -> Path:
-    """A linear-axis log: time, axis position, force and the position reference, with the
-    axis's sidecar (declared moving mass, friction, force gain; the position quantum)."""
-    opts = {**AXIS_OPTIONS, **kw}
-    # the axis as the loop reads it: a ratio-1 drive, 1 m of travel per rad, the moving mass as
-    # the seat mass and the force gain as the torque constant
+    """An axis log: its mechanism's contract columns (a linear axis's time, position, force and
+    position reference; a rotary axis's time, angle, torque and angle reference) and the sidecar
+    as a user writes it: the declared quantities and no ``sensors:`` block (the loop measures
+    them)."""
+    mech = get_mechanism(axis["mechanism"])
+    opts = {**AXIS_RUNS[mech.name], **kw}
+    # the axis as the loop reads it: a ratio-1 drive (1 m or 1 rad of travel per rad)
     drive = rig_drive(axis)
     data = simulate_experiment(drive, effects, experiment=experiment, **opts)
     cols = {
-        "time_s": data["time_s"],
-        "axis_position_m": data["motor_angle_rad"],
-        "force_N": data["torque_ref_Nm"],
-        "axis_position_ref_m": data["angle_ref_rad"],
+        name: data[col]
+        for name, (col, _) in mech.log_columns.items()
+        if col in data and col != "motor_speed_rad_s"
     }
     excitation = {"kind": "none"}
     if experiment in ("slow_sine", "free"):
         kind = opts.get("waveform", "sine")
         excitation = {"kind": kind, "base_frequency_Hz": opts.get("frequency_Hz", 0.05)}
     elif experiment == "speed_step":
-        excitation = {"kind": "step", "speed_m_s": opts["speed_rad_s"]}
+        excitation = {"kind": "step", "speed": opts["speed_rad_s"]}
     sidecar = {
         "experiment": experiment,
-        "description": description or f"virtual rig, linear axis: {experiment}",
+        "description": description or f"virtual rig, {mech.label}: {experiment}",
         "excitation": excitation,
         "declared": dict(axis),
-        "sensors": {
-            "encoder_counts_per_rev": float(opts["encoder_counts"]),
-            "seat_position_resolution_m": AXIS_POSITION_QUANTUM_M,
-        },
     }
     return write_log(path, cols, sidecar)
