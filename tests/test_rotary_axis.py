@@ -34,7 +34,7 @@ def _speed_profile(t):
     return sign * top * shape
 
 
-def _simulate(seed, duration_s=12.0, dt=1e-3, sub=10):
+def _simulate(seed, duration_s=12.0, dt=1e-3, sub=10, extra=None):
     """An independent servo simulation: a PI speed loop on a rigid rotor with viscous and
     smoothed Coulomb friction and a torque offset; the angle quantised by the encoder, the logged
     current noisy."""
@@ -57,13 +57,15 @@ def _simulate(seed, duration_s=12.0, dt=1e-3, sub=10):
         amps[i] = tau / KT + 0.002 * rng.standard_normal()
         for _ in range(sub):
             fr = TRUE["Fv"] * w + TRUE["Fc"] * math.tanh(w / 0.05) + TRUE["offset"]
+            if extra is not None:
+                fr += extra(t[i], th, w)
             w += (tau - fr) / TRUE["J"] * (dt / sub)
             th += w * (dt / sub)
     return t, counts, amps
 
 
-def _write(path, seed):
-    t, counts, amps = _simulate(seed)
+def _write(path, seed, extra=None):
+    t, counts, amps = _simulate(seed, extra=extra)
     rows = ["stamp,enc,iq"] + [f"{a:.6f},{int(b)},{c:.6f}" for a, b, c in zip(t, counts, amps)]
     path.write_text("\n".join(rows) + "\n")
     side = {
@@ -140,3 +142,48 @@ def test_fitted_on_one_run_it_predicts_the_repeats_as_well_as_a_plain_fit(runs, 
         # measured: the loop 1.6 %, the plain fit 0.65 % (issue 17 asks for at or below the plain
         # fit; not met yet: the loop's model differs at reversals and standstill)
         assert _rel(tau, loop) <= 3.0 * _rel(tau, plain), (_rel(tau, loop), _rel(tau, plain))
+
+
+def _never_silent(js):
+    """The final residual is within twice the measured floor, or the report says it is not."""
+    floor, left = js["noise_floor"]["torque_rms_Nm"], js["after"]["torque_rms_Nm"]
+    explained = js["effects_added"] and left <= 0.1 * js["before"]["torque_rms_Nm"]
+    if left > 2 * floor and not explained:
+        assert js["unexplained_residual"] is True and "times the floor" in js["residual_note"]
+    return left / floor
+
+
+def test_an_effect_outside_the_library_is_never_silent(tmp_path, capsys):
+    """A load torque that beats at 7.3 Hz in time (no effect of the library has it)."""
+    log = _write(
+        tmp_path / "beat.csv", 5, extra=lambda t, th, w: 0.05 * math.sin(2 * math.pi * 7.3 * t)
+    )
+    assert main(["identify", str(log), "--json"]) == 0
+    js = json.loads(capsys.readouterr().out)
+    assert _never_silent(js) > 2  # the beat is far above the floor ...
+    assert js["unexplained_residual"] is True  # ... and said to be unexplained
+
+
+def test_emps_with_a_wrong_declared_mass_is_corrected_or_flagged(tmp_path, capsys):
+    """EMPS declared at 150 kg (the truth is about 95 kg): the prior is corrected, with its
+    evidence, and the report is never silent about what is left."""
+    import shutil
+    from pathlib import Path
+
+    src = Path(__file__).resolve().parent.parent / "examples" / "emps" / "emps_estimation.csv"
+    if not src.exists():
+        pytest.skip("no EMPS log")
+    csv = tmp_path / "e.csv"
+    shutil.copy(src, csv)
+    meta = yaml.safe_load(src.with_suffix(".yaml").read_text())
+    meta["declared"]["moving_mass_kg"] = 150.0
+    csv.with_suffix(".yaml").write_text(yaml.safe_dump(meta))
+    assert main(["identify", str(csv), "--json"]) == 0
+    js = json.loads(capsys.readouterr().out)
+    fixed = {p["prior"]: p for p in js["priors_corrected"]}
+    assert fixed["moving_mass_kg"]["declared"] == 150.0
+    assert fixed["moving_mass_kg"]["identified"] == pytest.approx(95.0, rel=0.03)
+    floor, left = js["noise_floor"]["force_rms_N"], js["after"]["force_rms_N"]
+    before = js["before"]["force_rms_N"]
+    # within twice the floor, or explained by the effects added (all but a tenth), or flagged
+    assert left <= 2 * floor or left <= 0.1 * before or js["unexplained_residual"] is True

@@ -29,7 +29,8 @@ from .convex import select_convex
 from .greedy import select_greedy
 from .residual import remains, structure
 
-LEFT_FLOOR_RATIO = 2.0  # a final residual this far above the measured floor is never "explained"
+LEFT_FLOOR_RATIO = 2.0  # a final residual this far above the measured floor ...
+LEFT_SHARE = 0.1  # ... is "explained" only where added effects took all but this share of it
 
 SELECTIONS = {"greedy": select_greedy, "convex": select_convex}
 DEFAULT_SELECTION = "greedy"
@@ -45,9 +46,7 @@ def diagnose_channel(ctxs, channel, names, diag, selection: str = DEFAULT_SELECT
     channel_word = mech.channel_names.get(channel, (channel,))[0]
     pool = [EFFECTS[n] for n in names if EFFECTS[n].channel == channel and EFFECTS[n].applies(mech)]
     sel = SELECTIONS[selection](prob, pool)
-    first_round, round_gain, last_gain, last_nl = (
-        sel.first_round,
-        sel.round_gain,
+    first_round, round_gain, last_gain, last_nl = (sel.first_round, sel.round_gain) + (
         sel.last_gain,
         sel.last_nl,
     )
@@ -78,7 +77,7 @@ def diagnose_channel(ctxs, channel, names, diag, selection: str = DEFAULT_SELECT
     sse_chain = prob.cv_sse(None, np.zeros_like(prob.y))
     X_so_far, fixed_so_far = None, np.zeros_like(prob.y)
     nuisance_notes: list[str] = []
-    unit = "N" if channel_word == "force" else "N m"
+    unit = "m" if channel == "position" else "N" if channel_word == "force" else "N m"
     for (eff, nl), (lo, w) in zip(accepted, spans):
         params = params_of(eff, nl, coef, lo, w)
 
@@ -140,7 +139,8 @@ def diagnose_channel(ctxs, channel, names, diag, selection: str = DEFAULT_SELECT
     left = diag.after[key] or 0.0
     diag.residuals_after[channel] = (prob, resid)
     found = structure(prob, resid, channel, channel_word)
-    if left > LEFT_FLOOR_RATIO * prob.floor:
+    explained = bool(accepted) and left <= LEFT_SHARE * (diag.before[key] or 0.0)
+    if left > LEFT_FLOOR_RATIO * prob.floor and not explained:
         what = found or remains(prob, resid, channel_word)
         nuisance_notes.append(
             f"the model leaves a {channel_word} residual of {left:.3g} {unit}, "

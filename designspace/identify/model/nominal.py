@@ -218,11 +218,9 @@ def noise_floor(c: Context, channel: str) -> float:
     reflected inertia, and the torque channel's own noise through the smoothing (torque), or
     linear-encoder quantisation (position)."""
     if channel == "position":
-        return (
-            c.position_resolution_m
-            / math.sqrt(12)
-            * float(np.linalg.norm(signal.savgol_coeffs(SG_WINDOW, SG_ORDER)))
-        )
+        # the quantisation error of a slow motion stays on one level for many samples: the
+        # smoothing does not average it down, so the floor is the quantum's own RMS
+        return c.position_resolution_m / math.sqrt(12)
     d = c.log.declared
     k = c.nut_travel_m_per_rad
     j_eff = (
