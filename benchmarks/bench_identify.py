@@ -1,9 +1,9 @@
 """End-to-end identification of a 40 s log at 2 kHz (80 000 rows): read CSV + sidecar, predict,
 diagnose. The scenario is data: ``benchmarks/identify_scenario.yaml``.
 
-Run with ``python benchmarks/bench_identify.py``; prints the first run of the process, the best
-warm run and, apart, the package's import time (numpy, scipy, pandas and the package itself). The
-log has Coulomb and viscous friction added on a 0.1 Hz slow sine.
+Run with ``python benchmarks/bench_identify.py``; prints the first run of the process, the warm
+runs' minimum and median and, apart, the package's import time (numpy, scipy, pandas and the
+package itself). The log has Coulomb and viscous friction added on a 0.1 Hz slow sine.
 """
 
 from __future__ import annotations
@@ -34,15 +34,17 @@ def main() -> None:
             **sc["options"],
         )
         times = []
-        for _ in range(4):
+        for _ in range(6):
             t0 = time.perf_counter()
             log = read_log(path)
             js = contract_json(identify_logs([log]))
             times.append(time.perf_counter() - t0)
         assert log.n == 80000 and {e["effect"] for e in js["effects_added"]} == set(sc["effects"])
+        warm = sorted(times[1:])
         print(
-            f"{log.n} rows: first run {times[0]:.2f} s, warm best {min(times[1:]):.2f} s "
-            f"(package import {IMPORT_S:.2f} s not included)"
+            f"{log.n} rows: first run {times[0]:.2f} s, warm min {warm[0]:.2f} s, median "
+            f"{warm[len(warm) // 2]:.2f} s of {len(warm)} (package import {IMPORT_S:.2f} s not "
+            "included)"
         )
 
 

@@ -47,8 +47,11 @@ def test_white_torque_noise_is_measured_apart_from_the_motion(tmp_path):
             torque_noise_Nm=noise,
             seed=3,
         )
-        d = read_log(p).data
-        found[noise] = incoherent_noise_rms(d["torque_ref_Nm"], d["motor_angle_rad"], 5e-4, 100.0)
+        log = read_log(p)
+        d = log.data
+        found[noise] = incoherent_noise_rms(
+            d["torque_ref_Nm"], d["motor_angle_rad"], log.dt_s, 100.0
+        )
     assert found[0.02] == pytest.approx(0.02, rel=0.2)
     assert found[0.0] < 0.1 * 0.02
 

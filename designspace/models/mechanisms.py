@@ -62,9 +62,20 @@ class Mechanism:
     template: str | None = None
     # the identification's channels for this mechanism's logs (a locked test keeps the position)
     log_channels: tuple = ("torque", "position")
+    # an axis's own log contract: contract column -> (the loop's column, required); empty: the
+    # seat rig's contract, whose names are the loop's
+    log_columns: dict = {}
     motor_angle_logged: bool = True  # the log's angle is a motor's (an effect periodic in it)
 
     # -- what the rest of the product asks of a mechanism
+    def contract_column(self, loop_column: str) -> str:
+        """The contract's name of one of the loop's columns for this mechanism's logs (a seat
+        rig's log has the loop's own names; an axis declares its own in ``log_columns``)."""
+        for name, (col, _) in self.log_columns.items():
+            if col == loop_column:
+                return name
+        return loop_column
+
     def lever_length_min_m(self, seat_height_high_m):
         """The shortest valid lever for a highest seat height [m] (numbers, arrays, CasADi)."""
         return self.lever_margin * seat_height_high_m
@@ -363,13 +374,6 @@ class LinearAxis(Kempe):
             "gravity_m_s2": v["gravity_along_axis_m_s2"],
             "viscous_Nm_s_rad": v["viscous_N_s_m"],
         }
-
-    def contract_column(self, loop_column: str) -> str:
-        """The contract's name of one of the loop's columns, for this kind of log."""
-        for name, (col, _) in self.log_columns.items():
-            if col == loop_column:
-                return name
-        return loop_column
 
     def motor_angle_travel_rad(self, lever_length_m, central_height_m, lead_m):
         return -math.inf, math.inf

@@ -88,8 +88,7 @@ def check_log(log) -> list[str]:
             f"{label}: only {len(t)} data rows; identification needs at least {MIN_SAMPLES} "
             "(a few seconds of samples)"
         )
-    force = mech.contract_column("torque_ref_Nm") if mech.axis_log else "torque_ref_Nm"
-    angle = mech.contract_column("motor_angle_rad") if mech.axis_log else "motor_angle_rad"
+    force, angle = mech.contract_column("torque_ref_Nm"), mech.contract_column("motor_angle_rad")
     if np.ptp(tq) == 0:
         raise LogError(
             f"{label} column {force}: constant ({tq[0]:g}) over the whole log: a dead channel?"
@@ -195,18 +194,9 @@ def model_warnings(ctx) -> list[str]:
 
 
 def checked_log(csv_path, meta, declared, data, extra_columns, sensors) -> RigLog:
-    """The RigLog of a read sidecar and columns, after the plausibility checks (which raise, or
-    leave their warnings on the log)."""
-    label = str(csv_path)
-    seat = None if get_mechanism(declared.mechanism).axis_log else data["seat_position_m"]
-    dt = float(np.median(np.diff(data["time_s"]))) if len(data["time_s"]) > 1 else 1.0
-    measured = (
-        measured_sensors(data["motor_angle_rad"], data["torque_ref_Nm"], seat, dt)
-        if len(data["time_s"]) >= MIN_SAMPLES
-        else {}
-    )
-    # the data's figures are used; a declared figure only where the data show none
-    used = {**dict(sensors), **measured}
+    """The RigLog of a read sidecar and columns, with the sensors the data show
+    (:mod:`.sensors`: the data's figures are used, a declared figure only where the data show
+    none), after the plausibility checks (which raise, or leave their warnings on the log)."""
     log = RigLog(
         csv_path,
         meta["experiment"],
@@ -215,7 +205,7 @@ def checked_log(csv_path, meta, declared, data, extra_columns, sensors) -> RigLo
         declared,
         data,
         extra_columns,
-        used,
+        dict(sensors),
         declared_sensors=dict(sensors),
         declared_values={
             **{k: v for k, v in declared.as_dict().items() if isinstance(v, float)},
@@ -226,5 +216,11 @@ def checked_log(csv_path, meta, declared, data, extra_columns, sensors) -> RigLo
             },
         },
     )
-    warnings = compare_sensors(sensors, measured, label) + check_log(log)
+    measured = {}
+    if log.n >= MIN_SAMPLES:
+        # an axis's position is its angle: only a seat rig has a second encoder to measure
+        seat = None if get_mechanism(declared.mechanism).axis_log else data["seat_position_m"]
+        measured = measured_sensors(data["motor_angle_rad"], data["torque_ref_Nm"], seat, log.dt_s)
+    log = replace(log, sensors={**dict(sensors), **measured})
+    warnings = compare_sensors(sensors, measured, str(csv_path)) + check_log(log)
     return replace(log, warnings=tuple(warnings)) if warnings else log

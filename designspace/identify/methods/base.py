@@ -23,7 +23,7 @@ NOISE_STOP = 1.5  # the convex path stops when the held-out RMS is within 1.5 x 
 # selection by evidence (greedy): the held-out gain, paired segment by segment, must be
 # significant (one-sided Student's t over the segments) and material against the measured sensor
 # floor (an RMS drop the sensors can vouch for)
-EVIDENCE_P = 0.005  # one-sided significance of the paired block test
+EVIDENCE_P = 0.005  # one-sided significance of the paired segment test
 WEAK_P = 0.05  # evidence below this p that is not taken is listed as weak, never dropped silently
 MATERIAL_FLOOR_SHARE = 0.25  # the held-out RMS must fall by this share of the sensor floor
 

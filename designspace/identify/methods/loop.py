@@ -46,10 +46,8 @@ def diagnose_channel(ctxs, channel, names, diag, selection: str = DEFAULT_SELECT
     channel_word = mech.channel_names.get(channel, (channel,))[0]
     pool = [EFFECTS[n] for n in names if EFFECTS[n].channel == channel and EFFECTS[n].applies(mech)]
     sel = SELECTIONS[selection](prob, pool)
-    first_round, round_gain, last_gain, last_nl = (sel.first_round, sel.round_gain) + (
-        sel.last_gain,
-        sel.last_nl,
-    )
+    first_round, round_gain = sel.first_round, sel.round_gain
+    last_gain, last_nl = sel.last_gain, sel.last_nl
     accepted = drop_unphysical(prob, sel.accepted)
     ambiguity = ambiguities(prob, accepted, [(EFFECTS[n], v) for n, v in last_nl.items()])
     base_X, base_fixed = assemble(prob, accepted)

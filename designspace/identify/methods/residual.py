@@ -56,11 +56,11 @@ def dependence_gains(prob: Problem, resid: np.ndarray) -> dict[str, float]:
     speed removes (:data:`DEPENDENCE_BASES`), each on its own [share, no unit]."""
     m = prob.mask
     fixed = prob.y - resid  # so that the target of the CV is the residual itself
-    ones = np.ones((len(resid), 1))
+    ones = np.ones((len(resid), 1))  # a constant is no dependence: it is in the base
     base = prob.cv_sse(ones, fixed)
     out = {}
     for name, (fn, _) in DEPENDENCE_BASES.items():
-        X = prob.smoothed(fn)
+        X = prob.smoothed(fn)  # log by log, smoothed as the effect columns are
         X = X[:, np.std(X[m], axis=0) > 0]
         if X.shape[1] == 0 or base <= 0:
             continue
@@ -93,27 +93,18 @@ def dependence(prob: Problem, resid: np.ndarray, channel: str) -> list[str]:
     """Held-out test of what the residual still depends on (time, position, speed): a smooth basis
     in that quantity that removes at least ``STRUCTURE_GAIN`` of the held-out squared residual, by
     more than the sensor floor, is structure that no effect of the library explains."""
-    m = prob.mask
-    if m.sum() < 200:
+    if prob.mask.sum() < 200:
         return []
-    rms = float(np.sqrt(np.mean(resid[m] ** 2)))
+    rms = float(np.sqrt(np.mean(resid[prob.mask] ** 2)))
     if rms < 2 * prob.floor:
         return []
-    fixed = prob.y - resid  # so that the target of the CV is the residual itself
-    ones = np.ones((len(resid), 1))  # a constant is no dependence: it is in the base
-    base = prob.cv_sse(ones, fixed)
     notes = []
-    for name, (fn, meaning) in DEPENDENCE_BASES.items():
-        X = prob.smoothed(fn)  # log by log, smoothed as the effect columns are
-        X = X[:, np.std(X[m], axis=0) > 0]
-        if X.shape[1] == 0:
-            continue
-        gain = 1 - prob.cv_sse(np.column_stack([ones, X]), fixed) / base if base > 0 else 0.0
+    for name, gain in dependence_gains(prob, resid).items():
         drop = rms * (1 - math.sqrt(max(0.0, 1 - gain)))
         if gain >= STRUCTURE_GAIN and drop >= prob.floor:
             notes.append(
-                f"the {channel} residual depends on {name} ({meaning}): a smooth function of "
-                f"{name} removes {gain:.0%} of it on held-out blocks"
+                f"the {channel} residual depends on {name} ({DEPENDENCE_BASES[name][1]}): a "
+                f"smooth function of {name} removes {gain:.0%} of it on held-out blocks"
             )
     return notes
 

@@ -78,7 +78,7 @@ def rig_drive(declared: Mapping[str, Any]) -> dict[str, Any]:
     if get_mechanism(declared["mechanism"]).axis_log:
         mech = declared["mechanism"]
         drive = axis_declared(declared, mech, "the axis to simulate").as_dict()
-        if drive.pop("unbalance_torque_Nm", 0.0) or drive.pop("gear_ratio", 1.0) != 1.0:
+        if drive["unbalance_torque_Nm"] or drive["gear_ratio"] != 1.0:
             raise ParameterError(
                 "the virtual rig simulates a balanced direct drive: gravity_torque_Nm 0 and "
                 "gear_ratio 1"
