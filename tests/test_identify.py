@@ -307,12 +307,6 @@ def test_torque_constant_with_coulomb_on_a_slow_sine(tmp_path):
         )
     )
     added = {e["effect"]: e["params"] for e in js["effects_added"]}
-    # since the selection by evidence (issue 17) the loop takes the payload here, and says that
-    # the torque constant explains the log as well (a regression against taking it outright)
-    if "torque_constant" not in added:
-        amb = {e["effect"]: e["ambiguous_with"] for e in js["effects_added"]}
-        assert "torque_constant" in amb.get("payload", []), js["effects_added"]
-        return
     assert set(added) == {"torque_constant", "coulomb"}
     assert added["torque_constant"]["torque_constant"] == pytest.approx(1.27, rel=0.02)
     assert added["coulomb"]["total_coulomb_Nm"] == pytest.approx(

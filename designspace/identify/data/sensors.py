@@ -10,13 +10,13 @@ measured figures are the ones used (a declaration can be wrong, the data are wha
   provided that the changes are whole multiples of it (an unquantised signal, a filtered or
   interpolated one, has no such step; its white-noise level from the spectrum then stands in, as
   the quantum of equal noise, ``sqrt(12)`` times its RMS).
-- The **channel noise** is the torque's spectral density that the motion does not explain (the
-  share incoherent with the measured acceleration), at its low tenth over the band above the
-  motion's (twice the frequency under which the position holds 99.9 % of its power, up to 0.45 of
-  the sample rate), as white noise over the whole band. White sensor noise lies under everything
-  else as a flat floor; what lies above it in places (the closed loop's own torque where the
-  encoder cannot see the motion it causes, a pickup line, a step's transient) is not noise at
-  every frequency, and the low tenth leaves it out.
+- The **channel noise** is the torque's spectral density that the motion does not explain (what
+  is left after its multiple coherence with the measured acceleration, speed and direction of
+  motion), at its low tenth over the band above the motion's (twice the frequency under which the
+  position holds 99.9 % of its power, up to 0.45 of the sample rate), as white noise over the
+  whole band. White sensor noise lies under everything else as a flat floor; what lies above it
+  in places (the closed loop's own torque where the encoder cannot see the motion it causes, a
+  pickup line) is not noise at every frequency, and the low tenth leaves it out.
 """
 
 from __future__ import annotations
@@ -66,13 +66,23 @@ def position_quantum(x: np.ndarray) -> float | None:
 NOISE_SEGMENT = 1024  # Welch segment for the noise floor [samples]: many averages, bins of fs/1024
 
 
-def _psd(x: np.ndarray, dt: float, nper: int | None = None):
-    """Welch's spectral density; by default in segments of a sixteenth of the log (fine bins for
-    the motion's band)."""
-    n = len(x)
+def _segments(n: int, nper: int | None) -> int:
     if nper is None:
         nper = int(min(n, max(64, 2 ** int(math.log2(max(n // 16, 64))))))
-    return signal.welch(x, fs=1.0 / dt, nperseg=min(n, nper), detrend="linear")
+    return min(n, nper)
+
+
+def _psd(x: np.ndarray, dt: float, nper: int | None = None):
+    """Welch's spectral density; by default in segments of a sixteenth of the log (fine bins for
+    the motion's band). The log's trend is removed once, each segment's mean in Welch (a line
+    fitted per segment costs a least-squares solve for each of hundreds of segments on every
+    read, and changes nothing above the motion's band)."""
+    return signal.welch(
+        signal.detrend(np.asarray(x, float)),
+        fs=1.0 / dt,
+        nperseg=_segments(len(x), nper),
+        detrend="constant",
+    )
 
 
 def motion_band_Hz(x: np.ndarray, dt: float) -> float:
@@ -103,20 +113,42 @@ def white_noise_rms(y: np.ndarray, dt: float, above_Hz: float) -> float | None:
     return _floor_rms(f, p, above_Hz, dt)
 
 
+def _motion_inputs(angle: np.ndarray, dt: float) -> list[np.ndarray]:
+    """What the motion explains of a torque: the angle's acceleration, its speed and the speed's
+    direction (inertia, viscous and Coulomb friction), each without its trend."""
+    th = np.asarray(angle, float)
+    acc = np.concatenate([[0.0], th[2:] - 2 * th[1:-1] + th[:-2], [0.0]]) / dt**2
+    w = np.gradient(th, dt)
+    smooth = signal.savgol_filter(w, min(41, (len(w) // 2) * 2 - 1), 3) if len(w) > 5 else w
+    direction = np.tanh(smooth / (0.05 * float(np.max(np.abs(smooth))) + 1e-300))
+    return [signal.detrend(x) for x in (acc, w, direction) if float(np.ptp(x)) > 0]
+
+
 def incoherent_noise_rms(
     torque: np.ndarray, angle: np.ndarray, dt: float, above_Hz: float
 ) -> float | None:
-    """The torque channel's white noise: the floor of its spectral density that is incoherent
-    with the acceleration of the measured angle (the share the motion cannot explain) [the
-    torque's unit]."""
-    th = np.asarray(angle, float)
-    acc = np.concatenate([[0.0], th[2:] - 2 * th[1:-1] + th[:-2], [0.0]]) / dt**2
-    y = np.asarray(torque, float)
-    nper = min(len(y), NOISE_SEGMENT)
-    f, p = signal.welch(y, fs=1.0 / dt, nperseg=nper, detrend="linear")
-    if float(np.ptp(acc)) > 0:
-        _, coh = signal.coherence(y, acc, fs=1.0 / dt, nperseg=nper, detrend="linear")
-        p = p * (1.0 - np.nan_to_num(coh))
+    """The torque channel's white noise: the floor of its spectral density that the motion does
+    not explain (:func:`_motion_inputs`), by the multiple coherence of the torque with the motion
+    [the torque's unit]."""
+    y = signal.detrend(np.asarray(torque, float))
+    nper = _segments(len(y), NOISE_SEGMENT)
+    f, p = _psd(y, dt, NOISE_SEGMENT)
+    inputs = _motion_inputs(angle, dt)
+    if inputs:
+
+        def csd(a, b):
+            return signal.csd(a, b, fs=1.0 / dt, nperseg=nper, detrend="constant")[1]
+
+        k = len(inputs)
+        sxy = np.array([csd(x, y) for x in inputs])  # k x frequencies
+        sxx = np.empty((len(f), k, k), complex)
+        for i in range(k):
+            for j in range(i, k):
+                sxx[:, i, j] = csd(inputs[i], inputs[j])
+                sxx[:, j, i] = np.conj(sxx[:, i, j])
+        # the torque's density that the inputs explain, frequency by frequency
+        explained = np.real(np.einsum("fi,fij,fj->f", sxy.T.conj(), np.linalg.pinv(sxx), sxy.T))
+        p = np.clip(p - explained, 0.0, None)
     return _floor_rms(f, p, above_Hz, dt)
 
 

@@ -1,6 +1,6 @@
 """Greedy selection: effects added one at a time by how much of the held-out residual they remove
-(ties to the simpler effect), each taken only on evidence (a significant paired gain over the
-held-out time blocks, material against the measured sensor floor: :class:`.base.Evidence`), with
+(ties to the simpler effect), each taken only on evidence (a held-out gain that is significant and
+material against the measured sensor floor: :class:`.base.Evidence`), with
 backfitting of the nonlinear parameters after each acceptance and backward elimination at the
 end."""
 
@@ -17,6 +17,7 @@ from .base import (
     best_nl,
     confounded,
     evidence,
+    first_unphysical,
     n_params,
     observable,
     train_sse,
@@ -67,6 +68,26 @@ def backward_eliminate(prob: Problem, accepted):
     return accepted
 
 
+def subsumes(prob: Problem, accepted, candidate) -> bool:
+    """Whether the candidate re-expresses an effect already taken rather than adding one: beside
+    it, the joint fit leaves its physical range, or some accepted effect no longer has the
+    evidence to be taken (on a single sine a spring's
+    preload and stiffness span a payload's weight and inertia; the spring's spare parameter then
+    fits what is left at the floor and would push the payload out)."""
+    trial = list(accepted) + [candidate]
+    if accepted and first_unphysical(prob, trial) is not None:
+        return True  # beside it, the joint fit takes an effect out of its physical range
+    X, fixed = assemble(prob, trial)
+    for i in range(len(accepted)):
+        rest = trial[:i] + trial[i + 1 :]
+        k = n_params(prob, [accepted[i]])
+        if not evidence(prob, prob.cv_squares(*assemble(prob, rest)), X, fixed, k)[0].taken(
+            prob.floor
+        ):
+            return True
+    return False
+
+
 TIE_SHARE = 0.9  # candidates within this share of the best held-out gain count as ties
 
 
@@ -109,8 +130,8 @@ def select_greedy(prob: Problem, pool: list[Effect]) -> Selection:
                 if not eff.valid(eff.to_params(coef[-col.shape[1] :], nl, prob.ctxs[0])):
                     first_round.setdefault(eff.name, 0.0)
                     continue  # the best fit is physically implausible: refuse
-            ev, blocks = evidence(prob, base_squares, X, fixed, n_params(prob, [(eff, nl)]))
-            trials.append((ev.gain, eff, nl, X, fixed, ev, blocks))
+            ev, squares = evidence(prob, base_squares, X, fixed, n_params(prob, [(eff, nl)]))
+            trials.append((ev.gain, eff, nl, X, fixed, ev, squares))
             last_nl[eff.name] = nl
             first_round.setdefault(eff.name, ev.gain)
             last_gain[eff.name] = ev.gain
@@ -119,21 +140,23 @@ def select_greedy(prob: Problem, pool: list[Effect]) -> Selection:
         # or the evidence is not enough
         while trials:
             pick = parsimonious(trials, prob)
-            if pick[5].taken(prob.floor) and not confounded(
-                prob, pick[1], pick[2], base_X, base_fixed
+            if (
+                pick[5].taken(prob.floor)
+                and not confounded(prob, pick[1], pick[2], base_X, base_fixed)
+                and not subsumes(prob, accepted, (pick[1], pick[2]))
             ):
                 break
             trials = [t for t in trials if t[1] is not pick[1]]
         if not trials:
             break  # no candidate with the evidence to be taken
-        gain, eff, nl, X, fixed, ev, blocks = pick
+        gain, eff, nl, X, fixed, ev, squares = pick
         accepted.append((eff, nl))
         round_gain[eff.name] = gain
         pool = [e for e in pool if e.name != eff.name]
         if len(accepted) > 1 and any(e.nonlinear is not None for e, _ in accepted[:-1]):
             accepted = refit_nonlinear(prob, accepted)
             X, fixed = assemble(prob, accepted)
-            blocks = prob.cv_squares(X, fixed)
-        base_X, base_fixed, base_squares = X, fixed, blocks
+            squares = prob.cv_squares(X, fixed)
+        base_X, base_fixed, base_squares = X, fixed, squares
     accepted = backward_eliminate(prob, accepted)
     return Selection(accepted, first_round, round_gain, last_gain, last_nl, last_evidence)
