@@ -218,9 +218,10 @@ def checked_log(csv_path, meta, declared, data, extra_columns, sensors) -> RigLo
     )
     measured = {}
     if log.n >= MIN_SAMPLES:
-        # an axis's position is its angle: only a seat rig has a second encoder to measure
-        seat = None if get_mechanism(declared.mechanism).axis_log else data["seat_position_m"]
-        measured = measured_sensors(data["motor_angle_rad"], data["torque_ref_Nm"], seat, log.dt_s)
+        # (an axis's position is its angle: the same encoder, measured twice)
+        measured = measured_sensors(
+            data["motor_angle_rad"], data["torque_ref_Nm"], data["seat_position_m"], log.dt_s
+        )
     log = replace(log, sensors={**dict(sensors), **measured})
     warnings = compare_sensors(sensors, measured, str(csv_path)) + check_log(log)
     return replace(log, warnings=tuple(warnings)) if warnings else log
