@@ -383,3 +383,13 @@ def test_validate_refuses_a_model_of_another_mechanism(tmp_path, capsys):
     model.write_text(yaml.safe_dump(data))
     assert main(["validate", str(fit), "--model", str(model)]) == 2
     assert "effects[0].coefficients" in capsys.readouterr().err
+
+
+def test_a_candidate_whose_columns_overflow_is_skipped_not_a_crash(tmp_path):
+    """Stress case 376 (seed 2026): a linear axis with a Stribeck curve whose speed is far below
+    the log's; a candidate's held-out error overflowed and the selection raised."""
+    from designspace.identify.simulation.stress import draw_cases, simulate_case
+
+    (case,) = [c for c in draw_cases(360, 2026) if c.index == 376]
+    js = _identify(simulate_case(case, tmp_path / "c.csv"))
+    assert isinstance(js["effects_added"], list)

@@ -6,6 +6,8 @@ end."""
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from ..model.effects import Effect
@@ -131,6 +133,9 @@ def select_greedy(prob: Problem, pool: list[Effect]) -> Selection:
                     first_round.setdefault(eff.name, 0.0)
                     continue  # the best fit is physically implausible: refuse
             ev, squares = evidence(prob, base_squares, X, fixed, n_params(prob, [(eff, nl)]))
+            if not math.isfinite(ev.gain):
+                first_round.setdefault(eff.name, 0.0)
+                continue  # its columns overflow on this log (a curve far outside its range)
             trials.append((ev.gain, eff, nl, X, fixed, ev, squares))
             last_nl[eff.name] = nl
             first_round.setdefault(eff.name, ev.gain)
