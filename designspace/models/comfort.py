@@ -49,10 +49,13 @@ def weighting_gain(name: str, omega_rad_s) -> np.ndarray:
 
 
 def weighted_series(name: str, accel_m_s2, dt_s: float) -> np.ndarray:
-    """Time-domain weighting of an acceleration series (bilinear transform) [m/s^2]."""
+    """Time-domain weighting of an acceleration series (bilinear transform, run as second-order
+    sections: the eighth-order polynomial form loses digits at a 0.4 Hz corner sampled at kHz
+    rates) [m/s^2]."""
     num, den = weighting_tf(name)
-    b, a = signal.bilinear(num, den, fs=1 / dt_s)
-    return signal.lfilter(b, a, np.asarray(accel_m_s2, dtype=float))
+    z, p, k = signal.tf2zpk(num, den)
+    sos = signal.zpk2sos(*signal.bilinear_zpk(z, p, k, fs=1 / dt_s))
+    return signal.sosfilt(sos, np.asarray(accel_m_s2, dtype=float))
 
 
 def msdv_m_s15(accel_wf_rms_m_s2: float, exposure_s: float) -> float:

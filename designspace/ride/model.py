@@ -50,6 +50,13 @@ class RideParameters(BaseModel):
     seat_distance_m: float = Field(1.5, description="l_s (behind the CG)")
     speed_m_s: float = Field(15.0, gt=0, description="v_x")
     sample_time_s: float = Field(1e-3, gt=0, le=0.1, description="LQR discretisation step")
+    actuator_mass_kg: float = Field(
+        0.0,
+        ge=0,
+        le=1e4,
+        description="an actuator's inertia referred to the seat stroke (an inerter between seat "
+        "and body; 0: the ideal actuator)",
+    )
 
     @property
     def wheelbase_m(self) -> float:
@@ -140,7 +147,35 @@ def ride_model(p: RideParameters) -> RideModel:
     B[7] = ls / Jp
     A[9] = F_seat / msd
     B[9] = 1 / msd
+    if p.actuator_mass_kg > 0:
+        _add_inerter(A, B, Gm, p)
     return RideModel(A, B, Gm, A[9].copy(), float(B[9, 0]), p)
+
+
+_VELOCITY_ROWS = (1, 3, 6, 7, 9)  # v_usf, v_usr, v_body, pitch_rate, v_seat
+
+
+def _add_inerter(A, B, Gm, p: RideParameters) -> None:
+    """An inertia ``b`` on the seat-suspension stroke (an actuator's reflected mass), in place.
+
+    Its kinetic energy ``b/2 (dz_ss/dt)^2`` with ``dz_ss/dt = v_seat - v_body + l_s pitch_rate``
+    adds ``b c c'`` to the mass matrix of the velocity states; the force rows are solved through
+    it (the seat and the body point under it exchange ``b z_ss''``).
+    """
+    idx = list(_VELOCITY_ROWS)
+    masses = np.array(
+        [
+            p.unsprung_mass_kg,
+            p.unsprung_mass_kg,
+            p.body_mass_kg,
+            p.pitch_inertia_kg_m2,
+            p.seat_mass_kg,
+        ]
+    )
+    c = np.array([0.0, 0.0, -1.0, p.seat_distance_m, 1.0])
+    M = np.diag(masses) + p.actuator_mass_kg * np.outer(c, c)
+    for mat in (A, B, Gm):
+        mat[idx] = np.linalg.solve(M, masses[:, None] * mat[idx])
 
 
 def discretise(A, B, dt):
