@@ -206,6 +206,122 @@ def register(sub) -> None:
     p.add_argument("-o", "--output", default=None)
     p.set_defaults(func=cmd_requirements)
     register_report(sub)
+    register_ride(sub)
+
+
+RIDE_ROWS = (
+    ("wk_rms_m_s2", "Wk-weighted RMS seat acceleration (road)", "m/s^2", 1.0),
+    ("rms_stroke_m", "RMS stroke (road)", "mm", 1e3),
+    ("peak_stroke_m", "peak stroke (road and bump)", "mm", 1e3),
+    ("stroke_half_m", "stroke available (half)", "mm", 1e3),
+    ("saturation_s", "time in saturation", "s", 1.0),
+    ("saturation_fraction", "time in saturation", "%", 100.0),
+    ("torque_rms_Nm", "RMS motor torque", "N m", 1.0),
+    ("torque_peak_Nm", "peak motor torque", "N m", 1.0),
+    ("motor_speed_peak_rad_s", "peak motor speed", "rpm", 60 / (2 * 3.141592653589793)),
+    ("bump_peak_seat_accel_m_s2", "peak seat acceleration (bump)", "m/s^2", 1.0),
+    ("actuator_mass_kg", "actuator mass on the stroke", "kg", 1.0),
+    ("drivetrain_frequency_Hz", "drivetrain mode (seat held)", "Hz", 1.0),
+    ("friction_torque_Nm", "Coulomb friction at the motor", "N m", 1.0),
+)
+
+
+def cmd_ride(args) -> int:
+    """A design's own ride: its comfort with its actuator against the ideal actuator's."""
+    from ..catalogs import load_catalogs
+    from ..design.comfort import (
+        comfort_setting,
+        design_comfort,
+        ideal_comfort,
+        ideal_comfort_covariance,
+    )
+    from ..design.evaluate import evaluate, resolve
+    from ..design.schema import load_design
+    from .main import _print_table, _requirements_for
+
+    catalogs = load_catalogs(args.catalogs)
+    design = load_design(args.design)
+    req, req_from = _requirements_for(args, design)
+    setting = comfort_setting(req, args.controller, args.q, args.friction_compensation)
+    with progress("ride simulations") as bar:
+        update = bar or (lambda done, total: None)
+        update(0, 3)
+        own = design_comfort(resolve(design, catalogs), setting, args.friction_torque_Nm)
+        update(1, 3)
+        ideal = ideal_comfort(setting)
+        update(2, 3)
+        bound = ideal_comfort_covariance(setting)
+        update(3, 3)
+    ev = evaluate(design, req, catalogs, duty=own.duty_cycle())
+    failed = [c.name for c in ev.checks if c.severity == "required" and not c.passed]
+    friction_from = (
+        "--friction-torque-Nm"
+        if args.friction_torque_Nm is not None
+        else ("the design's calibration" if design.calibration else "none declared (0 N m)")
+    )
+    if args.json:
+        write_json(
+            {
+                "design": design.name,
+                "mechanism": design.mechanism,
+                "requirements_from": req_from,
+                "setting": setting.__dict__,
+                "friction_from": friction_from,
+                "design_figures": own.figures,
+                "ideal_figures": ideal.figures,
+                "ideal_covariance_wk_rms_m_s2": bound,
+                "checks_with_own_duty": [c.as_dict() for c in ev.checks],
+                "required_checks_failed": failed,
+            }
+        )
+        return 0
+    print(f"requirements: {req_from}")
+    print(f"ride: {setting.label}; friction: {friction_from}")
+    rows = [
+        [label, own.figures[k] * f, ideal.figures[k] * f, unit] for k, label, unit, f in RIDE_ROWS
+    ]
+    _print_table(
+        ["figure", design.name, "ideal actuator", "unit"],
+        rows,
+        title=f"{design.name}: its own ride against the ideal actuator's",
+    )
+    print(f"ideal actuator by covariance (stationary road, no sampling): {bound:.4g} m/s^2")
+    print(
+        f"drive checks with the design's own duty cycle: {len(ev.checks)} checks, "
+        f"{len(failed)} required failed" + (f" ({', '.join(failed)})" if failed else "")
+    )
+    return 0
+
+
+def register_ride(sub) -> None:
+    p = sub.add_parser(
+        "ride",
+        help="a design's own ride: its comfort with its actuator against the ideal actuator's",
+    )
+    p.add_argument("design")
+    p.add_argument(
+        "--requirements",
+        default=None,
+        help="requirements (their duty_cycle block sets the road and controller)",
+    )
+    p.add_argument("--catalogs", default=None)
+    p.add_argument("--controller", choices=["PAS", "FAS", "FASr"], default=None)
+    p.add_argument("--q", type=float, default=None, help="q in SI [1/s^4] (default: the ride's)")
+    p.add_argument(
+        "--friction-torque-Nm",
+        dest="friction_torque_Nm",
+        type=float,
+        default=None,
+        help="Coulomb friction at the motor [N m] (default: the design's calibration, else 0)",
+    )
+    p.add_argument(
+        "--friction-compensation",
+        type=float,
+        default=0.0,
+        help="fraction of the friction the controller feeds forward (0-1, default 0)",
+    )
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=cmd_ride)
 
 
 def cmd_ride_report(args) -> int:

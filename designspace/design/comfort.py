@@ -227,6 +227,9 @@ def seat_comfort(
         "actuator_mass_kg": act.mass_kg,
         "drivetrain_frequency_Hz": act.frequency_Hz(),
     }
+    if act.ideal:  # no motor, no stroke end: its torque, speed and stroke have no meaning
+        for k in ("torque_rms_Nm", "torque_peak_Nm", "motor_speed_peak_rad_s", "stroke_half_m"):
+            figures[k] = math.nan
     return Comfort(setting, act, road, bump, figures, K)
 
 

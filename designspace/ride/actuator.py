@@ -103,6 +103,13 @@ class Actuator:
         return math.isinf(self.stiffness_N_m) or self.mass_kg == 0
 
     @property
+    def ideal(self) -> bool:
+        """No mass, rigid, no friction and no limit: no motor to speak of."""
+        return (
+            self.rigid and self.mass_kg == 0 and self.friction_torque_Nm == 0 and not (self.limited)
+        )
+
+    @property
     def limited(self) -> bool:
         return math.isfinite(self.max_torque_Nm)
 
