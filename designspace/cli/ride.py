@@ -332,7 +332,25 @@ def cmd_ride_report(args) -> int:
     return 0
 
 
+def cmd_design_ride_report(args) -> int:
+    from ..files import write_doc_or_print
+    from ..reporting.design_ride_report import design_ride_markdown
+
+    write_doc_or_print(
+        design_ride_markdown(study_trials=args.trials, seed=args.seed), args.write_doc
+    )
+    return 0
+
+
 def register_report(sub) -> None:
+    p = sub.add_parser(
+        "design-ride-report",
+        help="each design's own ride, its calibration and a comfort study (docs/design_ride.md)",
+    )
+    p.add_argument("--write-doc", default=None, metavar="PATH")
+    p.add_argument("--trials", type=int, default=100, help="trials of the comfort study")
+    p.add_argument("--seed", type=int, default=0)
+    p.set_defaults(func=cmd_design_ride_report)
     p = sub.add_parser(
         "ride-report", help="the paper's ride claims in this model's numbers (docs/ride.md)"
     )

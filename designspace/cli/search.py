@@ -40,7 +40,11 @@ def cmd_optimize(args) -> int:
             raise SearchError(f"--mechanism: {exc}") from None
     req = load_requirements(args.requirements)
     cats = load_catalogs(args.catalogs)
-    name = args.study or f"designspace-{args.method}-seed{args.seed}"
+    from ..search.problem import objective_set
+
+    objectives = objective_set(args.objectives)
+    suffix = "" if args.objectives == "drive" else f"-{args.objectives}"
+    name = args.study or f"designspace-{args.method}-seed{args.seed}{suffix}"
     with progress("trials") as update:
         summary = jobs.run(
             args.storage,
@@ -54,6 +58,7 @@ def cmd_optimize(args) -> int:
             catalogs=cats,
             heartbeat_s=args.heartbeat_s,
             progress=_bar_update(update),
+            objectives=objectives,
         )
     study = jobs.load_study(jobs.open_storage(args.storage), name)
     rows = front_rows(study, cats)
@@ -170,6 +175,13 @@ def register(sub) -> None:
         choices=METHODS,
         default="nlp",
         help="nlp: Optuna + CasADi/IPOPT geometry (default); plain: Optuna alone; random",
+    )
+    p.add_argument(
+        "--objectives",
+        choices=["drive", "comfort"],
+        default="drive",
+        help="drive: moving mass, cost, acceleration margin (default); comfort: the design's own "
+        "ride (Wk RMS with its actuator on the requirements' road), cost, moving mass",
     )
     p.add_argument(
         "--heartbeat-s", type=_positive, default=None, help="worker heartbeat interval [s]"

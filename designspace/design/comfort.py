@@ -26,6 +26,7 @@ from ..ride.actuator import (
     Actuator,
     control_parameters,
     ideal_actuator,
+    loop_spectral_radius,
     simulate_actuated,
 )
 from ..ride.control import controller_gain, q_from_paper
@@ -162,7 +163,9 @@ class Comfort:
     [m], ``saturation_s`` and ``saturation_fraction`` (time the command exceeded the limit, road
     and bump) [s], [1], ``torque_rms_Nm`` and ``torque_peak_Nm`` (delivered) [N m],
     ``motor_speed_peak_rad_s`` [rad/s], ``bump_peak_seat_accel_m_s2`` [m/s^2],
-    ``friction_torque_Nm`` [N m], ``actuator_mass_kg`` [kg], ``drivetrain_frequency_Hz`` [Hz].
+    ``friction_torque_Nm`` [N m], ``actuator_mass_kg`` [kg], ``drivetrain_frequency_Hz`` [Hz],
+    ``loop_spectral_radius`` (of the sampled linear loop: 1 or more is unstable, the limits then
+    bound a limit cycle) [1].
     """
 
     setting: ComfortSetting
@@ -226,6 +229,7 @@ def seat_comfort(
         "friction_torque_Nm": act.friction_torque_Nm,
         "actuator_mass_kg": act.mass_kg,
         "drivetrain_frequency_Hz": act.frequency_Hz(),
+        "loop_spectral_radius": loop_spectral_radius(params, act, K),
     }
     if act.ideal:  # no motor, no stroke end: its torque, speed and stroke have no meaning
         for k in ("torque_rms_Nm", "torque_peak_Nm", "motor_speed_peak_rad_s", "stroke_half_m"):

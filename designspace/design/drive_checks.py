@@ -18,6 +18,8 @@ from .duty import DutyCycle
 from .schema import Requirements
 from .spec import CheckSpec, as_column, nut_travel, want_of_data
 
+DUTY_STROKE_CHECK = "duty cycle: seat motion within the suspension stroke"
+
 
 def duty_points(p: Mapping[str, Any], duty: DutyCycle) -> dict[str, Any]:
     """Motor speed [rad/s], motor torque [N m] and axial spindle force [N] at every duty sample.
@@ -90,7 +92,7 @@ def sizing_specs(p, env, req: Requirements, duty: DutyCycle | None, sym: bool) -
     # the kinematics clip a sample to the stroke: say so where the duty runs past it
     out.append(
         CheckSpec(
-            "duty cycle: seat motion within the suspension stroke",
+            DUTY_STROKE_CHECK,
             float(np.max(np.abs(duty.seat_position_m))),
             0.5 * (p["seat_height_high_m"] - p["seat_height_low_m"]),
             "m",

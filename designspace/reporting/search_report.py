@@ -11,7 +11,7 @@ from ..catalogs import Catalogs
 from ..design.export import export_dict
 from ..search import jobs
 from ..search.polish import design_key
-from ..search.problem import LABELS, OBJECTIVES
+from ..search.problem import LABELS, OBJECTIVES, objective_names
 from ..search.space import Point
 from .format import fmt
 
@@ -155,7 +155,8 @@ def print_front(rows: list[dict[str, Any]]) -> None:
     from rich.table import Table
 
     table = Table(title=f"Pareto front ({len(rows)} designs)")
-    for h in ("trial", "found in", "mechanism", "motor", "ball screw", *OBJECTIVES):
+    names = objective_names(rows[0]["objectives"]) if rows else OBJECTIVES
+    for h in ("trial", "found in", "mechanism", "motor", "ball screw", *names):
         table.add_column(h)
     for r in rows:
         p = r["point"]
@@ -166,7 +167,7 @@ def print_front(rows: list[dict[str, Any]]) -> None:
             r["mechanism"],
             p["motor"],
             p["ball_screw"],
-            *[fmt(r["objectives"][k]) for k in OBJECTIVES],
+            *[fmt(r["objectives"][k]) for k in names],
         )
     Console(width=160).print(table)
 
@@ -177,12 +178,13 @@ def front_figure(
     y: str = "accel_margin",
     marks: dict[str, dict[str, float]] | None = None,
     title: str = "Pareto front",
+    names: tuple[str, ...] = OBJECTIVES,
 ):
-    """Scatter of fronts (``{label: array of objective rows in OBJECTIVES order}``), paper designs
-    marked."""
+    """Scatter of fronts (``{label: array of objective rows in the order of the set
+    ``names``}``), paper designs marked."""
     import plotly.graph_objects as go
 
-    ix, iy = OBJECTIVES.index(x), OBJECTIVES.index(y)
+    ix, iy = names.index(x), names.index(y)
     fig = go.Figure()
     for label, F in points.items():
         F = np.asarray(F)

@@ -205,6 +205,16 @@ class ActuatedRun:
     saturated: np.ndarray  # bool: the command exceeded the limit
 
 
+def loop_spectral_radius(params: RideParameters, act: Actuator, K: np.ndarray) -> float:
+    """Spectral radius of the sampled linear loop (no limit, no friction): below 1 when the
+    controller keeps the seat with this actuator stable [1]."""
+    A, B, _ = plant_matrices(params, act)
+    Phi, Gam = discretise(A, B, params.sample_time_s)
+    K_full = np.zeros((1, A.shape[0]))
+    K_full[0, :10] = np.asarray(K, dtype=float).reshape(-1)[:10]
+    return float(np.max(np.abs(np.linalg.eigvals(Phi - Gam @ K_full))))
+
+
 def slip_speed_m_s(act: Actuator, params: RideParameters) -> float:
     """The velocity over which the Coulomb friction is regularised (``tanh(v / v_s)``) [m/s].
 

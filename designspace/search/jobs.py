@@ -9,10 +9,7 @@ the failed trial is queued again with the same parameters (``RetryFailedTrialCal
 
 from __future__ import annotations
 
-import contextlib
-import fcntl
 import math
-import os
 import subprocess
 import sys
 import time
@@ -32,116 +29,16 @@ from .optuna_search import METHODS, TrialObjective, directions, make_sampler, po
 from .pareto import hypervolume, nondominated_mask
 from .problem import OBJECTIVES, Problem, reference_vector, to_minimization
 from .space import DesignSpace
-
-DEFAULT_STORAGE = "sqlite:///.designspace/studies.db"
-HEARTBEAT_S = 2
-
-
-def quiet_optuna() -> None:
-    """Optuna's experimental-feature notices and per-trial log lines are not for our users."""
-    import warnings
-
-    optuna.logging.set_verbosity(optuna.logging.WARNING)
-    warnings.filterwarnings("ignore", category=optuna.exceptions.ExperimentalWarning)
-    warnings.filterwarnings("ignore", category=FutureWarning, module="optuna")
-
-
-def storage_url(url: str | None) -> str:
-    return url or os.environ.get("DESIGNSPACE_STORAGE") or DEFAULT_STORAGE
-
-
-def _sqlite_path(url: str) -> Path | None:
-    return Path(url.removeprefix("sqlite:///")) if url.startswith("sqlite:///") else None
-
-
-@contextlib.contextmanager
-def _creation_lock(url: str):
-    """Serialise creating a storage's tables and a study on one SQLite file: two processes that
-    create them at once would both insert the schema version (``UNIQUE constraint failed:
-    alembic_version``). A server storage retries instead (:func:`open_storage`)."""
-    path = _sqlite_path(url)
-    if path is None:
-        yield
-        return
-    with open(path.with_name(path.name + ".lock"), "a") as fh:
-        fcntl.flock(fh, fcntl.LOCK_EX)
-        try:
-            yield
-        finally:
-            fcntl.flock(fh, fcntl.LOCK_UN)
-
-
-def open_storage(
-    url: str | None = None, heartbeat_s: int | None = None, create: bool = False
-) -> optuna.storages.RDBStorage:
-    """The RDB storage at ``url`` (a local SQLite file by default), with heartbeats and retries.
-
-    Parameters
-    ----------
-    url : str, optional
-        ``sqlite:///FILE`` or ``postgresql://...``; None: ``$DESIGNSPACE_STORAGE`` or the default
-        local file.
-    heartbeat_s : int, optional
-        Worker heartbeat interval [s].
-    create : bool
-        Whether a SQLite file that does not exist yet may be created (``optimize``); reading
-        commands (``pareto``, ``export``, the dashboard) refuse a missing file instead of leaving an
-        empty database behind. A missing folder is refused either way, except the default store's
-        own ``.designspace/``.
-    """
-    url = storage_url(url)
-    default = url == DEFAULT_STORAGE
-    hb = heartbeat_s or HEARTBEAT_S
-    kwargs: dict[str, Any] = {}
-    path = _sqlite_path(url)
-    if path is not None:
-        if not path.exists() and not create:
-            raise SearchError(f"--storage {url}: no such database (run optimize to create it)")
-        if not path.parent.is_dir():
-            if not default:
-                raise SearchError(f"--storage {url}: folder {path.parent} does not exist")
-            path.parent.mkdir(parents=True, exist_ok=True)
-        kwargs["engine_kwargs"] = {"connect_args": {"timeout": 60}}
-    elif not url.startswith(("postgresql://", "postgresql+psycopg2://", "mysql://")):
-        raise SearchError(f"--storage {url!r}: not a sqlite:/// or postgresql:// URL")
-    quiet_optuna()
-    if url.startswith(
-        "postgresql://"
-    ):  # SQLAlchemy's default driver is psycopg 3; ours is psycopg2
-        url = "postgresql+psycopg2://" + url.removeprefix("postgresql://")
-    for attempt in range(5):
-        try:
-            # only a run that may create the tables locks (a reader may lack folder access)
-            with _creation_lock(url) if create else contextlib.nullcontext():
-                return optuna.storages.RDBStorage(
-                    url,
-                    heartbeat_interval=hb,
-                    grace_period=3 * hb,
-                    heartbeat_stale_trial_callback=optuna.storages.RetryHeartbeatStaleTrialCallback(
-                        max_retry=3
-                    ),
-                    **kwargs,
-                )
-        except Exception as exc:  # sqlalchemy's OperationalError and friends: one line
-            first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-            if attempt < 4 and ("UNIQUE" in first or "already exists" in first):
-                time.sleep(0.2 * (attempt + 1))  # another process created the tables meanwhile
-                continue
-            raise SearchError(
-                f"--storage {_safe(url)}: cannot open the storage ({first[:200]})"
-            ) from None
-    raise AssertionError("unreachable")
-
-
-def _safe(url: str) -> str:
-    """The URL without its password."""
-    if "@" in url and "://" in url:
-        scheme, rest = url.split("://", 1)
-        creds, host = rest.rsplit("@", 1)
-        if ":" in creds:
-            creds = creds.split(":")[0] + ":***"
-        return f"{scheme}://{creds}@{host}"
-    return url
+from .storage import (  # noqa: F401  (the storage helpers are part of the jobs interface)
+    DEFAULT_STORAGE,
+    HEARTBEAT_S,
+    _creation_lock,
+    _safe,
+    _sqlite_path,
+    open_storage,
+    quiet_optuna,
+    storage_url,
+)
 
 
 def create_study(
@@ -152,6 +49,7 @@ def create_study(
     requirements: Requirements,
     mechanisms: tuple[str, ...],
     catalogs: Catalogs,
+    objectives: tuple[str, ...] = OBJECTIVES,
 ) -> optuna.Study:
     """Create the study, or load it and check that its settings are the same (a resume)."""
     if method not in METHODS:
@@ -162,12 +60,15 @@ def create_study(
         "mechanisms": list(mechanisms),
         "requirements": requirements.model_dump(mode="json"),
         "catalog_sha256": catalogs.hashes(),
-        "objectives": list(OBJECTIVES),
+        "objectives": list(objectives),
         "designspace": __version__,
     }
     with _creation_lock(storage.url):
         study = optuna.create_study(
-            storage=storage, study_name=name, directions=directions(), load_if_exists=True
+            storage=storage,
+            study_name=name,
+            directions=directions(objectives),
+            load_if_exists=True,
         )
         old = study.user_attrs.get("settings")
         if old is None:
@@ -198,7 +99,12 @@ def problem_for(study: optuna.Study, catalogs: Catalogs | None = None) -> Proble
     req = requirements_from_dict(s["requirements"], f"study {study.study_name}")
     cats = catalogs or load_catalogs()
     space = DesignSpace(cats, req, tuple(s["mechanisms"]))
-    return Problem(space, duty_for(req))
+    return Problem(space, duty_for(req), study_objectives(study))
+
+
+def study_objectives(study: optuna.Study) -> tuple[str, ...]:
+    """The objective set a study optimises (its settings; the ``drive`` set for older ones)."""
+    return tuple(study.user_attrs.get("settings", {}).get("objectives", OBJECTIVES))
 
 
 def duty_for(req: Requirements) -> DutyCycle | None:
@@ -293,9 +199,10 @@ def run(
     catalogs: Catalogs | None = None,
     heartbeat_s: int | None = None,
     progress: Callable[[dict], None] | None = None,
+    objectives: tuple[str, ...] = OBJECTIVES,
 ) -> dict:
     """Run (or resume) a study until it has ``total_trials`` complete trials, with ``workers``
-    processes."""
+    processes, on the objective set ``objectives``."""
     if total_trials <= 0:
         raise SearchError(f"--trials {total_trials}: must be a positive number of trials")
     if workers <= 0:
@@ -305,7 +212,7 @@ def run(
     req = requirements or Requirements()
     space = DesignSpace(cats, req, mechanisms)
     storage = open_storage(url, heartbeat_s, create=True)
-    study = create_study(storage, name, method, seed, req, space.mechanisms, cats)
+    study = create_study(storage, name, method, seed, req, space.mechanisms, cats, objectives)
     with _creation_lock(url):
         # runs that work on one study at once draw apart (the same seed would repeat its samples)
         run_index = int(study.user_attrs.get("runs_started", 0))
@@ -319,7 +226,7 @@ def run(
             break
         run_seed = seed + 1_000_000 * run_index
         _run_round(url, study, name, total_trials, run_seed, workers, heartbeat_s, progress)
-    polish_study(study, Problem(space, duty_for(req)))
+    polish_study(study, Problem(space, duty_for(req), objectives))
     out = summary(study, total_trials)
     if progress:
         progress(out)
@@ -400,7 +307,7 @@ def summary(study: optuna.Study, target: int | None = None) -> dict:
         "trials_failed": sum(t.state == states.FAIL for t in trials),
         "trials_running": sum(t.state == states.RUNNING for t in trials),
         "feasible": len(feas),
-        "hypervolume": hypervolume(F, reference_vector()),
+        "hypervolume": hypervolume(F, reference_vector(study_objectives(study))),
         # the polish's evaluations included (those of the neighbours it did not keep too)
         "model_evaluations": int(sum(t.user_attrs.get("model_evaluations", 0) for t in done))
         + int(study.user_attrs.get("polish_evaluations", 0)),

@@ -22,7 +22,7 @@ import optuna
 
 from .geometry_nlp import GeometryNLP
 from .polish import polish
-from .problem import DIRECTIONS, OBJECTIVES, REFERENCE_POINT, Outcome, Problem
+from .problem import DIRECTIONS, OBJECTIVES, REFERENCE_POINT, Outcome, Problem, objective_names
 from .space import ARM_RANGE_M, COILS_RANGE, SPRING_INDEX_RANGE, Point
 from .springs import SpringSolution
 
@@ -146,9 +146,10 @@ class TrialObjective:
         out = self.problem.evaluate(pt)
         self.n_model_evaluations += 1
         record(trial, out, self.n_model_evaluations - n0)
+        names = self.problem.objectives
         if out.error:
-            return tuple(REFERENCE_POINT[k] for k in OBJECTIVES)
-        return tuple(out.objectives[k] for k in OBJECTIVES)
+            return tuple(REFERENCE_POINT[k] for k in names)
+        return tuple(out.objectives[k] for k in names)
 
 
 def record(trial: optuna.Trial, out: Outcome, n_evaluations: int) -> None:
@@ -172,6 +173,11 @@ def trial_attrs(out: Outcome, n_evaluations: int) -> dict[str, Any]:
         "error": out.error,
         "model_evaluations": int(n_evaluations),
         "worker": os.getpid(),
+        **(
+            {"ride": {k: _finite(v) for k, v in out.extra["ride"].items()}}
+            if "ride" in out.extra
+            else {}
+        ),
     }
 
 
@@ -189,7 +195,7 @@ def add_polish_trial(study: optuna.Study, out: Outcome) -> None:
     attrs = {**trial_attrs(out, 1), "polish": True}
     study.add_trial(
         optuna.trial.create_trial(
-            values=[out.objectives[k] for k in OBJECTIVES],
+            values=[out.objectives[k] for k in objective_names(out.objectives)],
             user_attrs=attrs,
             state=optuna.trial.TrialState.COMPLETE,
         )
@@ -201,8 +207,8 @@ def _finite(v: Any):
     return v if math.isfinite(v) else None
 
 
-def directions() -> list[str]:
-    return [DIRECTIONS[k] for k in OBJECTIVES]
+def directions(names: tuple[str, ...] = OBJECTIVES) -> list[str]:
+    return [DIRECTIONS[k] for k in names]
 
 
 def polish_study(study: optuna.Study, problem: Problem) -> int:

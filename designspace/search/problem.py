@@ -10,7 +10,13 @@ the objectives are computed from its envelope:
   over the stroke (the bracket of Eq. 9 times ``r^2``) [kg];
 - ``cost_index`` (minimise): the documented proxy of ``catalogs/cost_index.yaml`` (estimated) [1];
 - ``accel_margin`` (maximise): the lowest seat acceleration at max torque over the stroke divided
-  by the required one [1].
+  by the required one [1];
+- ``comfort_wk_m_s2`` (minimise): the design's own ride (:mod:`designspace.design.comfort`), the
+  ISO 2631 Wk-weighted RMS seat acceleration with its actuator on the requirements' road [m/s^2];
+  the ideal actuator's figure bounds it from below.
+
+A study optimises one objective set of :data:`OBJECTIVE_SETS`: ``drive`` (the first three, the
+default) or ``comfort`` (comfort, cost and moving mass).
 """
 
 from __future__ import annotations
@@ -24,21 +30,61 @@ import numpy as np
 
 from ..catalogs import Catalogs
 from ..design.checks import CheckSpec, normalized
+from ..design.drive_checks import DUTY_STROKE_CHECK
 from ..design.duty import DutyCycle, duty_from_requirements
 from ..design.evaluate import Check, Evaluation, evaluate
 from ..design.schema import Design, Requirements
 from ..errors import DesignspaceError
 from .space import DesignSpace, Point
 
-OBJECTIVES = ("moving_mass_kg", "cost_index", "accel_margin")
-DIRECTIONS = {"moving_mass_kg": "minimize", "cost_index": "minimize", "accel_margin": "maximize"}
+OBJECTIVE_SETS = {
+    "drive": ("moving_mass_kg", "cost_index", "accel_margin"),
+    "comfort": ("comfort_wk_m_s2", "cost_index", "moving_mass_kg"),
+}
+OBJECTIVES = OBJECTIVE_SETS["drive"]
+DIRECTIONS = {
+    "moving_mass_kg": "minimize",
+    "cost_index": "minimize",
+    "accel_margin": "maximize",
+    "comfort_wk_m_s2": "minimize",
+}
 LABELS = {
     "moving_mass_kg": "moving mass referred to the seat [kg]",
     "cost_index": "cost index [1 = paper's motor] (estimated)",
     "accel_margin": "acceleration margin (lowest a_max / required) [1]",
+    "comfort_wk_m_s2": "own ride: Wk-weighted RMS seat acceleration [m/s^2]",
 }
 # hypervolume reference point in the objectives' own units: worse than any design worth keeping
-REFERENCE_POINT = {"moving_mass_kg": 300.0, "cost_index": 6.0, "accel_margin": 0.0}
+REFERENCE_POINT = {
+    "moving_mass_kg": 300.0,
+    "cost_index": 6.0,
+    "accel_margin": 0.0,
+    "comfort_wk_m_s2": 1.0,  # a seat locked to the car's body rides at about 0.4 on class C
+}
+
+
+# the own-ride figures a comfort trial records; its duty cycle, reduced to this many samples
+RIDE_KEYS = ("wk_rms_m_s2", "saturation_fraction", "peak_stroke_m", "loop_spectral_radius")
+OWN_DUTY_SAMPLES = 400
+
+
+def objective_set(name: str) -> tuple[str, ...]:
+    """The objectives of a set of :data:`OBJECTIVE_SETS`, by its name."""
+    try:
+        return OBJECTIVE_SETS[name]
+    except KeyError:
+        raise DesignspaceError(
+            f"objectives {name!r}: not one of {', '.join(OBJECTIVE_SETS)}"
+        ) from None
+
+
+def objective_names(objectives: Mapping[str, Any]) -> tuple[str, ...]:
+    """The objective set whose names a record's objectives carry (in the set's order)."""
+    keys = set(objectives)
+    for names in OBJECTIVE_SETS.values():
+        if keys == set(names):
+            return names
+    raise DesignspaceError(f"objectives {sorted(keys)}: not an objective set")
 
 
 def check_constraint(check: Check) -> float:
@@ -95,34 +141,66 @@ class Outcome:
         return to_minimization(self.objectives)
 
 
-def to_minimization(objectives: Mapping[str, float]) -> np.ndarray:
+def to_minimization(
+    objectives: Mapping[str, float], names: tuple[str, ...] | None = None
+) -> np.ndarray:
+    """Objectives as a vector to minimise, in their set's order (``names``: the set; the one
+    whose names ``objectives`` carries when omitted)."""
+    names = names or objective_names(objectives)
     return np.array(
-        [objectives[k] if DIRECTIONS[k] == "minimize" else -objectives[k] for k in OBJECTIVES]
+        [objectives[k] if DIRECTIONS[k] == "minimize" else -objectives[k] for k in names]
     )
 
 
-def reference_vector() -> np.ndarray:
-    return to_minimization(REFERENCE_POINT)
+def reference_vector(names: tuple[str, ...] = OBJECTIVES) -> np.ndarray:
+    return to_minimization(REFERENCE_POINT, names)
 
 
 class Problem:
     """Objectives and constraints of the points of a :class:`DesignSpace`."""
 
-    def __init__(self, space: DesignSpace, duty: DutyCycle | None = None):
+    def __init__(
+        self,
+        space: DesignSpace,
+        duty: DutyCycle | None = None,
+        objectives: tuple[str, ...] = OBJECTIVES,
+    ):
         self.space = space
         self.requirements: Requirements = space.requirements
         self.duty = duty if duty is not None else duty_from_requirements(self.requirements)
+        self.objectives = tuple(objectives)
         self.n_evaluations = 0
+        self._comfort = None
+        if "comfort_wk_m_s2" in self.objectives:
+            from ..design.comfort import comfort_setting
 
-    def objectives_from(self, pt: Point, ev: Evaluation) -> dict[str, float]:
+            self._comfort = comfort_setting(self.requirements)
+
+    def objectives_from(
+        self, pt: Point, ev: Evaluation, ride: dict[str, float] | None = None
+    ) -> dict[str, float]:
+        """The objectives of the set; ``ride``: the design's own ride figures when already
+        simulated."""
         env = ev.envelope
-        return {
-            "moving_mass_kg": float(np.max(env["reflected_mass_kg"])),
-            "cost_index": float(self.space.cost_index(pt, ev.design.geometry.screw_length_m)),
-            "accel_margin": float(
+        values = {
+            "moving_mass_kg": lambda: float(np.max(env["reflected_mass_kg"])),
+            "cost_index": lambda: float(
+                self.space.cost_index(pt, ev.design.geometry.screw_length_m)
+            ),
+            "accel_margin": lambda: float(
                 np.min(env["accel_max_m_s2"]) / self.requirements.seat_accel_m_s2
             ),
+            "comfort_wk_m_s2": lambda: (ride or self.comfort(ev).figures)["wk_rms_m_s2"],
         }
+        return {k: values[k]() for k in self.objectives}
+
+    def comfort(self, ev: Evaluation):
+        """The design's own ride (:func:`~designspace.design.comfort.design_comfort`) under the
+        requirements' ride."""
+        from ..design.comfort import comfort_setting, design_comfort
+
+        setting = self._comfort or comfort_setting(self.requirements)
+        return design_comfort(ev.parameters, setting)
 
     def evaluate(self, pt: Point) -> Outcome:
         """Objectives and normalized constraints of one point (an invalid point: an error, not a
@@ -132,11 +210,37 @@ class Problem:
             design = self.space.design(pt)
             ev = evaluate(design, self.requirements, self.space.catalogs, duty=self.duty)
         except DesignspaceError as exc:
-            return Outcome(pt, {k: float("nan") for k in OBJECTIVES}, {}, None, str(exc))
+            return Outcome(pt, {k: float("nan") for k in self.objectives}, {}, None, str(exc))
         cons = {c.name: float(check_constraint(c)) for c in ev.checks if c.severity == "required"}
-        out = Outcome(pt, self.objectives_from(pt, ev), cons, ev)
+        ride = None
+        if "comfort_wk_m_s2" in self.objectives:
+            try:
+                ride = self._own_ride(design, ev, cons)
+            except DesignspaceError as exc:
+                return Outcome(pt, {k: float("nan") for k in self.objectives}, {}, None, str(exc))
+        out = Outcome(pt, self.objectives_from(pt, ev, ride), cons, ev)
         out.extra["frequency_high_min_Hz"] = ev.figures["frequency_high_min_Hz"]
+        if ride is not None:
+            out.extra["ride"] = {k: ride[k] for k in RIDE_KEYS}
         return out
+
+    def _own_ride(self, design: Design, ev: Evaluation, cons: dict[str, float]) -> dict:
+        """The design's own ride, and its duty cycle's checks merged into ``cons`` (each check
+        the worse of the requirements' duty and the design's own). The own duty's stroke is the
+        controller's and the road's, nearly the same for every actuator: it is reported in the
+        ride figures (``peak_stroke_m``), not made a constraint no design could meet."""
+        comfort = self.comfort(ev)
+        own = evaluate(
+            design,
+            self.requirements,
+            self.space.catalogs,
+            duty=comfort.duty_cycle().reduced(OWN_DUTY_SAMPLES),
+        )
+        for c in own.checks:
+            if c.severity == "required" and c.name != DUTY_STROKE_CHECK:
+                g = float(check_constraint(c))
+                cons[c.name] = max(cons.get(c.name, g), g)
+        return comfort.figures
 
 
 def design_objectives(
@@ -145,6 +249,7 @@ def design_objectives(
     catalogs: Catalogs,
     duty: DutyCycle | None = None,
     ev: Evaluation | None = None,
+    objectives: tuple[str, ...] = OBJECTIVES,
 ) -> dict[str, float]:
     """A design's search objectives, by the functions the search scores its points with: the
     design is its own template (its joints, brake and guide count in the cost) and its point is
@@ -162,14 +267,17 @@ def design_objectives(
         The ride duty cycle of the requirements.
     ev : Evaluation, optional
         The design's evaluation, when already made.
+    objectives : tuple of str
+        The objective set (:data:`OBJECTIVE_SETS`).
 
     Returns
     -------
     dict
-        ``moving_mass_kg`` [kg], ``cost_index`` [1], ``accel_margin`` [1].
+        ``moving_mass_kg`` [kg], ``cost_index`` [1], ``accel_margin`` [1] (the ``drive`` set),
+        or ``comfort_wk_m_s2`` [m/s^2], ``cost_index``, ``moving_mass_kg``.
     """
     space = DesignSpace(catalogs, requirements, (design.mechanism,), {design.mechanism: design})
-    problem = Problem(space, duty)
+    problem = Problem(space, duty, objectives)
     if ev is None:
         ev = evaluate(design, requirements, catalogs, duty=problem.duty)
     return problem.objectives_from(space.paper_point(design.mechanism), ev)
