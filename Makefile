@@ -34,6 +34,7 @@ docs: $(STAMP)
 	$(PY) -m designspace.cli identify-report --write-doc docs/identification.md
 	$(PY) -m designspace.cli search-report --write-doc docs/search.md
 	$(PY) -m designspace.cli emps-report --write-doc docs/emps.md
+	$(PY) -m designspace.cli design-ride-report --write-doc docs/design_ride.md
 
 bench: $(STAMP)
 	$(PY) benchmarks/bench_evaluate.py
@@ -42,6 +43,7 @@ bench: $(STAMP)
 	$(PY) benchmarks/bench_search.py
 	$(PY) benchmarks/bench_stress.py
 	$(PY) benchmarks/bench_browser.py
+	$(PY) benchmarks/bench_comfort.py
 
 clean:
 	rm -rf $(VENV)

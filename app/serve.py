@@ -30,7 +30,9 @@ def main(argv: list[str]) -> None:
     )
     from streamlit.web import cli
 
-    sys.argv = ["streamlit", "run", str(HOME), *argv]
+    # no usage statistics, whatever the folder it is started from (.streamlit/config.toml says
+    # the same for `streamlit run` from the repository)
+    sys.argv = ["streamlit", "run", str(HOME), "--browser.gatherUsageStats", "false", *argv]
     cli.main()
 
 

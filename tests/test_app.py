@@ -77,6 +77,40 @@ def test_ride_page():
     assert rougher["best_passive"]["rms_stroke_m"] > summary["best_passive"]["rms_stroke_m"]
 
 
+def test_ride_page_shows_a_designs_own_ride_against_the_ideal_actuator():
+    from designspace.design.comfort import comfort_setting, design_comfort
+    from designspace.design.evaluate import resolve
+    from designspace.design.schema import load_design
+
+    at = AppTest.from_file(str(ROOT / "app" / "pages" / "2_Ride_comfort.py"), default_timeout=120)
+    at.run()
+    assert not at.exception, at.exception
+    own = next(d.value for d in at.dataframe if "ideal actuator" in d.value.columns)
+    design_box = next(s for s in at.selectbox if s.label == "Design")
+    name = design_box.value
+    assert name in own.columns
+    # the page's figure is the model's (the same road, controller and q)
+    design = load_design(ROOT / "designs" / name)
+    expected = design_comfort(resolve(design), comfort_setting()).figures["wk_rms_m_s2"]
+    wk = own.set_index("figure").loc["Wk-weighted RMS seat acceleration (road)"]
+    assert float(wk[name]) == pytest.approx(expected, rel=1e-3)
+    assert float(wk["ideal actuator"]) < float(wk[name]) * 1.05
+    # Design 1 under the reduced-state controller at the paper's q: its drivetrain mode makes the
+    # sampled loop unstable, and the page says so
+    at.radio(key="own_ctrl").set_value("FASr").run()
+    assert not at.exception, at.exception
+    if name.startswith("design1"):
+        assert any("unstable" in e.value for e in at.error)
+    # a design picked on the Search page is offered and chosen
+    picked = load_design(ROOT / "designs" / "design2_kempe.yaml").model_dump(mode="json")
+    at.session_state["compare_design"] = {"label": "study s trial 7", "design": picked}
+    at.run()
+    assert not at.exception, at.exception
+    assert next(s for s in at.selectbox if s.label == "Design").value == "study s trial 7"
+    own = next(d.value for d in at.dataframe if "ideal actuator" in d.value.columns)
+    assert "study s trial 7" in own.columns
+
+
 def test_ride_requirements_go_to_the_explorer():
     """The ride page derives requirements from its bump (the CLI's function); one click puts them
     in the session, and the explorer then checks against them, and can return to Table 1."""
@@ -209,6 +243,30 @@ def test_search_page_shows_the_front_and_a_picked_design(small_study, monkeypatc
     assert any("Download this design" in b.label for b in at.get("download_button"))
 
 
+def test_search_margin_filter_at_every_value_never_crashes(small_study, monkeypatch):
+    """The filter keeps the designs whose smallest margin reaches it (a margin within rounding of
+    zero counts as zero), and an empty selection says so instead of raising."""
+    from designspace.catalogs import load_catalogs
+    from designspace.reporting.search_report import front_rows
+    from designspace.search import jobs
+
+    monkeypatch.setenv("DESIGNSPACE_STORAGE", small_study)
+    study = jobs.load_study(jobs.open_storage(small_study), "app")
+    rows = front_rows(study, load_catalogs())
+    at = AppTest.from_file(str(ROOT / "app" / "pages" / "4_Search.py"), default_timeout=120).run()
+    slider = next(s for s in at.slider if s.label.startswith("Smallest margin"))
+    for value in (0.0, 0.01, 0.05, 0.2, 0.5):
+        slider.set_value(value).run()
+        assert not at.exception, (value, at.exception)
+        expected = sum(round(min(r["margins"].values()), 9) >= value for r in rows)
+        if expected == 0:
+            assert any("No front design keeps" in i.value for i in at.info)
+        else:
+            design_box = next(s for s in at.selectbox if s.label.startswith("Design"))
+            assert len(design_box.options) == expected
+        slider = next(s for s in at.slider if s.label.startswith("Smallest margin"))
+
+
 def test_explorer_compares_with_a_search_result(small_study, monkeypatch):
     """The Search page sends its picked design to the explorer, which draws it against the
     edited design with the checks side by side."""
@@ -226,3 +284,31 @@ def test_explorer_compares_with_a_search_result(small_study, monkeypatch):
     assert compare.value == f"search result: {picked['label']}"
     both = ex.dataframe[0].value
     assert picked["design"]["name"] in set(both.columns)
+
+
+def test_the_dashboard_sends_no_usage_statistics(monkeypatch):
+    """Streamlit's usage statistics are off: in the repository's config (``streamlit run`` from
+    it) and on ``make run``'s command line (app/serve.py), whatever the folder it starts from."""
+    import subprocess
+    import sys
+
+    code = (
+        "from streamlit import config; config.get_config_options(force_reparse=True); "
+        "print(config.get_option('browser.gatherUsageStats'))"
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=120
+    )
+    assert out.stdout.strip() == "False", out.stderr
+    sys.path.insert(0, str(ROOT / "app"))
+    import serve
+    from streamlit.web import cli
+
+    seen = {}
+    monkeypatch.setattr(serve, "HOME", ROOT / "app" / "Home.py")
+    monkeypatch.setattr("designspace.reporting.precompute.warm", lambda say: None)
+    monkeypatch.setattr(cli, "main", lambda: seen.setdefault("argv", list(sys.argv)))
+    monkeypatch.setattr(sys, "argv", list(sys.argv))
+    serve.main(["--server.port", "1"])
+    argv = seen["argv"]
+    assert argv[argv.index("--browser.gatherUsageStats") + 1] == "false"

@@ -80,6 +80,9 @@ def test_a_comfort_study_from_the_command_line(tmp_path):
     rows = out.get("front") or out.get("least_violation")
     assert rows, res.stderr
     assert set(rows[0]["objectives"]) == set(OBJECTIVE_SETS["comfort"])
+    bound = out["summary"]["comfort_bound_wk_m_s2"]
+    assert out["summary"]["objectives"] == list(OBJECTIVE_SETS["comfort"])
+    assert all(r["objectives"]["comfort_wk_m_s2"] >= 0.995 * bound for r in rows)
     # the study records its objective set: a resume with another set is refused
     res2 = subprocess.run(
         [

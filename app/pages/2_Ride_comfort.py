@@ -2,16 +2,35 @@
 
 from __future__ import annotations
 
+import json
+from pathlib import Path
+
 import streamlit as st
 
 from designspace.design.schema import load_requirements
+from designspace.errors import DesignspaceError
 from designspace.reporting import precompute
-from designspace.reporting.figures import scenario_figure, tradeoff_figure
+from designspace.reporting.figures import (
+    own_ride_figure,
+    own_ride_frame,
+    scenario_figure,
+    tradeoff_figure,
+)
 from designspace.reporting.glossary import tip
+from designspace.ride.control import PAPER_Q, q_from_paper
 from designspace.ride.model import ride_parameters
 from designspace.ride.scenarios import REQUIREMENT_RESERVE, requirements_from_simulations
 
 RIDE, BUMP = precompute.RIDE_DEFAULTS, precompute.BUMP_DEFAULTS
+ROOT = Path(__file__).resolve().parents[2]
+
+
+@st.cache_data(max_entries=8)
+def _bundled_design(path: str) -> dict:
+    from designspace.design.schema import load_design
+
+    return load_design(path).model_dump(mode="json")
+
 
 st.set_page_config(page_title="Ride comfort", layout="wide")
 st.title("Ride comfort: half-car + seat with LQR")
@@ -205,3 +224,86 @@ if st.button("Use these requirements in the explorer and the search", type="prim
         "The design explorer now checks designs against these requirements, and a new study on "
         "the search page uses them (each page can return to the paper's Table 1)."
     )
+
+st.subheader("A design's own ride")
+st.caption(
+    "The same seat with a design's actuator between seat and body: its reflected mass, its "
+    "drivetrain's first mode, its motor's torque-speed limit through the mechanism over the "
+    "stroke, and its friction, sampled at 1 kHz; against the ideal actuator on the same road "
+    "(the sidebar's class and speed, 20 s) and the bump above. `designspace ride DESIGN` gives the "
+    "same figures."
+)
+_designs = {f.name: f for f in sorted((ROOT / "designs").glob("*.yaml"))}
+_picked = st.session_state.get("compare_design")
+_choices = list(_designs) + ([_picked["label"]] if _picked else [])
+r1, r2, r3 = st.columns(3)
+which_design = r1.selectbox(
+    "Design",
+    _choices,
+    index=len(_choices) - 1 if _picked else 0,
+    help="a bundled design, or the one picked on the Search page",
+)
+own_ctrl = r2.radio("Controller", ["FAS", "FASr"], horizontal=True, key="own_ctrl")
+q_default = q_from_paper(PAPER_Q[own_ctrl], scaling)
+own_q = r3.number_input(
+    "q [1/s^4]",
+    min_value=1e-3,
+    max_value=1e7,
+    value=float(f"{q_default:.4g}"),
+    format="%.4g",
+    help="the weight on the stroke; the default is the paper's, read as chosen above",
+)
+r4, r5 = st.columns(2)
+friction = r4.number_input(
+    "Coulomb friction at the motor [N m] (blank: the design's calibration, else 0)",
+    min_value=0.0,
+    max_value=10.0,
+    value=None,
+    format="%.3f",
+)
+comp = r5.slider("Friction fed forward [%]", 0, 100, 0, 10) / 100
+
+
+@st.cache_data(max_entries=32)
+def _own_ride(design_json: str, ctrl, q, road, speed, height, freq, friction, comp):
+    return precompute.own_ride(design_json, ctrl, q, road, speed, height, freq, friction, comp)
+
+
+design_data = (
+    _picked["design"]
+    if _picked and which_design == _picked["label"]
+    else _bundled_design(str(_designs[which_design]))
+)
+try:
+    with st.spinner("Simulating the design's ride and the ideal actuator's"):
+        own, ideal_ride = _own_ride(
+            json.dumps(design_data, sort_keys=True),
+            own_ctrl,
+            float(own_q),
+            road,
+            speed,
+            height,
+            freq,
+            friction,
+            comp,
+        )
+except DesignspaceError as exc:
+    st.error(f"{which_design}: {exc}")
+    st.stop()
+radius = own.figures["loop_spectral_radius"]
+if radius >= 1:
+    st.error(
+        f"With this controller the sampled loop of this design is unstable (spectral radius "
+        f"{radius:.3f}): its drivetrain mode at {own.figures['drivetrain_frequency_Hz']:.0f} Hz "
+        "is within the controller's reach; only the motor's limits bound the motion. Lower q or "
+        "choose the full-state controller."
+    )
+st.dataframe(own_ride_frame(own, ideal_ride, which_design), hide_index=True, width="stretch")
+which_run = st.radio(
+    "Show",
+    ["road", "bump"],
+    horizontal=True,
+    key="own_run",
+    format_func={"road": "the ISO 8608 road", "bump": "the bump"}.get,
+)
+st.plotly_chart(own_ride_figure(own, ideal_ride, which_run, which_design), width="stretch")

@@ -26,7 +26,7 @@ from designspace.reporting.figures import (
 )
 from designspace.reporting.search_report import front_frame, front_rows, trial_design, trial_export
 from designspace.search import jobs
-from designspace.search.problem import LABELS, OBJECTIVES
+from designspace.search.problem import LABELS, OBJECTIVE_SETS, OBJECTIVES
 
 ROOT = Path(__file__).resolve().parents[2]
 st.set_page_config(page_title="Search", layout="wide")
@@ -68,6 +68,16 @@ with sb.expander("Start a new study", expanded=not studies):
         ["both", *offered],
         format_func=lambda m: "every mechanism together" if m == "both" else offered[m],
     )
+    objective_set = st.radio(
+        "Objectives",
+        list(OBJECTIVE_SETS),
+        format_func={
+            "drive": "drive: moving mass, cost, acceleration margin",
+            "comfort": "comfort: each design's own ride (Wk RMS), cost, moving mass",
+        }.get,
+        help="comfort simulates every design's seat with its actuator on the requirements' road "
+        "(about 40 ms more per trial)",
+    )
     trials = st.number_input("Trials", min_value=10, max_value=20000, value=300, step=50)
     seed = st.number_input("Seed", min_value=0, max_value=10**6, value=0)
     up = st.file_uploader("Requirements (YAML; default: the paper's Table 1)", type=["yaml", "yml"])
@@ -96,7 +106,13 @@ with sb.expander("Start a new study", expanded=not studies):
                 req_path = store / f"{name}.yaml"
                 atomic_write_text(req_path, yaml.safe_dump(data))
             jobs.launch(
-                url, name, int(trials), seed=int(seed), mechanism=mech, requirements_path=req_path
+                url,
+                name,
+                int(trials),
+                seed=int(seed),
+                mechanism=mech,
+                requirements_path=req_path,
+                objectives=objective_set,
             )
             st.session_state["study"] = name
             st.session_state["study_started"] = True  # a new default name on the next run
@@ -155,12 +171,23 @@ min_margin = st.slider(
     0.01,
     help="keep designs whose every normalized check is at least this far inside its limit",
 )
-keep = [min(r["margins"].values()) >= min_margin for r in rows]
+# a margin within rounding of zero is zero (a design on its limit is kept at 0.00)
+keep = [round(min(r["margins"].values(), default=0.0), 9) >= min_margin for r in rows]
+if not any(keep):
+    worst = max(min(r["margins"].values(), default=0.0) for r in rows)
+    st.info(
+        f"No front design keeps a margin of {min_margin:.2f} on every required check (the "
+        f"largest smallest margin on this front is {max(worst, 0.0):.3f}): lower the filter."
+    )
+    st.stop()
 rows = [r for r, k in zip(rows, keep) if k]
 df = df[keep]
+names = jobs.study_objectives(study)  # the study's objective set
 c1, c2 = st.columns(2)
-x_obj = c1.selectbox("x axis", OBJECTIVES, index=1, format_func=lambda k: LABELS[k])
-y_obj = c2.selectbox("y axis", OBJECTIVES, index=2, format_func=lambda k: LABELS[k])
+x_obj = c1.selectbox("x axis", names, index=1, format_func=lambda k: LABELS[k])
+y_obj = c2.selectbox(
+    "y axis", names, index=2 if names == OBJECTIVES else 0, format_func=lambda k: LABELS[k]
+)
 
 problem = jobs.problem_for(study, cats)
 paper = {
@@ -192,6 +219,10 @@ for label, obj in paper.items():
         textposition="top center",
         marker={"symbol": "x", "size": 14, "color": "black"},
     )
+bound = study.user_attrs.get("comfort_bound_wk_m_s2")
+if bound is not None and "comfort_wk_m_s2" in (x_obj, y_obj):
+    line = {"line_dash": "dash", "annotation_text": "ideal actuator (the comfort bound)"}
+    (fig.add_vline if x_obj == "comfort_wk_m_s2" else fig.add_hline)(bound, **line)
 fig.update_layout(
     title=f"Pareto front of {study_name} ({len(df)} designs)",
     xaxis_title=LABELS[x_obj],
@@ -202,7 +233,7 @@ event = st.plotly_chart(fig, width="stretch", on_select="rerun", key="front")
 st.plotly_chart(
     parallel_coordinates_figure(
         df,
-        [(k, LABELS[k], 1.0) for k in OBJECTIVES]
+        [(k, LABELS[k], 1.0) for k in names]
         + [("lever_length_m", "lever [mm]", 1e3), ("seat_height_low_m", "lowest seat [mm]", 1e3)],
         colour_by="cost_index",
     ),

@@ -209,23 +209,6 @@ def register(sub) -> None:
     register_ride(sub)
 
 
-RIDE_ROWS = (
-    ("wk_rms_m_s2", "Wk-weighted RMS seat acceleration (road)", "m/s^2", 1.0),
-    ("rms_stroke_m", "RMS stroke (road)", "mm", 1e3),
-    ("peak_stroke_m", "peak stroke (road and bump)", "mm", 1e3),
-    ("stroke_half_m", "stroke available (half)", "mm", 1e3),
-    ("saturation_s", "time in saturation", "s", 1.0),
-    ("saturation_fraction", "time in saturation", "%", 100.0),
-    ("torque_rms_Nm", "RMS motor torque", "N m", 1.0),
-    ("torque_peak_Nm", "peak motor torque", "N m", 1.0),
-    ("motor_speed_peak_rad_s", "peak motor speed", "rpm", 60 / (2 * 3.141592653589793)),
-    ("bump_peak_seat_accel_m_s2", "peak seat acceleration (bump)", "m/s^2", 1.0),
-    ("actuator_mass_kg", "actuator mass on the stroke", "kg", 1.0),
-    ("drivetrain_frequency_Hz", "drivetrain mode (seat held)", "Hz", 1.0),
-    ("friction_torque_Nm", "Coulomb friction at the motor", "N m", 1.0),
-)
-
-
 def cmd_ride(args) -> int:
     """A design's own ride: its comfort with its actuator against the ideal actuator's."""
     from ..catalogs import load_catalogs
@@ -237,6 +220,7 @@ def cmd_ride(args) -> int:
     )
     from ..design.evaluate import evaluate, resolve
     from ..design.schema import load_design
+    from ..reporting.figures import OWN_RIDE_ROWS
     from .main import _print_table, _requirements_for
 
     catalogs = load_catalogs(args.catalogs)
@@ -278,7 +262,8 @@ def cmd_ride(args) -> int:
     print(f"requirements: {req_from}")
     print(f"ride: {setting.label}; friction: {friction_from}")
     rows = [
-        [label, own.figures[k] * f, ideal.figures[k] * f, unit] for k, label, unit, f in RIDE_ROWS
+        [label, own.figures[k] * f, ideal.figures[k] * f, unit]
+        for k, label, unit, f in OWN_RIDE_ROWS
     ]
     _print_table(
         ["figure", design.name, "ideal actuator", "unit"],
@@ -348,7 +333,7 @@ def register_report(sub) -> None:
         help="each design's own ride, its calibration and a comfort study (docs/design_ride.md)",
     )
     p.add_argument("--write-doc", default=None, metavar="PATH")
-    p.add_argument("--trials", type=int, default=100, help="trials of the comfort study")
+    p.add_argument("--trials", type=int, default=200, help="trials of the comfort study")
     p.add_argument("--seed", type=int, default=0)
     p.set_defaults(func=cmd_design_ride_report)
     p = sub.add_parser(

@@ -75,6 +75,9 @@ def cmd_optimize(args) -> int:
             f"hypervolume {summary['hypervolume']:.4g} (storage "
             f"{jobs._safe(jobs.storage_url(args.storage))})"
         )
+        bound = study.user_attrs.get("comfort_bound_wk_m_s2")
+        if bound is not None:
+            print(f"comfort bound (the ideal actuator on the same ride): {bound:.4g} m/s^2")
         if rows:
             print_front(rows)
         else:
@@ -111,9 +114,13 @@ def cmd_pareto(args) -> int:
     rows = front_rows(
         study, load_catalogs(args.catalogs), with_design=args.json, mechanism=args.mechanism
     )
+    bound = study.user_attrs.get("comfort_bound_wk_m_s2")
     if args.json:
         write_json(rows)
-    elif rows:
+        return 0 if rows else 1
+    if bound is not None:
+        print(f"comfort bound (the ideal actuator on the same ride): {bound:.4g} m/s^2")
+    if rows:
         print_front(rows)
     else:
         print("no feasible design: " + infeasible_report(study)["message"])

@@ -209,12 +209,23 @@ def study_section(catalogs: Catalogs, req: Requirements, trials: int, seed: int)
                 out.objectives,
             )
         )
-    better = []  # (gain, rides better, ranked above it)
+    better, largest = [], 0.0  # (gain, rides better, ranked above it); the largest gain at all
     for a in records:
         for b in records:
-            if _dominates(a[2], b[2]) and b[1] < a[1] * (1 - 0.01):
-                better.append((1 - b[1] / a[1], b, a))
+            if _dominates(a[2], b[2]) and b[1] < a[1]:
+                largest = max(largest, 1 - b[1] / a[1])
+                if b[1] < a[1] * (1 - 0.01):
+                    better.append((1 - b[1] / a[1], b, a))
     better.sort(key=lambda x: -x[0])
+    wk = [r[1] for r in records]
+    spread = (
+        f"Across the {len(records)} distinct feasible designs the Wk RMS ranges from "
+        f"{min(wk):.4g} to {max(wk):.4g} m/s^2 (the ideal actuator: "
+        f"{study.user_attrs.get('comfort_bound_wk_m_s2', float('nan')):.4g}); the largest gain "
+        f"of a design over one that dominates it in the drive objectives is {largest:.2%}."
+        if records
+        else "No feasible design."
+    )
     rows = [
         [
             r["trial"],
@@ -235,7 +246,20 @@ def study_section(catalogs: Catalogs, req: Requirements, trials: int, seed: int)
         f"and moving mass. Comfort is the Wk RMS of each design's own ride "
         f"({comfort_setting(req).label}).",
         "",
-        *_table(["trial", "mechanism", "motor", "ball screw", *names], rows),
+        *_table(
+            [
+                "trial",
+                "mechanism",
+                "motor",
+                "ball screw",
+                "Wk RMS [m/s^2]",
+                "cost index",
+                "moving mass [kg]",
+            ],
+            rows,
+        ),
+        "",
+        spread,
         "",
         "### Does a design the drive objectives rank lower ride better?",
         "",
@@ -281,7 +305,7 @@ def study_section(catalogs: Catalogs, req: Requirements, trials: int, seed: int)
 
 
 def design_ride_markdown(
-    catalogs: Catalogs | None = None, study_trials: int = 100, seed: int = 0
+    catalogs: Catalogs | None = None, study_trials: int = 200, seed: int = 0
 ) -> str:
     """The whole document (``docs/design_ride.md``)."""
     catalogs = catalogs or load_catalogs()

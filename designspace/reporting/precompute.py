@@ -89,6 +89,20 @@ def virtual_rig_example(case: str):
         return read_log(path)
 
 
+def own_ride(design_json: str, controller, q, road, speed, height, freq, friction, comp):
+    """A design's own ride and the ideal actuator's (:mod:`designspace.design.comfort`) on the
+    ride page's road (20 s) and bump: ``(own, ideal)``."""
+    import json
+
+    from ..design.comfort import ComfortSetting, design_comfort, ideal_comfort
+    from ..design.evaluate import resolve
+    from ..design.schema import design_from_dict
+
+    design = design_from_dict(json.loads(design_json), "the chosen design")
+    setting = ComfortSetting(controller, q, road, speed, 20.0, 0, height, freq, comp)
+    return design_comfort(resolve(design), setting, friction), ideal_comfort(setting)
+
+
 def log_key(log) -> str:
     """A log's content as a key: its columns, declared model and experiment (not its path)."""
     h = hashlib.sha256()

@@ -81,7 +81,6 @@ def _problem_lines(s: SimpleNamespace) -> list[str]:
         s.hv_ex,
         s.hv_s,
     )
-    from ..search.problem import REFERENCE_POINT
 
     return [
         "# Design-space search: fronts and the paper's designs",
@@ -106,7 +105,7 @@ def _problem_lines(s: SimpleNamespace) -> list[str]:
         + "; ".join(
             f"{k} ({LABELS[k]}, {'min' if k != 'accel_margin' else 'max'})" for k in OBJECTIVES
         )
-        + f". Hypervolume reference point: {REFERENCE_POINT} (worse than any design worth "
+        + f". Hypervolume reference point: {_reference()} (worse than any design worth "
         "keeping). The cost "
         "index is a documented proxy (`catalogs/cost_index.yaml`): no public prices were found, "
         "every "
@@ -356,6 +355,12 @@ def _paper_design_lines(s: SimpleNamespace, mech_front: dict, mech: str) -> list
         )
     L.append("")
     return L
+
+
+def _reference() -> dict:
+    from ..search.problem import REFERENCE_POINT
+
+    return {k: REFERENCE_POINT[k] for k in OBJECTIVES}
 
 
 def search_report_markdown(trials: int = 300, seed: int = 0, progress=None) -> str:

@@ -102,6 +102,14 @@ def problem_for(study: optuna.Study, catalogs: Catalogs | None = None) -> Proble
     return Problem(space, duty_for(req), study_objectives(study))
 
 
+def comfort_bound(req: Requirements) -> float:
+    """The comfort objective's bound: the ideal actuator's Wk RMS on the requirements' ride, by
+    the same time-domain run as a design's [m/s^2]."""
+    from ..design.comfort import comfort_setting, ideal_comfort
+
+    return ideal_comfort(comfort_setting(req)).figures["wk_rms_m_s2"]
+
+
 def study_objectives(study: optuna.Study) -> tuple[str, ...]:
     """The objective set a study optimises (its settings; the ``drive`` set for older ones)."""
     return tuple(study.user_attrs.get("settings", {}).get("objectives", OBJECTIVES))
@@ -213,6 +221,8 @@ def run(
     space = DesignSpace(cats, req, mechanisms)
     storage = open_storage(url, heartbeat_s, create=True)
     study = create_study(storage, name, method, seed, req, space.mechanisms, cats, objectives)
+    if "comfort_wk_m_s2" in objectives and "comfort_bound_wk_m_s2" not in study.user_attrs:
+        study.set_user_attr("comfort_bound_wk_m_s2", comfort_bound(req))
     with _creation_lock(url):
         # runs that work on one study at once draw apart (the same seed would repeat its samples)
         run_index = int(study.user_attrs.get("runs_started", 0))
@@ -308,6 +318,8 @@ def summary(study: optuna.Study, target: int | None = None) -> dict:
         "trials_running": sum(t.state == states.RUNNING for t in trials),
         "feasible": len(feas),
         "hypervolume": hypervolume(F, reference_vector(study_objectives(study))),
+        "objectives": list(study_objectives(study)),
+        "comfort_bound_wk_m_s2": study.user_attrs.get("comfort_bound_wk_m_s2"),
         # the polish's evaluations included (those of the neighbours it did not keep too)
         "model_evaluations": int(sum(t.user_attrs.get("model_evaluations", 0) for t in done))
         + int(study.user_attrs.get("polish_evaluations", 0)),
@@ -373,8 +385,10 @@ def launch(
     requirements_path: str | Path | None = None,
     mechanism: str = "both",
     log_path: str | Path | None = None,
+    objectives: str = "drive",
 ) -> subprocess.Popen:
-    """Start ``designspace optimize`` in the background (the dashboard's Search page)."""
+    """Start ``designspace optimize`` in the background (the dashboard's Search page);
+    ``objectives``: the name of an objective set."""
     if total_trials <= 0:
         raise SearchError(f"trials {total_trials}: must be a positive number of trials")
     cmd = [
@@ -396,6 +410,8 @@ def launch(
         str(workers),
         "--mechanism",
         mechanism,
+        "--objectives",
+        objectives,
     ]
     if requirements_path:
         cmd += ["--requirements", str(requirements_path)]
