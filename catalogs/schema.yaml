@@ -10,8 +10,10 @@ families:
       rated_power_W: {unit: W, min: 10, max: 20000, required: true}
       rated_torque_Nm: {unit: N m, min: 0.01, max: 200, required: true}
       max_torque_Nm: {unit: N m, min: 0.01, max: 600, required: true}
-      rated_speed_rad_s: {unit: rad/s, min: 10, max: 2000, required: true}
-      max_speed_rad_s: {unit: rad/s, min: 10, max: 3000, required: true}
+      # speeds in rad/s: the upper ends are what a servomotor reaches (about 10 500 and 12 400 rpm),
+      # so that a speed written in rpm (3000 for 314 rad/s) is caught by its range
+      rated_speed_rad_s: {unit: rad/s, min: 10, max: 1100, required: true}
+      max_speed_rad_s: {unit: rad/s, min: 10, max: 1300, required: true}
       rotor_inertia_kg_m2: {unit: kg m^2, min: 1.0e-7, max: 1.0e-1, required: true}
       rotor_inertia_brake_kg_m2: {unit: kg m^2, min: 1.0e-7, max: 1.0e-1, required: false}
       mass_kg: {unit: kg, min: 0.05, max: 100, required: false}
@@ -34,7 +36,7 @@ families:
       nut_length_m: {unit: m, min: 0.005, max: 0.5, required: true}
       nut_stiffness_N_m: {unit: N/m, min: 1.0e6, max: 1.0e10, required: true}
       bearing_stiffness_N_m: {unit: N/m, min: 1.0e6, max: 1.0e10, required: true}
-      max_speed_rad_s: {unit: rad/s, min: 10, max: 2000, required: true}
+      max_speed_rad_s: {unit: rad/s, min: 10, max: 1000, required: true}  # ball screws: 9 550 rpm at most
       max_speed_length_m: {unit: m, min: 0.01, max: 10, required: false}
       efficiency: {unit: "1", min: 0.3, max: 1.0, required: true}
       inertia_per_length_kg_m2_per_m: {unit: kg m^2/m, min: 1.0e-8, max: 1.0e-1, required: true}
@@ -47,7 +49,7 @@ families:
     file: couplings.csv
     columns:
       rated_torque_Nm: {unit: N m, min: 0.1, max: 10000, required: true}
-      max_speed_rad_s: {unit: rad/s, min: 10, max: 10000, required: true}
+      max_speed_rad_s: {unit: rad/s, min: 10, max: 3200, required: true}  # couplings: 30 500 rpm at most
       torsional_stiffness_Nm_rad: {unit: N m/rad, min: 1, max: 1.0e8, required: true}
       inertia_kg_m2: {unit: kg m^2, min: 1.0e-9, max: 1.0, required: true}
       mass_kg: {unit: kg, min: 0.001, max: 100, required: false}
@@ -63,7 +65,7 @@ families:
       clearance_min_m: {unit: m, min: 0, max: 1.0e-3, required: true}
       clearance_max_m: {unit: m, min: 0, max: 1.0e-3, required: true}
       radial_stiffness_N_m: {unit: N/m, min: 1.0e5, max: 1.0e10, required: true}
-      limiting_speed_rad_s: {unit: rad/s, min: 10, max: 1.0e5, required: false}
+      limiting_speed_rad_s: {unit: rad/s, min: 10, max: 8000, required: false}  # 76 000 rpm at most
       mass_kg: {unit: kg, min: 0.0001, max: 100, required: false}
     checks:
       - [outer_diameter_m, ">", bore_m]

@@ -20,6 +20,9 @@ MAX_YAML_BYTES = 16 * 2**20
 
 
 MAX_YAML_DEPTH = 40  # no design, requirement or sidecar nests deeper than a few levels
+# nodes of the document with every alias expanded: a hundred aliases of aliases nest into
+# millions of values that a validation or a dump then walks (9 levels of 9 make 43 million)
+MAX_YAML_EXPANDED_NODES = 200_000
 
 
 class _StrictLoader(yaml.SafeLoader):
@@ -48,6 +51,32 @@ class _StrictLoader(yaml.SafeLoader):
             return super().compose_node(parent, index)
         finally:
             self._depth -= 1
+
+    def construct_document(self, node):
+        size: dict[int, int] = {}
+
+        def expanded(n) -> int:  # memoised on the node: an alias is the node it names
+            if id(n) in size:
+                return size[id(n)]
+            size[id(n)] = 1  # a cycle counts once (the constructor builds it as one object)
+            if isinstance(n, yaml.SequenceNode):
+                total = 1 + sum(expanded(c) for c in n.value)
+            elif isinstance(n, yaml.MappingNode):
+                total = 1 + sum(expanded(k) + expanded(v) for k, v in n.value)
+            else:
+                total = 1
+            size[id(n)] = total
+            return total
+
+        if expanded(node) > MAX_YAML_EXPANDED_NODES:
+            raise yaml.constructor.ConstructorError(
+                None,
+                None,
+                f"more than {MAX_YAML_EXPANDED_NODES} values once its aliases are expanded "
+                "(refused)",
+                node.start_mark,
+            )
+        return super().construct_document(node)
 
     def construct_mapping(self, node, deep=False):
         seen = set()

@@ -225,6 +225,16 @@ def test_an_upload_is_named_in_errors_and_leaves_no_temp_folder(tmp_path):
     assert set(glob.glob(pattern)) == before
 
 
+def test_a_sidecar_with_another_name_is_said():
+    from designspace.identify.data.logs import sidecar_mismatch
+
+    assert sidecar_mismatch("run 7.csv", "run 7.yaml") is None
+    warning = sidecar_mismatch("run 7.csv", "run 8.yaml")
+    assert "run 8.yaml" in warning and "run 7.csv" in warning
+    page = (ROOT / "app" / "pages" / "3_Identification.py").read_text()
+    assert page.count("sidecar_mismatch(") >= 2  # both uploads of the page say so
+
+
 @pytest.fixture(scope="module")
 def small_study(tmp_path_factory):
     return make_study(tmp_path_factory.mktemp("appstudy"), "app")

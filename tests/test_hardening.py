@@ -73,6 +73,38 @@ def test_a_yaml_alias_bomb_is_refused_quickly(tmp_path):
     assert time.time() - t0 < 60
 
 
+@pytest.mark.parametrize("command", ["evaluate", "export"])
+def test_a_few_aliases_that_expand_to_millions_are_refused(tmp_path, command):
+    """Under the alias count (63 aliases) but 9^8 = 43 million values expanded, in a design's
+    calibration block: refused by the expanded size, quickly, nothing written."""
+    names = [f"l{i}" for i in range(8)]
+    lines = [f"{names[0]}: &{names[0]} [x, x, x, x, x, x, x, x, x]"]
+    for prev, cur in zip(names, names[1:]):
+        lines.append(f"{cur}: &{cur} [" + ", ".join([f"*{prev}"] * 9) + "]")
+    bomb = "\n".join(lines) + "\n"
+    text = DESIGN1.read_text()
+    assert "\ncalibration:" not in text
+    p = _design(tmp_path, text + "calibration:\n  " + bomb.replace("\n", "\n  "))
+    args = [command, str(p)] + (["-o", str(tmp_path / "out.yaml")] if command == "export" else [])
+    t0 = time.time()
+    one_line_error(run(*args, cwd=tmp_path), "once its aliases are expanded")
+    assert time.time() - t0 < 30
+    assert not (tmp_path / "out.yaml").exists()
+
+
+def test_a_speed_in_rpm_in_a_rad_s_column_is_caught_by_its_range(tmp_path):
+    dst = tmp_path / "catalogs"
+    shutil.copytree(ROOT / "catalogs", dst)
+    path = dst / "servomotors.csv"
+    text = path.read_text()
+    assert ",314.15927,471.2389," in text
+    path.write_text(text.replace(",314.15927,471.2389,", ",314.15927,3000,", 1))
+    with pytest.raises(CatalogError, match=r"row 2 column max_speed_rad_s: 3000 outside .* rpm"):
+        load_catalogs(dst)
+    res = run("--catalogs", str(dst), "catalog", cwd=tmp_path)
+    one_line_error(res, "servomotors.csv row 2 column max_speed_rad_s")
+
+
 def test_a_boolean_is_not_a_spring_count(tmp_path):
     text = DESIGN1.read_text().replace("  count: 4", "  count: true")
     one_line_error(run("evaluate", str(_design(tmp_path, text)), cwd=tmp_path), "spring.count")

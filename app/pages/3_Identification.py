@@ -12,7 +12,7 @@ import streamlit as st
 from designspace.design.paper import DESIGNS_DIR
 from designspace.errors import DesignspaceError
 from designspace.files import dump_yaml, json_safe, read_yaml
-from designspace.identify.data.logs import read_log, read_log_bytes
+from designspace.identify.data.logs import read_log, read_log_bytes, sidecar_mismatch
 from designspace.identify.results.calibration import calibrated
 from designspace.identify.results.report import contract_json
 from designspace.identify.results.validation import model_dict, model_yaml, validate_log
@@ -43,6 +43,9 @@ try:
         up_csv = st.file_uploader("NAME.csv", type=["csv"])
         up_yaml = st.file_uploader("NAME.yaml", type=["yaml", "yml"])
         if up_csv and up_yaml:
+            mismatch = sidecar_mismatch(up_csv.name, up_yaml.name)
+            if mismatch:
+                st.warning(mismatch)
             log = read_log_bytes(up_csv.name, up_csv.getvalue(), up_yaml.name, up_yaml.getvalue())
     elif source == SOURCES[1]:
         st.caption(
@@ -186,6 +189,8 @@ st.caption(
 v_csv = st.file_uploader("second NAME.csv", type=["csv"], key="v_csv")
 v_yaml = st.file_uploader("second NAME.yaml", type=["yaml", "yml"], key="v_yaml")
 if v_csv and v_yaml:
+    if sidecar_mismatch(v_csv.name, v_yaml.name):
+        st.warning(sidecar_mismatch(v_csv.name, v_yaml.name))
     try:
         other = read_log_bytes(v_csv.name, v_csv.getvalue(), v_yaml.name, v_yaml.getvalue())
         res = validate_log(other, model_dict(diag), "fitted model")

@@ -164,8 +164,9 @@ def load_family(name: str, spec: Mapping[str, Any], directory: Path) -> Family:
             v = _parse_number(cell, where)
             lo, hi = float(decl.get("min", -math.inf)), float(decl.get("max", math.inf))
             if not lo <= v <= hi:
+                unit = decl.get("unit", "")
                 raise CatalogError(
-                    f"{where}: {v:g} outside [{lo:g}, {hi:g}] {decl.get('unit', '')}".rstrip()
+                    f"{where}: {v:g} outside [{lo:g}, {hi:g}] {unit}".rstrip() + _unit_hint(v, unit)
                 )
             values[col] = v
         prov = {c: row[c] for c in PROVENANCE_COLUMNS}
@@ -202,6 +203,15 @@ def load_family(name: str, spec: Mapping[str, Any], directory: Path) -> Family:
 
 
 CHECK_OPS = (">=", ">")  # what the row checks evaluate
+
+
+def _unit_hint(value: float, unit: str) -> str:
+    """What a value out of its range may have been written in: rpm for rad/s, mm for m."""
+    if unit == "rad/s":
+        return f" (in rpm? {value:g} rpm is {value * math.pi / 30:.4g} rad/s)"
+    if unit == "m" and value > 1:
+        return f" (in mm? {value:g} mm is {value / 1e3:g} m)"
+    return ""
 
 
 def _check_schema(schema: Any, label: str) -> None:

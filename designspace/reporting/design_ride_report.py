@@ -53,6 +53,18 @@ def _ride_rows(name, c, extra=()):
     return [name, *[c.figures[k] * f for _, k, f in RIDE_COLUMNS], *extra]
 
 
+def _rigid_radius(c) -> float:
+    """The spectral radius of the same loop with the design's drivetrain rigid."""
+    import dataclasses
+
+    from ..ride.actuator import loop_spectral_radius
+    from ..ride.model import RideParameters
+
+    params = RideParameters().with_(speed_m_s=c.setting.speed_m_s)
+    rigid = dataclasses.replace(c.actuator, stiffness_N_m=math.inf)
+    return loop_spectral_radius(params, rigid, c.gain)
+
+
 def paper_designs_section(catalogs: Catalogs, req: Requirements) -> list[str]:
     lines = []
     for ctrl in ("FAS", "FASr"):
@@ -60,6 +72,7 @@ def paper_designs_section(catalogs: Catalogs, req: Requirements) -> list[str]:
         setting = comfort_setting(req, ctrl, q)
         ideal = ideal_comfort(setting)
         bound = ideal_comfort_covariance(setting)
+        notes = []
         rows = [
             _ride_rows(
                 "ideal actuator", ideal, ("-", "-", ideal.figures["loop_spectral_radius"], "-")
@@ -70,6 +83,16 @@ def paper_designs_section(catalogs: Catalogs, req: Requirements) -> list[str]:
             c = design_comfort(resolve(design, catalogs), setting)
             ev = evaluate(design, req, catalogs, duty=c.duty_cycle())
             failed = [ch.name for ch in ev.checks if ch.severity == "required" and not ch.passed]
+            f = c.figures
+            if f["loop_spectral_radius"] >= 1:
+                notes.append(
+                    f"{design.name}: the sampled loop is unstable (spectral radius "
+                    f"{f['loop_spectral_radius']:.3f}; {_rigid_radius(c):.4f} with the drivetrain "
+                    f"rigid): its drivetrain mode at "
+                    f"{f['drivetrain_frequency_Hz']:.0f} Hz is within reach of the {ctrl} gains, "
+                    f"and only the motor's limits bound the motion ({f['saturation_fraction']:.0%} "
+                    "of the time saturated)."
+                )
             rows.append(
                 _ride_rows(
                     f"{design.name} ({mech})",
@@ -97,10 +120,16 @@ def paper_designs_section(catalogs: Catalogs, req: Requirements) -> list[str]:
                     "actuator mass [kg]",
                     "drivetrain mode [Hz]",
                     "linear loop's spectral radius",
-                    "required checks failed with its own duty",
+                    "required checks failed (with its own duty cycle)",
                 ],
                 rows,
             ),
+            "",
+            *[f"- {n}" for n in notes],
+            *([""] if notes else []),
+            f"The ideal actuator uses {ideal.figures['peak_stroke_m'] * 1e3:.1f} mm of stroke "
+            f"on the bump under {ctrl} at this q: a peak past the designs' 40 mm half stroke is "
+            "the controller's and the road's, not a design's.",
             "",
         ]
     return lines

@@ -352,3 +352,15 @@ def read_log_bytes(csv_name: str, csv_bytes: bytes, yaml_name: str, yaml_bytes: 
         except LogError as exc:
             msg = str(exc).replace(str(sidecar_path(path)), yaml_name).replace(str(path), csv_name)
             raise LogError(msg) from None
+
+
+def sidecar_mismatch(csv_name: str, yaml_name: str) -> str | None:
+    """A warning when an uploaded sidecar does not carry its log's name (``NAME.csv`` with
+    ``NAME.yaml``, the contract's pairing): it is read as that log's sidecar all the same, and
+    the user is told, naming both; None when the names pair."""
+    if Path(csv_name).stem == Path(yaml_name).stem:
+        return None
+    return (
+        f"{yaml_name} is read as the sidecar of {csv_name}, though the names differ (the contract "
+        f"pairs NAME.csv with NAME.yaml): check that it describes this log"
+    )
