@@ -2,7 +2,7 @@
 
 Run with ``python benchmarks/bench_comfort.py [--repeats 20] [--trials 1000 --workers 2]``.
 
-- One comfort: :func:`designspace.design.comfort.design_comfort` of each paper design (actuator
+- One comfort: :func:`designspace.ride.own_ride.design_comfort` of each paper design (actuator
   from the envelope, the controller's design, the road and the bump runs, the figures) on one core,
   after a warm-up call (Numba's compiled loop loaded, the road generated once); min and median of
   ``--repeats`` calls. The road is the requirements' (20 s at 1 kHz) and is cached between
@@ -29,10 +29,10 @@ from pathlib import Path
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
-from designspace.design.comfort import comfort_setting, design_comfort  # noqa: E402
 from designspace.design.evaluate import resolve  # noqa: E402
 from designspace.design.paper import paper_designs  # noqa: E402
 from designspace.design.schema import load_design  # noqa: E402
+from designspace.ride.own_ride import comfort_setting, design_comfort  # noqa: E402
 
 RESULTS = Path(__file__).parent / "results" / "comfort.json"
 

@@ -78,9 +78,9 @@ def test_ride_page():
 
 
 def test_ride_page_shows_a_designs_own_ride_against_the_ideal_actuator():
-    from designspace.design.comfort import comfort_setting, design_comfort
     from designspace.design.evaluate import resolve
     from designspace.design.schema import load_design
+    from designspace.ride.own_ride import comfort_setting, design_comfort
 
     at = AppTest.from_file(str(ROOT / "app" / "pages" / "2_Ride_comfort.py"), default_timeout=120)
     at.run()

@@ -95,7 +95,7 @@ def _design_with(tmp_path, edit):
             "mechanism: unknown mechanism 'scissor' (valid: scott_russell, kempe",
         ),
         (lambda d: d["masses"].__setitem__("seat_mass_kg", "heavy"), "masses.seat_mass_kg"),
-        (lambda d: d.__setitem__("colour", "red"), "colour: Extra inputs are not permitted"),
+        (lambda d: d.__setitem__("colour", "red"), "colour: unknown field (valid: schema_version"),
     ],
 )
 def test_bad_design_gives_one_line_error(tmp_path, edit, expect):

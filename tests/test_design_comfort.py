@@ -7,13 +7,6 @@ import math
 import numpy as np
 import pytest
 
-from designspace.design.comfort import (
-    actuator_of,
-    comfort_setting,
-    design_comfort,
-    ideal_comfort_covariance,
-    seat_comfort,
-)
 from designspace.design.evaluate import evaluate, resolve
 from designspace.design.paper import DESIGN1, DESIGN2
 from designspace.design.schema import Requirements, load_design
@@ -21,6 +14,13 @@ from designspace.errors import ParameterError
 from designspace.ride.actuator import ideal_actuator, plant_matrices, simulate_actuated
 from designspace.ride.control import lqr_gain
 from designspace.ride.model import RideParameters, ride_model
+from designspace.ride.own_ride import (
+    actuator_of,
+    comfort_setting,
+    design_comfort,
+    ideal_comfort_covariance,
+    seat_comfort,
+)
 from designspace.ride.scenarios import bump_scenario
 
 
@@ -159,3 +159,18 @@ def test_bad_settings_are_refused():
         comfort_setting(q=-1.0)
     with pytest.raises(ParameterError, match="friction_torque_Nm"):
         actuator_of(resolve(load_design(DESIGN1)), friction_torque_Nm=math.nan)
+
+
+def test_design_ride_report_sections():
+    """The generated document's sections run on the model and say what they found (the figures
+    are the functions' own: the same calls as the tests above)."""
+    from designspace.catalogs import load_catalogs
+    from designspace.reporting.design_ride_report import calibration_section, study_section
+
+    cats, req = load_catalogs(), Requirements()
+    cal = "\n".join(calibration_section(cats, req))
+    assert "before calibration" in cal and "after calibration" in cal and "coulomb" in cal
+    study = "\n".join(study_section(cats, req, trials=12, seed=3))
+    assert "## A study with the comfort objective" in study
+    assert "Does a design the drive objectives rank lower ride better?" in study
+    assert ("None does" in study) or ("such pairs" in study) or ("No feasible design" in study)

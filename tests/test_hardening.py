@@ -266,7 +266,7 @@ def test_an_error_quotes_only_a_short_excerpt_of_a_huge_input(tmp_path, capsys):
     [
         ("", "empty"),
         ("x: " + "[" * 500 + "]" * 500 + "\n", "nested deeper than 40 levels"),
-        ("a: &a [*a]\n", "a: Extra inputs are not permitted"),
+        ("a: &a [*a]\n", "a: unknown field (valid: schema_version"),
     ],
 )
 def test_empty_deep_and_recursive_requirements_are_one_line_errors(tmp_path, capsys, text, expect):
@@ -375,3 +375,22 @@ def test_a_broken_catalogue_schema_is_one_line(tmp_path, body, expect):
     shutil.copytree(ROOT / "catalogs", cats)
     (cats / "schema.yaml").write_text(body)
     one_line_error(run("--catalogs", str(cats), "catalog", cwd=tmp_path), expect)
+
+
+def test_an_unknown_name_is_refused_with_the_nearest_and_the_valid_ones(tmp_path):
+    text = DESIGN1.read_text().replace("  lever_length_m:", "  lever_lenght_m:", 1)
+    res = run("evaluate", str(_design(tmp_path, text)), cwd=tmp_path)
+    one_line_error(res, "geometry.lever_lenght_m: unknown field (did you mean lever_length_m?")
+    assert "seat_height_low_m" in res.stderr  # the valid names are listed
+    req = tmp_path / "r.yaml"
+    req.write_text("stroke_m: 0.08\nduty_cycle: {road_clas: C}\n")
+    res = run("evaluate", str(DESIGN1), "--requirements", str(req), cwd=tmp_path)
+    one_line_error(res, "duty_cycle.road_clas: unknown field (did you mean road_class?")
+
+
+def test_a_calibration_of_another_mechanism_is_refused_naming_the_file(tmp_path):
+    text = DESIGN1.read_text() + (
+        "calibration:\n  provenance: {mechanism: kempe}\n  coulomb: {coulomb_Nm: 0.1}\n"
+    )
+    res = run("evaluate", str(_design(tmp_path, text)), cwd=tmp_path)
+    one_line_error(res, "d.yaml: calibration.provenance.mechanism")

@@ -8,9 +8,9 @@ import sys
 import pytest
 
 from designspace.catalogs import load_catalogs
-from designspace.design.comfort import comfort_setting, ideal_comfort
 from designspace.design.drive_checks import DUTY_STROKE_CHECK
 from designspace.design.schema import Requirements
+from designspace.ride.own_ride import comfort_setting, ideal_comfort
 from designspace.search.problem import OBJECTIVE_SETS, Problem, objective_names, to_minimization
 from designspace.search.space import DesignSpace
 

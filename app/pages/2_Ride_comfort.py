@@ -10,13 +10,9 @@ import streamlit as st
 from designspace.design.schema import load_requirements
 from designspace.errors import DesignspaceError
 from designspace.reporting import precompute
-from designspace.reporting.figures import (
-    own_ride_figure,
-    own_ride_frame,
-    scenario_figure,
-    tradeoff_figure,
-)
+from designspace.reporting.figures import scenario_figure, tradeoff_figure
 from designspace.reporting.glossary import tip
+from designspace.reporting.ride_figures import own_ride_figure, own_ride_frame
 from designspace.ride.control import PAPER_Q, q_from_paper
 from designspace.ride.model import ride_parameters
 from designspace.ride.scenarios import REQUIREMENT_RESERVE, requirements_from_simulations

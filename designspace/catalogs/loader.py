@@ -241,9 +241,9 @@ def _check_schema(schema: Any, label: str) -> None:
                 fail(where, "expected a mapping (unit, min, max, required)")
             bounds = {}
             for key in ("min", "max"):
-                v = decl.get(key)
-                if v is None:
+                if key not in decl:
                     continue
+                v = decl[key]
                 try:  # YAML reads 1.0e6 (no sign in the exponent) as text
                     bounds[key] = float(v) if not isinstance(v, bool) else math.nan
                 except (TypeError, ValueError):
@@ -252,6 +252,13 @@ def _check_schema(schema: Any, label: str) -> None:
                     fail(f"{where}.{key}", f"{v!r} is not a finite number")
             if len(bounds) == 2 and not bounds["min"] < bounds["max"]:
                 fail(where, f"min {decl['min']!r} is not below max {decl['max']!r}")
+            choices = decl.get("choices", [""])
+            if not (
+                isinstance(choices, list) and choices and all(isinstance(c, str) for c in choices)
+            ):
+                fail(f"{where}.choices", f"{choices!r} is not a list of names")
+            if "unit" in decl and not isinstance(decl["unit"], str):
+                fail(f"{where}.unit", f"{decl['unit']!r} is not a unit name")
             if "required" in decl and not isinstance(decl["required"], bool):
                 fail(f"{where}.required", f"{decl['required']!r} is not true or false")
         checks = spec.get("checks", [])

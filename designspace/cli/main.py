@@ -8,27 +8,10 @@ from collections.abc import Sequence
 
 from ..errors import DesignspaceError
 from ..files import write_json
-from ..reporting.format import fmt as _fmt
 from . import identify as _identify_cli
 from . import ride as _ride_cli
 from . import search as _search_cli
-
-
-def _print_table(headers: list[str], rows: list[list], title: str | None = None) -> None:
-    try:
-        from rich.console import Console
-        from rich.table import Table
-
-        table = Table(title=title, show_lines=False)
-        for h in headers:
-            table.add_column(h)
-        for r in rows:
-            table.add_row(*[_fmt(x) for x in r])
-        Console(width=160).print(table)
-    except ImportError:  # pragma: no cover
-        print("\t".join(headers))
-        for r in rows:
-            print("\t".join(_fmt(x) for x in r))
+from .common import _print_table, _requirements_for
 
 
 def cmd_evaluate(args) -> int:
@@ -130,23 +113,6 @@ def cmd_export(args) -> int:
     )
     print(path)
     return 0
-
-
-def _requirements_for(args, design):
-    """The requirements to check a design against, and where they come from: ``--requirements``
-    when given, else those its file records (an export from a study records the study's), else
-    Table 1."""
-    from ..design.schema import load_requirements, requirements_from_dict
-
-    if args.requirements is not None:
-        return load_requirements(args.requirements), str(args.requirements)
-    recorded = (design.provenance or {}).get("requirements")
-    if recorded is not None:
-        where = f"{args.design}: provenance.requirements"
-        return requirements_from_dict(recorded, where), (
-            "recorded in the design file (provenance.requirements; --requirements to override)"
-        )
-    return load_requirements(None), "the paper's Table 1 (the default)"
 
 
 def _duty(req):

@@ -212,16 +212,16 @@ def register(sub) -> None:
 def cmd_ride(args) -> int:
     """A design's own ride: its comfort with its actuator against the ideal actuator's."""
     from ..catalogs import load_catalogs
-    from ..design.comfort import (
+    from ..design.evaluate import evaluate, resolve
+    from ..design.schema import load_design
+    from ..reporting.ride_figures import OWN_RIDE_ROWS
+    from ..ride.own_ride import (
         comfort_setting,
         design_comfort,
         ideal_comfort,
         ideal_comfort_covariance,
     )
-    from ..design.evaluate import evaluate, resolve
-    from ..design.schema import load_design
-    from ..reporting.figures import OWN_RIDE_ROWS
-    from .main import _print_table, _requirements_for
+    from .common import _print_table, _requirements_for
 
     catalogs = load_catalogs(args.catalogs)
     design = load_design(args.design)

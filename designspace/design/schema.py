@@ -332,10 +332,45 @@ class Requirements(_Frozen):
     )
 
 
-def _format_validation(path: str, exc: ValidationError) -> str:
-    err = exc.errors()[0]
+def _fields_at(model: type[BaseModel], loc) -> list[str] | None:
+    """The field names of the model found at ``loc`` (its parent path) inside ``model``."""
+    import typing
+
+    for part in loc:
+        field_info = model.model_fields.get(str(part)) if isinstance(part, str) else None
+        if field_info is None:
+            return None
+        ann = field_info.annotation
+        inner = [a for a in (typing.get_args(ann) or (ann,)) if isinstance(a, type)]
+        models = [a for a in inner if issubclass(a, BaseModel)]
+        if not models:
+            return None
+        model = models[0]
+    return list(model.model_fields)
+
+
+def _unknown_field(model: type[BaseModel], loc) -> str:
+    """``unknown field`` with the nearest valid name and every valid one."""
+    import difflib
+
+    valid = _fields_at(model, loc[:-1]) or []
+    near = difflib.get_close_matches(str(loc[-1]), valid, n=1)
+    hint = f"did you mean {near[0]}? " if near else ""
+    return f"unknown field ({hint}valid: {', '.join(valid)})" if valid else "unknown field"
+
+
+def _format_validation(
+    path: str, exc: ValidationError, model: type[BaseModel] | None = None
+) -> str:
+    # an unknown name explains the missing one it was meant to be: it is said first
+    errors = sorted(exc.errors(), key=lambda e: e["type"] != "extra_forbidden")
+    err = errors[0]
     loc = ".".join(str(p) for p in err["loc"]) or "(top level)"
     msg = err["msg"].removeprefix("Value error, ")
+    if err["type"] == "extra_forbidden" and model is not None:
+        return f"{path}: {loc}: {_unknown_field(model, err['loc'])}" + (
+            f"; {len(errors) - 1} more error(s)" if len(errors) > 1 else ""
+        )
     got = err.get("input")
     shown = (
         ""
@@ -350,9 +385,21 @@ def design_from_dict(data: Any, source: str = "<design>") -> Design:
     if not isinstance(data, dict):
         raise DesignError(f"{source}: expected a mapping at the top level")
     try:
-        return Design.model_validate(data)
+        design = Design.model_validate(data)
     except ValidationError as exc:
-        raise DesignError(_format_validation(source, exc)) from None
+        raise DesignError(_format_validation(source, exc, Design)) from None
+    if design.calibration:  # its mechanism, units and ranges, named with the file
+        import warnings
+
+        from ..calibration import calibrated_values
+
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", DeprecationWarning)  # said when it is applied
+                calibrated_values(design.calibration, design.mechanism)
+        except DesignError as exc:
+            raise DesignError(f"{source}: {exc}") from None
+    return design
 
 
 def load_design(path: str | Path) -> Design:
@@ -367,7 +414,7 @@ def requirements_from_dict(data: Any, source: str = "<requirements>") -> Require
     try:
         return Requirements.model_validate(data)
     except ValidationError as exc:
-        raise DesignError(_format_validation(source, exc)) from None
+        raise DesignError(_format_validation(source, exc, Requirements)) from None
 
 
 def load_requirements(path: str | Path | None = None) -> Requirements:

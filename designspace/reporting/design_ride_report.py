@@ -15,18 +15,18 @@ from pathlib import Path
 import numpy as np
 
 from ..catalogs import Catalogs, load_catalogs
-from ..design.comfort import (
-    comfort_setting,
-    design_comfort,
-    ideal_comfort,
-    ideal_comfort_covariance,
-)
 from ..design.evaluate import evaluate, resolve
 from ..design.paper import DESIGN1, paper_designs
 from ..design.schema import Requirements, design_from_dict, load_design
 from ..files import read_yaml
 from ..ride.actuator import DRIVETRAIN_DAMPING_RATIO
 from ..ride.control import PAPER_Q, q_from_paper
+from ..ride.own_ride import (
+    comfort_setting,
+    design_comfort,
+    ideal_comfort,
+    ideal_comfort_covariance,
+)
 from .format import fmt
 
 RIDE_COLUMNS = (
@@ -139,15 +139,19 @@ def calibration_section(catalogs: Catalogs, req: Requirements) -> list[str]:
     """Design 1 before and after a calibration from a virtual-rig log with Coulomb friction."""
     from ..identify.data.logs import read_log
     from ..identify.methods.loop import identify_logs
+    from ..identify.model.effects import EFFECTS
     from ..identify.results.calibration import calibrated
     from ..identify.simulation.cases import standard_cases
     from ..identify.simulation.virtual_rig import PAPER_DESIGN1_RIG, write_experiment
 
-    effects, exp, kw, _ = standard_cases()["coulomb"]
-    injected = PAPER_DESIGN1_RIG["coulomb_friction_Nm"] + effects["coulomb"]["coulomb_Nm"]
+    # the effect that calibrates the design's Coulomb friction, in its standard case
+    name = next(n for n, e in EFFECTS.items() if "coulomb_friction_Nm" in e.calibrates and e.case)
+    effects, exp, kw, _ = standard_cases()[name]
+    (case_friction_Nm,) = effects[name].values()
+    injected = PAPER_DESIGN1_RIG["coulomb_friction_Nm"] + case_friction_Nm
     with tempfile.TemporaryDirectory(prefix="designspace-ride-") as d:
         path = write_experiment(
-            Path(d) / "coulomb.csv", PAPER_DESIGN1_RIG, effects, experiment=exp, **kw
+            Path(d) / f"{name}.csv", PAPER_DESIGN1_RIG, effects, experiment=exp, **kw
         )
         diag = identify_logs([read_log(path)])
     data = calibrated(read_yaml(DESIGN1), diag, [path.name], str(DESIGN1))
@@ -179,7 +183,7 @@ def calibration_section(catalogs: Catalogs, req: Requirements) -> list[str]:
         f"A virtual-rig log of Design 1 ({exp}, {kw.get('duration_s', '-')} s) with Coulomb "
         f"friction {injected:.4g} N m at the motor in all (the rig's "
         f"{PAPER_DESIGN1_RIG['coulomb_friction_Nm']:g} N m and the case's "
-        f"{effects['coulomb']['coulomb_Nm']:g} N m), identified by the measured-data loop "
+        f"{case_friction_Nm:g} N m), identified by the measured-data loop "
         f"(effects taken: {', '.join(e.effect for e in diag.effects_added) or 'none'}) and "
         f"written into the design's calibration as `identify --update` does: "
         f"{p_after.coulomb_friction_Nm:.4g} N m. Ride: {setting.label}.",
@@ -199,9 +203,9 @@ def _dominates(a, b) -> bool:
     return bool(np.all(a <= b) and np.any(a < b))
 
 
-def study_section(catalogs: Catalogs, req: Requirements, trials: int, seed: int) -> list[str]:
-    """A study with the comfort objective, its front, and the designs the drive objectives rank
-    lower that ride better."""
+def _comfort_study(catalogs: Catalogs, req: Requirements, trials: int, seed: int):
+    """Run a comfort study in a temporary store: its summary, front, bound and each distinct
+    feasible design with its comfort and its drive objectives (as minimisation vectors)."""
     from ..search import jobs
     from ..search.polish import design_key
     from ..search.problem import OBJECTIVE_SETS, Problem, to_minimization
@@ -238,6 +242,16 @@ def study_section(catalogs: Catalogs, req: Requirements, trials: int, seed: int)
                 out.objectives,
             )
         )
+    return summary, front, study.user_attrs.get("comfort_bound_wk_m_s2", math.nan), records
+
+
+def study_section(catalogs: Catalogs, req: Requirements, trials: int, seed: int) -> list[str]:
+    """A study with the comfort objective, its front, and the designs the drive objectives rank
+    lower that ride better."""
+    from ..search.problem import OBJECTIVE_SETS
+
+    names = OBJECTIVE_SETS["comfort"]
+    summary, front, bound, records = _comfort_study(catalogs, req, trials, seed)
     better, largest = [], 0.0  # (gain, rides better, ranked above it); the largest gain at all
     for a in records:
         for b in records:
@@ -250,8 +264,8 @@ def study_section(catalogs: Catalogs, req: Requirements, trials: int, seed: int)
     spread = (
         f"Across the {len(records)} distinct feasible designs the Wk RMS ranges from "
         f"{min(wk):.4g} to {max(wk):.4g} m/s^2 (the ideal actuator: "
-        f"{study.user_attrs.get('comfort_bound_wk_m_s2', float('nan')):.4g}); the largest gain "
-        f"of a design over one that dominates it in the drive objectives is {largest:.2%}."
+        f"{bound:.4g}); the largest gain "
+        f"of a design over one that dominates it in the drive objectives is {largest:.3%}."
         if records
         else "No feasible design."
     )
@@ -271,7 +285,7 @@ def study_section(catalogs: Catalogs, req: Requirements, trials: int, seed: int)
         f"`optimize --objectives comfort`: {summary['trials_complete']} trials (method nlp, seed "
         f"{seed}, the paper's Table 1 requirements, both mechanisms) and "
         f"{summary['polish_trials']} polish neighbours; {summary['feasible']} feasible trials, "
-        f"{len(feasible)} distinct feasible designs, {len(front)} on the front in comfort, cost "
+        f"{len(records)} distinct feasible designs, {len(front)} on the front in comfort, cost "
         f"and moving mass. Comfort is the Wk RMS of each design's own ride "
         f"({comfort_setting(req).label}).",
         "",
@@ -300,7 +314,10 @@ def study_section(catalogs: Catalogs, req: Requirements, trials: int, seed: int)
     if not better:
         lines += [
             "None does: wherever the drive objectives rank one design above another, it "
-            "rides as well or better (within 1 %).",
+            "rides as well or better (within 1 %). Without friction and below its motor's limits, "
+            "every design's controller, designed with its actuator's inertia, rides within the "
+            "narrow range above: the friction (see the calibration) and, under the reduced-state "
+            "controller, the drivetrain mode are what set designs apart.",
             "",
         ]
         return lines
@@ -343,7 +360,7 @@ def design_ride_markdown(
         "# Each design's own ride",
         "",
         "Generated by `designspace design-ride-report --write-doc docs/design_ride.md`; every "
-        "figure below is computed by the model (`designspace.design.comfort`, "
+        "figure below is computed by the model (`designspace.ride.own_ride`, "
         "`designspace.ride.actuator`).",
         "",
         "The half-car + seat of the ride model with the design's actuator between seat and body: "

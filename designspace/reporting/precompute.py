@@ -90,13 +90,13 @@ def virtual_rig_example(case: str):
 
 
 def own_ride(design_json: str, controller, q, road, speed, height, freq, friction, comp):
-    """A design's own ride and the ideal actuator's (:mod:`designspace.design.comfort`) on the
+    """A design's own ride and the ideal actuator's (:mod:`designspace.ride.own_ride`) on the
     ride page's road (20 s) and bump: ``(own, ideal)``."""
     import json
 
-    from ..design.comfort import ComfortSetting, design_comfort, ideal_comfort
     from ..design.evaluate import resolve
     from ..design.schema import design_from_dict
+    from ..ride.own_ride import ComfortSetting, design_comfort, ideal_comfort
 
     design = design_from_dict(json.loads(design_json), "the chosen design")
     setting = ComfortSetting(controller, q, road, speed, 20.0, 0, height, freq, comp)

@@ -105,7 +105,7 @@ def problem_for(study: optuna.Study, catalogs: Catalogs | None = None) -> Proble
 def comfort_bound(req: Requirements) -> float:
     """The comfort objective's bound: the ideal actuator's Wk RMS on the requirements' ride, by
     the same time-domain run as a design's [m/s^2]."""
-    from ..design.comfort import comfort_setting, ideal_comfort
+    from ..ride.own_ride import comfort_setting, ideal_comfort
 
     return ideal_comfort(comfort_setting(req)).figures["wk_rms_m_s2"]
 

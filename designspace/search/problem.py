@@ -11,7 +11,7 @@ the objectives are computed from its envelope:
 - ``cost_index`` (minimise): the documented proxy of ``catalogs/cost_index.yaml`` (estimated) [1];
 - ``accel_margin`` (maximise): the lowest seat acceleration at max torque over the stroke divided
   by the required one [1];
-- ``comfort_wk_m_s2`` (minimise): the design's own ride (:mod:`designspace.design.comfort`), the
+- ``comfort_wk_m_s2`` (minimise): the design's own ride (:mod:`designspace.ride.own_ride`), the
   ISO 2631 Wk-weighted RMS seat acceleration with its actuator on the requirements' road [m/s^2];
   the ideal actuator's figure bounds it from below.
 
@@ -172,7 +172,7 @@ class Problem:
         self.n_evaluations = 0
         self._comfort = None
         if "comfort_wk_m_s2" in self.objectives:
-            from ..design.comfort import comfort_setting
+            from ..ride.own_ride import comfort_setting
 
             self._comfort = comfort_setting(self.requirements)
 
@@ -195,9 +195,9 @@ class Problem:
         return {k: values[k]() for k in self.objectives}
 
     def comfort(self, ev: Evaluation):
-        """The design's own ride (:func:`~designspace.design.comfort.design_comfort`) under the
+        """The design's own ride (:func:`~designspace.ride.own_ride.design_comfort`) under the
         requirements' ride."""
-        from ..design.comfort import comfort_setting, design_comfort
+        from ..ride.own_ride import comfort_setting, design_comfort
 
         setting = self._comfort or comfort_setting(self.requirements)
         return design_comfort(ev.parameters, setting)

@@ -1,4 +1,4 @@
-"""A design's own ride comfort: the half-car + seat with that design's actuator, under the
+"""A design's own ride: the half-car + seat with that design's actuator, under the
 requirements' controller, on their ISO 8608 road and on the bump, in the time domain with
 saturation (:mod:`designspace.ride.actuator`).
 
@@ -17,11 +17,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..design.duty import DutyCycle, duty_from_series
+from ..design.evaluate import DesignParameters, envelope
+from ..design.schema import DutyCycleSpec, Requirements
 from ..errors import ParameterError
 from ..models import drive
 from ..models.comfort import weighted_series, weighting_gain
 from ..models.road import road_velocity_intensity
-from ..ride.actuator import (
+from .actuator import (
     ActuatedRun,
     Actuator,
     control_parameters,
@@ -29,13 +32,10 @@ from ..ride.actuator import (
     loop_spectral_radius,
     simulate_actuated,
 )
-from ..ride.control import controller_gain, q_from_paper
-from ..ride.covariance import frequency_grid, rms_frequency_domain
-from ..ride.model import RideParameters, ride_model
-from ..ride.scenarios import bump_scenario, stochastic_scenario
-from .duty import DutyCycle, duty_from_series
-from .evaluate import DesignParameters, envelope
-from .schema import DutyCycleSpec, Requirements
+from .control import controller_gain, q_from_paper
+from .covariance import frequency_grid, rms_frequency_domain
+from .model import RideParameters, ride_model
+from .scenarios import bump_scenario, stochastic_scenario
 
 POLY_DEGREE = 4  # the transfer over the stroke, fitted for the loop (its error is reported)
 SETTLE_S = 2.0  # the start of a road run left out of its RMS (the weighting filter settles)
