@@ -394,3 +394,11 @@ def test_a_calibration_of_another_mechanism_is_refused_naming_the_file(tmp_path)
     )
     res = run("evaluate", str(_design(tmp_path, text)), cwd=tmp_path)
     one_line_error(res, "d.yaml: calibration.provenance.mechanism")
+
+
+def test_an_effect_parameter_that_is_text_is_named(tmp_path):
+    eff = tmp_path / "eff.yaml"
+    eff.write_text("coulomb:\n  coulomb_Nm: abc\n")
+    res = run("rig", "o.csv", "--experiment", "slow_sine", "--effects", str(eff), cwd=tmp_path)
+    one_line_error(res, "eff.yaml: effect coulomb: parameter coulomb_Nm: 'abc' is not a finite")
+    assert not (tmp_path / "o.csv").exists()

@@ -373,7 +373,9 @@ def design_ride_markdown(
         "inertia and runs sampled at 1 kHz. No end stops are modelled: a peak stroke past the "
         "design's half stroke (40 mm) is reported by the duty-cycle stroke check. Saturated is "
         "the time the command exceeded the limit. The own-duty checks use the design's simulated "
-        "stroke, speed, acceleration and force (bump, then road) in place of Table 1's corners.",
+        "stroke, speed, acceleration and force (bump, then road) in place of Table 1's corners. "
+        "The ideal actuator is the reference, not a strict lower bound: a reflected inertia on "
+        "the stroke is an inerter, and an LQR designed with it can ride slightly better.",
         "",
         "## The paper's designs",
         "",

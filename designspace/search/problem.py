@@ -13,7 +13,8 @@ the objectives are computed from its envelope:
   by the required one [1];
 - ``comfort_wk_m_s2`` (minimise): the design's own ride (:mod:`designspace.ride.own_ride`), the
   ISO 2631 Wk-weighted RMS seat acceleration with its actuator on the requirements' road [m/s^2];
-  the ideal actuator's figure bounds it from below.
+  the ideal actuator's figure is its bound (not a strict one: a reflected inertia on the stroke
+  is an inerter that the controller is designed with, and rides up to about 0.2 % below it).
 
 A study optimises one objective set of :data:`OBJECTIVE_SETS`: ``drive`` (the first three, the
 default) or ``comfort`` (comfort, cost and moving mass).

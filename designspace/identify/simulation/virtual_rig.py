@@ -107,12 +107,15 @@ def _check_effects(effects) -> None:
                 raise ParameterError(
                     f"effect {name}: unknown parameter {key!r} (valid: {', '.join(valid[name])})"
                 )
-            if (
-                isinstance(v, bool)
-                or (isinstance(v, (int, float)) and not math.isfinite(v))
-                or not isinstance(v, (int, float, str))
-            ):
-                raise ParameterError(f"effect {name}: parameter {key}: {v!r} is not a number")
+            if isinstance(v, str):  # YAML reads 1e-3 (no dot) as text: a number all the same
+                try:
+                    v = float(v)
+                except ValueError:
+                    v = None
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+                raise ParameterError(
+                    f"effect {name}: parameter {key}: {params[key]!r} is not a finite number"
+                )
 
 
 def rig_plant(
