@@ -14,8 +14,7 @@ import streamlit as st
 from designspace.catalogs import load_catalogs
 from designspace.design.evaluate import evaluate
 from designspace.design.schema import load_design, load_requirements
-from designspace.reporting.figures import envelopes_figure
-from designspace.reporting.format import fmt
+from designspace.reporting.figures import checks_table, envelopes_figure
 
 ROOT = Path(__file__).resolve().parent.parent
 DESIGNS = sorted((ROOT / "designs").glob("*.yaml"))
@@ -60,13 +59,7 @@ st.dataframe(pd.DataFrame(summary), hide_index=True, width="stretch")
 choice = st.selectbox("Design", list(results))
 res = results[choice]
 st.subheader(f"Requirement checks: {choice}")
-checks = pd.DataFrame(res["checks"])[
-    ["name", "value", "limit", "unit", "passed", "severity", "note"]
-]
-for column in ("value", "limit"):  # a range limit reads "lo to hi"; numbers to meaningful digits
-    checks[column] = checks[column].map(
-        lambda v: " to ".join(fmt(x) for x in v) if isinstance(v, (list, tuple)) else fmt(v)
-    )
+checks = checks_table(res["checks"])  # failed required checks first, units a person reads
 st.dataframe(checks, hide_index=True, width="stretch")
 
 req = load_requirements(None)

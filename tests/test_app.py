@@ -17,7 +17,11 @@ def test_home_page_lists_designs_and_checks():
     table = at.dataframe[0].value
     assert set(table["design file"]) == {p.name for p in (ROOT / "designs").glob("*.yaml")}
     checks = at.dataframe[1].value
-    assert "spindle load factor C_dyn / F_act,req" in set(checks["name"])
+    assert "spindle load factor C_dyn / F_act,req" in set(checks["check"])
+    # failed required checks first; stresses in MPa, lengths in mm, ratios without "1"
+    failed = list((~checks["passed"]) & (checks["severity"] == "required"))
+    assert failed == sorted(failed, reverse=True)
+    assert not {"Pa", "m", "1"} & set(checks["unit"]) and "MPa" in set(checks["unit"])
     other = [o for o in at.selectbox[0].options if o != at.selectbox[0].value][0]
     at.selectbox[0].set_value(other).run()  # another design: its own checks
     assert not at.exception, at.exception
@@ -68,7 +72,7 @@ def test_ride_page():
     summary = json.loads(at.json[0].value)
     assert summary["road_class"] == "C"
     # glossary tooltips: what q, FAS, FASr and PAS mean, where the reader meets them
-    q_slider = next(w for w in at.sidebar.slider if w.label == "q values")
+    q_slider = next(w for w in at.sidebar.slider if w.label == "Points in the q sweep")
     assert "LQR weight" in q_slider.help and "reduced-state" in q_slider.help
     at.sidebar.selectbox[0].set_value("D").run()  # a rougher road: larger RMS responses
     assert not at.exception, at.exception

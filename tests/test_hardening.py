@@ -400,5 +400,5 @@ def test_an_effect_parameter_that_is_text_is_named(tmp_path):
     eff = tmp_path / "eff.yaml"
     eff.write_text("coulomb:\n  coulomb_Nm: abc\n")
     res = run("rig", "o.csv", "--experiment", "slow_sine", "--effects", str(eff), cwd=tmp_path)
-    one_line_error(res, "eff.yaml: effect coulomb: parameter coulomb_Nm: 'abc' is not a finite")
+    one_line_error(res, "eff.yaml: effect coulomb: parameter coulomb_Nm: 'abc' is not a number")
     assert not (tmp_path / "o.csv").exists()

@@ -60,7 +60,7 @@ MEASURES = {
 sb = st.sidebar
 road = sb.selectbox("ISO 8608 road class", list("ABCDE"), index="ABCDE".index(RIDE["road"]))
 speed = sb.slider("Speed [m/s]", 5.0, 40.0, RIDE["speed_m_s"], 1.0)
-n_q = sb.slider("q values", 6, 60, RIDE["n_q"], help=tip("q", "FAS", "FASr", "PAS"))
+n_q = sb.slider("Points in the q sweep", 6, 60, RIDE["n_q"], help=tip("q", "FAS", "FASr", "PAS"))
 REAR = {
     "delay": "the front profile, delayed by wheelbase / speed (exact)",
     "none": "an independent profile (uncorrelated)",

@@ -317,24 +317,35 @@ def compare_checks_frame(evaluations: dict):
 
 
 def checks_frame(evaluation):
-    """An evaluation's checks as a table for people: numbers formatted, failed required checks
-    first."""
+    """An evaluation's checks as a table for people (:func:`checks_table`)."""
+    return checks_table([c.as_dict() for c in evaluation.checks])
+
+
+def checks_table(checks):
+    """Checks (``Check.as_dict()`` records) as a table for people: values and limits in the unit
+    a person reads (stresses in MPa, lengths in mm), a range as "lo to hi", failed required
+    checks first, then failed advisory ones."""
     import pandas as pd
 
-    from .format import fmt
+    from .format import display, fmt
 
-    rows = [
-        {
-            "check": c.name,
-            "value": fmt(c.value),
-            "limit": fmt(c.as_dict()["limit"]),
-            "unit": c.unit,
-            "passed": bool(c.passed),
-            "severity": c.severity,
-            "note": c.note,
-        }
-        for c in evaluation.checks
-    ]
+    rows = []
+    for c in checks:
+        value, unit = display(c["value"], c["unit"])
+        limit, _ = display(c["limit"], c["unit"])
+        rows.append(
+            {
+                "check": c["name"],
+                "value": fmt(value),
+                "limit": " to ".join(fmt(x) for x in limit)
+                if isinstance(limit, list)
+                else fmt(limit),
+                "unit": unit,
+                "passed": bool(c["passed"]),
+                "severity": c["severity"],
+                "note": c["note"],
+            }
+        )
     df = pd.DataFrame(rows)
     key = [(p, s != "required") for p, s in zip(df["passed"], df["severity"])]
     return (

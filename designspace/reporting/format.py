@@ -12,3 +12,19 @@ def fmt(v) -> str:
     if isinstance(v, float):
         return f"{v:.4g}"
     return str(v)
+
+
+# the unit a person reads a quantity in (the glossary's choice): stresses in MPa, strokes and
+# lengths in mm, ratios without a unit
+DISPLAY_UNITS = {"Pa": ("MPa", 1e-6), "m": ("mm", 1e3), "1": ("-", 1.0)}
+
+
+def display(value, unit: str):
+    """``(value, unit)`` in the unit a person reads (:data:`DISPLAY_UNITS`); ranges and lists
+    element-wise, non-numbers unchanged."""
+    shown, factor = DISPLAY_UNITS.get(unit, (unit, 1.0))
+    if isinstance(value, (list, tuple)):
+        return [display(v, unit)[0] for v in value], shown
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        return value * factor, shown
+    return value, shown

@@ -107,15 +107,12 @@ def _check_effects(effects) -> None:
                 raise ParameterError(
                     f"effect {name}: unknown parameter {key!r} (valid: {', '.join(valid[name])})"
                 )
-            if isinstance(v, str):  # YAML reads 1e-3 (no dot) as text: a number all the same
-                try:
-                    v = float(v)
-                except ValueError:
-                    v = None
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-                raise ParameterError(
-                    f"effect {name}: parameter {key}: {params[key]!r} is not a finite number"
-                )
+            if (
+                isinstance(v, bool)
+                or (isinstance(v, (int, float)) and not math.isfinite(v))
+                or not isinstance(v, (int, float, str))
+            ):
+                raise ParameterError(f"effect {name}: parameter {key}: {v!r} is not a number")
 
 
 def rig_plant(
@@ -134,7 +131,15 @@ def rig_plant(
             try:
                 eff.rig(dict(effects[eff.name]), plant)
             except (ValueError, TypeError) as exc:
-                raise ParameterError(f"effect {eff.name}: {exc}") from None
+                # a text where the rig term wants a number: name its parameter
+                given = effects[eff.name]
+                bad = [
+                    k
+                    for k, v in given.items()
+                    if isinstance(v, str) and f"to float: {v!r}" in str(exc)
+                ]
+                what = f"parameter {bad[0]}: {given[bad[0]]!r} is not a number" if bad else exc
+                raise ParameterError(f"effect {eff.name}: {what}") from None
     dist = {
         k: {p: float(effects[k].get(p, 0.0)) for p in DISTURBANCES[k]}
         for k in DISTURBANCES
