@@ -89,3 +89,31 @@ def test_display_points_keep_every_peak():
     # short series are drawn as they are
     xs, ys = display_points(t[:50], y[:50], 1000)
     np.testing.assert_array_equal(ys, y[:50])
+
+
+def test_residual_figure_names_channels_as_the_log_s_mechanism_does():
+    from designspace.identify.methods.loop import identify_logs
+    from designspace.reporting.figures import residual_figure
+    from designspace.reporting.precompute import virtual_rig_example
+
+    fig = residual_figure(identify_logs([virtual_rig_example("(none)")]))
+    titles = {a.text for a in fig.layout.annotations}
+    axes = {fig.layout[k].title.text for k in fig.layout if k.startswith("yaxis")}
+    assert "torque residual" in titles and "torque residual [N m]" in axes
+    assert all("[N m]" not in a for a in axes if a.startswith("position"))
+
+
+def test_a_linear_axis_residual_is_a_force_in_newtons():
+    from pathlib import Path
+
+    from designspace.identify.data.logs import read_log
+    from designspace.identify.methods.loop import identify_logs
+    from designspace.reporting.figures import residual_figure
+
+    log = Path(__file__).resolve().parent.parent / "examples" / "emps" / "emps_estimation.csv"
+    if not log.exists():
+        pytest.skip("the EMPS log (../shared/data/emps/) is not here")
+    fig = residual_figure(identify_logs([read_log(log)]))
+    assert [a.text for a in fig.layout.annotations] == ["force residual"]
+    assert fig.layout.yaxis.title.text == "force residual [N]"
+    assert {t.name for t in fig.data} == {"force before", "force after"}

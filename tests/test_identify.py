@@ -288,6 +288,9 @@ def test_update_writes_calibration_that_evaluate_uses(tmp_path, capsys):
         "identification.json",
     ):
         assert (tmp_path / "rep" / f).stat().st_size > 0
+    # the report opens on a machine without a network: plotly is inside it, not fetched
+    html = (tmp_path / "rep" / "residuals.html").read_text()
+    assert 'src="https://cdn.plot.ly' not in html and "<script" in html
 
 
 @pytest.mark.slow

@@ -48,7 +48,7 @@ def cmd_comfort(args) -> int:
     summary = tradeoff_summary(df, params, args.road_class)
     if args.plot:
         atomic_write_text(
-            args.plot, tradeoff_figure(df, args.measure).to_html(include_plotlyjs="cdn")
+            args.plot, tradeoff_figure(df, args.measure).to_html(include_plotlyjs=True)
         )
     if args.json:
         rec = json.loads(df.to_json(orient="records"))

@@ -103,21 +103,43 @@ def scenario_figure(sims: dict):
 
 
 def residual_figure(diag):
-    """Plotly figure of each channel's residual before and after the added effects (decimated)."""
+    """Plotly figure of each channel's residual before and after the added effects (decimated),
+    named and in the unit of the log's mechanism (a linear axis's force in N, a seat's torque in
+    N m); a channel whose residual is zero to round-off (nothing to see) is left out."""
     from plotly.subplots import make_subplots
 
-    channels = list(diag.residuals_after)
+    from ..identify.results.report import contract_names
+
+    names, keys, _ = contract_names(diag.contexts[0].mechanism)
+    units = {"_Nm": "N m", "_N": "N", "_m": "m"}
+
+    def label(ch):
+        # the loop's RMS keys (designspace.identify.methods.loop), renamed by the mechanism
+        own = "torque_rms_Nm" if ch == "torque" else "position_rms_m"
+        key = keys.get(own, own)
+        unit = next((u for suffix, u in units.items() if key.endswith(suffix)), "")
+        return names.get(ch, ch), unit
+
+    def informative(ch):
+        prob, after = diag.residuals_after[ch]
+        scale = max(float(np.max(np.abs(prob.y[prob.mask]), initial=0.0)), 1e-300)
+        return scale > 1e-12 * max(1.0, float(np.max(np.abs(after[prob.mask]), initial=0.0)))
+
+    channels = [ch for ch in diag.residuals_after if informative(ch)] or list(diag.residuals_after)
     fig = make_subplots(
-        rows=max(1, len(channels)), cols=1, subplot_titles=[f"{ch} residual" for ch in channels]
+        rows=max(1, len(channels)),
+        cols=1,
+        subplot_titles=[f"{label(ch)[0]} residual" for ch in channels],
     )
     for i, ch in enumerate(channels, start=1):
         prob, after = diag.residuals_after[ch]
         t = np.concatenate([c.t for c in prob.ctxs])
         m = prob.mask
-        for y, name in ((prob.y, "before"), (after, "after")):
+        name, unit = label(ch)
+        for y, when in ((prob.y, "before"), (after, "after")):
             xs, ys = display_points(t[m], y[m], RESIDUAL_POINTS)
-            fig.add_scatter(x=xs, y=ys, name=f"{ch} {name}", mode="lines", row=i, col=1)
-        fig.update_yaxes(title_text="N m" if ch == "torque" else "m", row=i, col=1)
+            fig.add_scatter(x=xs, y=ys, name=f"{name} {when}", mode="lines", row=i, col=1)
+        fig.update_yaxes(title_text=f"{name} residual [{unit}]", row=i, col=1)
     fig.update_layout(
         height=380 * max(1, len(channels)),
         title="Residual (measured - model) before and after the added effects",

@@ -29,7 +29,7 @@ def write_report(diag, out_dir: Path) -> None:
     out_dir.mkdir(exist_ok=True)
     js = contract_json(diag)
     fig = residual_figure(diag)
-    atomic_write_text(out_dir / "residuals.html", fig.to_html(include_plotlyjs="cdn"))
+    atomic_write_text(out_dir / "residuals.html", fig.to_html(include_plotlyjs=True))
     atomic_write_text(
         out_dir / "candidates.csv", pd.DataFrame(js["candidates"]).to_csv(index=False)
     )
