@@ -53,29 +53,15 @@ def test_own_duty_checks_are_merged_as_the_worse_of_both(spaces):
     assert DUTY_STROKE_CHECK not in extra  # the controller's stroke is reported, not a constraint
 
 
+def _optimize(cwd, *args):
+    cmd = [sys.executable, "-m", "designspace.cli", "optimize", "--requirements", "r.yaml"]
+    cmd += ["--trials", "25", "--mechanism", "kempe", *args]
+    return subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, timeout=900)
+
+
 def test_a_comfort_study_from_the_command_line(tmp_path):
     (tmp_path / "r.yaml").write_text("inertia_ratio_max: 40\n")
-    res = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "designspace.cli",
-            "optimize",
-            "--requirements",
-            "r.yaml",
-            "--trials",
-            "25",
-            "--objectives",
-            "comfort",
-            "--mechanism",
-            "kempe",
-            "--json",
-        ],
-        cwd=tmp_path,
-        capture_output=True,
-        text=True,
-        timeout=900,
-    )
+    res = _optimize(tmp_path, "--objectives", "comfort", "--json")
     out = json.loads(res.stdout)
     rows = out.get("front") or out.get("least_violation")
     assert rows, res.stderr
@@ -84,24 +70,5 @@ def test_a_comfort_study_from_the_command_line(tmp_path):
     assert out["summary"]["objectives"] == list(OBJECTIVE_SETS["comfort"])
     assert all(r["objectives"]["comfort_wk_m_s2"] >= 0.995 * bound for r in rows)
     # the study records its objective set: a resume with another set is refused
-    res2 = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "designspace.cli",
-            "optimize",
-            "--requirements",
-            "r.yaml",
-            "--trials",
-            "25",
-            "--mechanism",
-            "kempe",
-            "--study",
-            "designspace-nlp-seed0-comfort",
-        ],
-        cwd=tmp_path,
-        capture_output=True,
-        text=True,
-        timeout=900,
-    )
+    res2 = _optimize(tmp_path, "--study", "designspace-nlp-seed0-comfort")
     assert res2.returncode == 2 and "objectives" in res2.stderr

@@ -21,6 +21,7 @@ over the samples, where the limit and the friction act, is compiled by Numba.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -156,6 +157,19 @@ def control_parameters(params: RideParameters, act: Actuator) -> RideParameters:
     return params.with_(actuator_mass_kg=act.mass_kg)
 
 
+@functools.lru_cache(maxsize=8)
+def sampled_plant(params: RideParameters, act: Actuator):
+    """``(A, B, G, Phi, Gam)``: :func:`plant_matrices` and their zero-order-hold discretisation
+    at the controller's step (``Gam``: the force column, then the two road columns), computed once
+    per car and actuator (a comfort runs the road, the bump and the loop's stability on them)."""
+    A, B, G = plant_matrices(params, act)
+    Phi, Gam = discretise(A, np.hstack([B, G]), params.sample_time_s)
+    out = (A, B, G, Phi, Gam)
+    for m in out:  # shared between calls: read-only
+        m.flags.writeable = False
+    return out
+
+
 def plant_matrices(params: RideParameters, act: Actuator):
     """``(A, B, G)`` of the seat with the actuator: 12 states (10 when rigid), ``B`` the net
     motor-side force (command minus friction), ``G`` the two road velocities."""
@@ -208,8 +222,8 @@ class ActuatedRun:
 def loop_spectral_radius(params: RideParameters, act: Actuator, K: np.ndarray) -> float:
     """Spectral radius of the sampled linear loop (no limit, no friction): below 1 when the
     controller keeps the seat with this actuator stable [1]."""
-    A, B, _ = plant_matrices(params, act)
-    Phi, Gam = discretise(A, B, params.sample_time_s)
+    A, B, _, Phi, Gam = sampled_plant(params, act)
+    Gam = Gam[:, :1]
     K_full = np.zeros((1, A.shape[0]))
     K_full[0, :10] = np.asarray(K, dtype=float).reshape(-1)[:10]
     return float(np.max(np.abs(np.linalg.eigvals(Phi - Gam @ K_full))))
@@ -330,7 +344,7 @@ def simulate_actuated(
         raise ParameterError(
             f"actuated seat: the road must be sampled at the controller's step {dt:g} s"
         )
-    A, B, G = plant_matrices(params, act)
+    A, B, G, Phi, Gam = sampled_plant(params, act)
     n = A.shape[0]
     w = np.column_stack(
         [
@@ -338,7 +352,6 @@ def simulate_actuated(
             np.gradient(np.asarray(road_rear_m, float), dt),
         ]
     )
-    Phi, Gam = discretise(A, np.hstack([B, G]), dt)
     k_row = np.zeros(n)
     k_row[:10] = np.asarray(K, dtype=float).reshape(-1)[:10]
     v_row = np.eye(n)[I_VM] if n == N_STATES else A[I_ZSS].copy()
