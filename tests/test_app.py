@@ -244,16 +244,21 @@ def small_study(tmp_path_factory):
     return make_study(tmp_path_factory.mktemp("appstudy"), "app")
 
 
+def _checks(at):
+    """The picked design's checks table of the Search page."""
+    return next(d.value for d in at.dataframe if "check" in d.value.columns)
+
+
 def test_search_page_shows_the_front_and_a_picked_design(small_study, monkeypatch):
     monkeypatch.setenv("DESIGNSPACE_STORAGE", small_study)
     at = AppTest.from_file(str(ROOT / "app" / "pages" / "4_Search.py"), default_timeout=120).run()
     assert not at.exception, at.exception
     design_box = next(s for s in at.selectbox if s.label.startswith("Design"))
-    first = at.dataframe[0].value.copy()
+    first = _checks(at).copy()
     assert len(design_box.options) >= 2
     design_box.select_index(len(design_box.options) - 1).run()  # another design: another evaluation
     assert not at.exception, at.exception
-    assert not at.dataframe[0].value["value"].equals(first["value"])
+    assert not _checks(at)["value"].equals(first["value"])
     assert any("Download this design" in b.label for b in at.get("download_button"))
 
 
@@ -266,7 +271,14 @@ def test_search_margin_filter_at_every_value_never_crashes(small_study, monkeypa
 
     monkeypatch.setenv("DESIGNSPACE_STORAGE", small_study)
     study = jobs.load_study(jobs.open_storage(small_study), "app")
-    rows = front_rows(study, load_catalogs())
+    cats = load_catalogs()
+    # the page offers every design on a front: each mechanism's own front holds the joint
+    # front's designs of that mechanism
+    rows = [
+        r
+        for m in study.user_attrs["settings"]["mechanisms"]
+        for r in front_rows(study, cats, mechanism=m)
+    ]
     at = AppTest.from_file(str(ROOT / "app" / "pages" / "4_Search.py"), default_timeout=120).run()
     slider = next(s for s in at.slider if s.label.startswith("Smallest margin"))
     for value in (0.0, 0.01, 0.05, 0.2, 0.5):
@@ -279,6 +291,62 @@ def test_search_margin_filter_at_every_value_never_crashes(small_study, monkeypa
             design_box = next(s for s in at.selectbox if s.label.startswith("Design"))
             assert len(design_box.options) == expected
         slider = next(s for s in at.slider if s.label.startswith("Smallest margin"))
+
+
+def test_search_page_shows_the_whole_study(small_study, monkeypatch):
+    """Counts of the target, the state, a table of every trial, the history and the importances
+    (on demand), all from the study."""
+    from designspace.search import jobs
+
+    monkeypatch.setenv("DESIGNSPACE_STORAGE", small_study)
+    study = jobs.load_study(jobs.open_storage(small_study), "app")
+    at = AppTest.from_file(str(ROOT / "app" / "pages" / "4_Search.py"), default_timeout=120).run()
+    assert not at.exception, at.exception
+    metrics = {m.label: m.value for m in at.metric}
+    assert metrics["trials done"] == "40 of 40" and metrics["running"] == "0"
+    assert any(s.value.startswith("Finished: 40 of 40 trials done") for s in at.success)
+    assert any(c.value.startswith("Hypervolume: the volume") for c in at.caption)
+    table = next(d.value for d in at.dataframe if "state" in d.value.columns)
+    assert sorted(table["trial"]) == sorted(t.number for t in study.trials)
+    assert set(table["state"]) == {"complete"}
+    searched = table["found by"] == "search"  # the polish adds its trials without a duration
+    assert searched.sum() == 40 and table.loc[searched, "duration [s]"].notna().all()
+    infeasible = table[~table["feasible"]]
+    assert len(infeasible) and (infeasible["binding check"] != "").all()
+    charts = len(at.get("plotly_chart"))
+    at.toggle[0].set_value(True).run()  # the importances, computed on demand
+    assert not at.exception, at.exception
+    assert len(at.get("plotly_chart")) == charts + 1
+
+
+def test_search_page_follows_a_study_it_starts(tmp_path, monkeypatch):
+    """A study started from the page is opened as soon as it exists and followed to its end
+    (counts of the target, then finished), in an empty storage."""
+    import time
+
+    url = f"sqlite:///{tmp_path / 'new.db'}"
+    monkeypatch.setenv("DESIGNSPACE_STORAGE", url)
+    at = AppTest.from_file(str(ROOT / "app" / "pages" / "4_Search.py"), default_timeout=120).run()
+    assert any("No study in this storage yet" in i.value for i in at.info)
+    at.sidebar.text_input(key="new_study_name").set_value("followed").run()
+    next(n for n in at.sidebar.number_input if n.label == "Trials").set_value(10).run()
+    next(b for b in at.sidebar.button if b.label == "Start study").click().run()
+    assert not at.exception, at.exception
+    seen = set()
+    for _ in range(120):
+        time.sleep(1.0)
+        at.run()
+        assert not at.exception, at.exception
+        assert not any("No study in this storage yet" in i.value for i in at.info)
+        metrics = {m.label: m.value for m in at.metric}
+        if metrics:
+            seen.add(metrics["trials done"])
+        if any(s.value.startswith("Finished: 10 of 10") for s in at.success):
+            break
+    else:
+        raise AssertionError(f"the study was not followed to its end: {sorted(seen)}")
+    assert next(s for s in at.sidebar.selectbox if s.label == "Open study").value == "followed"
+    assert all(v.endswith(" of 10") for v in seen)
 
 
 def test_explorer_compares_with_a_search_result(small_study, monkeypatch):

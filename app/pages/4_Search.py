@@ -8,7 +8,6 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
-import plotly.graph_objects as go
 import streamlit as st
 import yaml
 
@@ -18,15 +17,22 @@ from designspace.design.schema import requirements_from_dict
 from designspace.errors import DesignspaceError
 from designspace.files import atomic_write_text, parse_yaml_bytes
 from designspace.models.mechanisms import search_mechanisms
+from designspace.reporting import study_views as views
 from designspace.reporting.figures import (
     checks_frame,
     envelopes_figure,
     failed_checks,
     parallel_coordinates_figure,
 )
-from designspace.reporting.search_report import front_frame, front_rows, trial_design, trial_export
+from designspace.reporting.search_report import (
+    front_frame,
+    front_rows,
+    infeasible_report,
+    trial_design,
+    trial_export,
+)
 from designspace.search import jobs
-from designspace.search.problem import LABELS, OBJECTIVE_SETS, OBJECTIVES
+from designspace.search.problem import LABELS, OBJECTIVE_SETS
 
 ROOT = Path(__file__).resolve().parents[2]
 st.set_page_config(page_title="Search", layout="wide")
@@ -40,6 +46,67 @@ st.caption(
 @st.cache_resource
 def _catalogs():
     return load_catalogs()
+
+
+@st.cache_resource(max_entries=8)
+def _study(url: str, name: str):
+    """The study, kept: its storage caches finished trials, so a refresh reads only new ones."""
+    return jobs.load_study(jobs.open_storage(url), name)
+
+
+def _stamp(url: str, name: str) -> tuple:
+    """What a view of the study depends on: its trials' number and states, and whether its run
+    has ended."""
+    study = _study(url, name)
+    trials = study.get_trials(deepcopy=False)
+    return (
+        len(trials),
+        sum(t.state.is_finished() for t in trials),
+        str(study.user_attrs.get("finished")),
+    )
+
+
+@st.cache_data(max_entries=8, show_spinner=False)
+def _views(url: str, name: str, stamp: tuple):
+    """Every view of the whole study (progress, trial table, history, front layers)."""
+    study = _study(url, name)
+    return {
+        "progress": views.progress(study),
+        "trials": views.trials_frame(study),
+        "history": views.history_frame(study),
+        "layers": views.front_layers(study),
+    }
+
+
+@st.cache_data(max_entries=8, show_spinner="Optuna's parameter importances ...")
+def _importances(url: str, name: str, stamp: tuple):
+    return views.importances(_study(url, name))
+
+
+@st.cache_data(max_entries=8, show_spinner=False)
+def _rows(url: str, name: str, stamp: tuple):
+    """The designs drawn on the front: the joint front's, then each mechanism's own front's
+    that the joint front does not hold, each once, with the front it is on."""
+    study, cats = _study(url, name), _catalogs()
+    out = {r["trial"]: {**r, "front": "joint"} for r in front_rows(study, cats)}
+    seen = {t for r in out.values() for t in r["trials"]}
+    for m in study.user_attrs.get("settings", {}).get("mechanisms", []):
+        for r in front_rows(study, cats, mechanism=m):
+            if not seen & set(r["trials"]):
+                out[r["trial"]] = {**r, "front": f"{m} only"}
+                seen |= set(r["trials"])
+    return list(out.values())
+
+
+@st.cache_resource(max_entries=8)
+def _problem(url: str, name: str):
+    """The study's problem and the paper's designs' objectives under it."""
+    problem = jobs.problem_for(_study(url, name), _catalogs())
+    paper = {
+        f"paper {m}": problem.evaluate(problem.space.paper_point(m)).objectives
+        for m in problem.space.mechanisms
+    }
+    return problem, paper
 
 
 cats = _catalogs()
@@ -105,7 +172,9 @@ with sb.expander("Start a new study", expanded=not studies):
                 store.mkdir(parents=True, exist_ok=True)
                 req_path = store / f"{name}.yaml"
                 atomic_write_text(req_path, yaml.safe_dump(data))
-            jobs.launch(
+            logs = ROOT / ".designspace" / "logs"
+            logs.mkdir(parents=True, exist_ok=True)
+            proc = jobs.launch(
                 url,
                 name,
                 int(trials),
@@ -113,56 +182,162 @@ with sb.expander("Start a new study", expanded=not studies):
                 mechanism=mech,
                 requirements_path=req_path,
                 objectives=objective_set,
+                log_path=logs / f"{name}.log",
             )
+            # the page follows the study it started (it opens it as soon as it exists)
+            st.session_state["launched"] = {"name": name, "proc": proc, "log": logs / f"{name}.log"}
             st.session_state["study"] = name
             st.session_state["study_started"] = True  # a new default name on the next run
             st.success(f"study {name} started in the background")
         except DesignspaceError as exc:  # its message names the uploaded file, or the study
             st.error(str(exc).splitlines()[0])
 
-names = [s["study"] for s in jobs.list_studies(url)]
+names = [s["study"] for s in studies] or [s["study"] for s in jobs.list_studies(url)]
+launched = st.session_state.get("launched")
+if launched and launched["name"] not in names:
+    names = [s["study"] for s in jobs.list_studies(url)]
+
+
+@st.fragment(run_every=1.0)
+def wait_for_launch(launched: dict):
+    """A study just started: wait until its worker has created it, then open it (or say why the
+    worker ended first, from its log)."""
+    if launched["name"] in [s["study"] for s in jobs.list_studies(url)]:
+        st.rerun(scope="app")
+    code = launched["proc"].poll()
+    if code:
+        log = Path(launched["log"])
+        lines = log.read_text(errors="replace").strip().splitlines() if log.exists() else []
+        st.error(
+            f"study {launched['name']}: the run ended (exit {code}): {lines[-1] if lines else ''}"
+        )
+        return
+    st.info(f"Study {launched['name']} is starting: it opens here as soon as its first trial runs.")
+
+
+if launched and launched["name"] not in names:
+    wait_for_launch(launched)
+    st.stop()
 if not names:
     st.info("No study in this storage yet: start one in the sidebar.")
     st.stop()
 default = names.index(st.session_state["study"]) if st.session_state.get("study") in names else 0
 study_name = sb.selectbox("Open study", names, index=default)
-
-
-@st.fragment(run_every=2.0)
-def progress_panel():
-    study = jobs.load_study(jobs.open_storage(url), study_name)
-    s = jobs.summary(study)
-    c1, c2, c3, c4 = st.columns(4)
-    c1.metric("trials complete", s["trials_complete"])
-    c2.metric("running", s["trials_running"])
-    c3.metric("feasible", s["feasible"])
-    c4.metric("hypervolume", f"{s['hypervolume']:.4g}")
-
-
-progress_panel()
-study = jobs.load_study(jobs.open_storage(url), study_name)
-searched = study.user_attrs.get("settings", {}).get("mechanisms", [])
-front_of = st.radio(
-    "Front",
-    ["every mechanism together", *searched],
-    horizontal=True,
-    help="the joint front, or one mechanism's own front (its designs that no design of the "
-    "same mechanism dominates)",
+study = _study(url, study_name)
+objective_names = jobs.study_objectives(study)
+c1, c2 = st.columns(2)
+x_obj = c1.selectbox(
+    "x axis", objective_names, index=1, format_func=lambda k: LABELS[k], key="x_axis"
 )
-rows = front_rows(study, cats, mechanism=None if front_of not in searched else front_of)
-if not rows:
-    from designspace.reporting.search_report import infeasible_report
+y_obj = c2.selectbox(
+    "y axis",
+    objective_names,
+    index=2 if "accel_margin" in objective_names else 0,
+    format_func=lambda k: LABELS[k],
+    key="y_axis",
+)
+live = views.progress(study)["state"] == "running" or (
+    launched is not None and launched["name"] == study_name and launched["proc"].poll() is None
+)
 
+
+@st.fragment(run_every=2.0 if live else None)
+def study_panel():
+    """The study's counts and its front, refreshed every 2 s while trials run (this fragment
+    alone reruns); a click on a front design picks it for the rest of the page."""
+    stamp = _stamp(url, study_name)
+    v = _views(url, study_name, stamp)
+    p = v["progress"]
+    c = st.columns(5)
+    c[0].metric("trials done", f"{p['trials_complete']} of {p['target'] or '?'}")
+    c[1].metric("running", p["trials_running"])
+    c[2].metric("failed", p["trials_failed"])
+    c[3].metric("feasible", p["feasible"])
+    c[4].metric("hypervolume", f"{p['hypervolume']:.4g}")
+    (st.success if p["state"] == "finished" else st.info)(views.progress_line(p))
+    st.caption(views.hypervolume_sentence(objective_names))
+    if live and p["state"] != "running" and stamp[0] == stamp[1]:
+        st.rerun(scope="app")  # the run has ended: the whole page once more, without the timer
+    _, paper = _problem(url, study_name)
+    fig = views.front_figure_2d(
+        v["layers"],
+        x_obj,
+        y_obj,
+        paper,
+        title=f"Pareto front of {study_name} ({sum(map(len, v['layers'].joint.values()))} "
+        "trials on the joint front)",
+    )
+    bound = study.user_attrs.get("comfort_bound_wk_m_s2")
+    if bound is not None and "comfort_wk_m_s2" in (x_obj, y_obj):
+        line = {"line_dash": "dash", "annotation_text": "ideal actuator (the comfort bound)"}
+        (fig.add_vline if x_obj == "comfort_wk_m_s2" else fig.add_hline)(bound, **line)
+    event = st.plotly_chart(fig, width="stretch", on_select="rerun", key="front")
+    try:
+        pts = event.selection["points"] if event and event.selection else []
+        picked = int(pts[0]["customdata"]) if pts and "customdata" in pts[0] else None
+    except (AttributeError, KeyError, TypeError, ValueError):
+        picked = None
+    if picked is not None and picked != st.session_state.get("picked_trial"):
+        st.session_state["picked_trial"] = picked
+        st.rerun(scope="app")  # the picked design's checks below
+
+
+study_panel()
+stamp = _stamp(url, study_name)
+v = _views(url, study_name, stamp)
+tab3d, tab_hist, tab_trials, tab_imp = st.tabs(
+    ["All objectives at once", "History", "Every trial", "Parameter importances"]
+)
+with tab3d:
+    if len(objective_names) == 3:
+        st.plotly_chart(
+            views.front_figure_3d(v["layers"], _problem(url, study_name)[1], "The whole front"),
+            width="stretch",
+            key="front3d",
+        )
+with tab_hist:
+    st.plotly_chart(views.history_figure(v["history"], objective_names), width="stretch")
+with tab_trials:
+    st.dataframe(v["trials"], hide_index=True, width="stretch", height=360)
+with tab_imp:
+    if st.toggle("Compute the importances", help="Optuna's evaluator over every complete trial"):
+        imp = _importances(url, study_name, stamp)
+        if imp.empty:
+            st.info("Importances need at least 20 complete trials.")
+        else:
+            st.plotly_chart(views.importance_figure(imp), width="stretch")
+
+rows = _rows(url, study_name, stamp)
+if not rows:
     source = study.user_attrs.get("settings", {}).get("requirements", {}).get("source")
+    report = infeasible_report(study)
     st.warning(
         "No feasible design yet"
         + (f" for the requirements of {source}" if source else "")
         + ". "
-        + infeasible_report(study)["message"]
+        + report["message"]
     )
+    if report["least_violation"]:
+        st.subheader("The least-violating designs")
+        st.dataframe(
+            [
+                {
+                    "trial": r["trial"],
+                    "mechanism": r["mechanism"],
+                    "motor": r["point"]["motor"],
+                    "ball screw": r["point"]["ball_screw"],
+                    "violation": r["violation"],
+                    "binding checks": "; ".join(r["binding"]),
+                }
+                for r in report["least_violation"]
+            ],
+            hide_index=True,
+            width="stretch",
+        )
     st.stop()
 
 df = front_frame(rows)
+df.insert(2, "front", [r["front"] for r in rows])
 min_margin = st.slider(
     "Smallest margin on every required check (filter)",
     0.0,
@@ -182,87 +357,46 @@ if not any(keep):
     st.stop()
 rows = [r for r, k in zip(rows, keep) if k]
 df = df[keep]
-names = jobs.study_objectives(study)  # the study's objective set
-c1, c2 = st.columns(2)
-x_obj = c1.selectbox("x axis", names, index=1, format_func=lambda k: LABELS[k])
-y_obj = c2.selectbox(
-    "y axis", names, index=2 if names == OBJECTIVES else 0, format_func=lambda k: LABELS[k]
-)
-
-problem = jobs.problem_for(study, cats)
-paper = {
-    f"paper {m}": problem.evaluate(problem.space.paper_point(m)).objectives
-    for m in problem.space.mechanisms
-}
-fig = go.Figure()
-for mech, d in df.groupby("mechanism"):
-    fig.add_scatter(
-        x=d[x_obj],
-        y=d[y_obj],
-        mode="markers",
-        name=mech,
-        customdata=d["trial"],
-        text=[
-            f"trial {t}: {m}, {s}, lever {1e3 * L:.0f} mm"
-            for t, m, s, L in zip(d["trial"], d["motor"], d["ball_screw"], d["lever_length_m"])
-        ],
-        hovertemplate="%{text}<br>%{x:.3g}, %{y:.3g}<extra></extra>",
-        marker={"size": 10},
-    )
-for label, obj in paper.items():
-    fig.add_scatter(
-        x=[obj[x_obj]],
-        y=[obj[y_obj]],
-        mode="markers+text",
-        text=[label],
-        name=label,
-        textposition="top center",
-        marker={"symbol": "x", "size": 14, "color": "black"},
-    )
-bound = study.user_attrs.get("comfort_bound_wk_m_s2")
-if bound is not None and "comfort_wk_m_s2" in (x_obj, y_obj):
-    line = {"line_dash": "dash", "annotation_text": "ideal actuator (the comfort bound)"}
-    (fig.add_vline if x_obj == "comfort_wk_m_s2" else fig.add_hline)(bound, **line)
-fig.update_layout(
-    title=f"Pareto front of {study_name} ({len(df)} designs)",
-    xaxis_title=LABELS[x_obj],
-    yaxis_title=LABELS[y_obj],
-    height=520,
-)
-event = st.plotly_chart(fig, width="stretch", on_select="rerun", key="front")
+problem, _ = _problem(url, study_name)
 st.plotly_chart(
     parallel_coordinates_figure(
         df,
-        [(k, LABELS[k], 1.0) for k in names]
+        [(k, LABELS[k], 1.0) for k in objective_names]
         + [("lever_length_m", "lever [mm]", 1e3), ("seat_height_low_m", "lowest seat [mm]", 1e3)],
         colour_by="cost_index",
     ),
     width="stretch",
 )
 
-picked = None
-try:
-    pts = event.selection["points"] if event and event.selection else []
-    if pts and "customdata" in pts[0]:
-        picked = int(pts[0]["customdata"])
-except (AttributeError, KeyError, TypeError):
-    picked = None
+picked = st.session_state.get("picked_trial")
+picked = next((r["trial"] for r in rows if picked in r["trials"]), None)
 trial_ids = [int(t) for t in df["trial"]]
 choice = st.selectbox(
     "Design (trial number; or click a point of the front)",
     trial_ids,
     index=trial_ids.index(picked) if picked in trial_ids else 0,
+    format_func=lambda t: f"{t} ({dict(zip(trial_ids, df['front']))[t]} front)",
 )
-trial = jobs.trial_by_number(study, choice)
-space, design = trial_design(study, trial, cats, problem)
-ev = evaluate(design, space.requirements, cats, duty=problem.duty)
+
+
+@st.cache_data(max_entries=32, show_spinner=False)
+def _picked(url: str, name: str, number: int):
+    """A front design's evaluation and its export (cached on the study and trial)."""
+    study, cats = _study(url, name), _catalogs()
+    problem, _ = _problem(url, name)
+    trial = jobs.trial_by_number(study, number)
+    space, design = trial_design(study, trial, cats, problem)
+    ev = evaluate(design, space.requirements, cats, duty=problem.duty)
+    return ev, trial_export(study, trial, cats, problem)
+
+
+ev, exported = _picked(url, study_name, choice)
 failed = failed_checks(ev)
 (st.success if not failed else st.error)(
     "every required check passes" if not failed else "failed: " + "; ".join(failed)
 )
 st.dataframe(checks_frame(ev), hide_index=True, width="stretch")
 st.plotly_chart(envelopes_figure(ev.envelope, ev.requirements), width="stretch", key="envelopes")
-exported = trial_export(study, trial, cats, problem)
 if st.button("Compare it in the design explorer"):
     st.session_state["compare_design"] = {
         "label": f"{study_name} trial {choice}",

@@ -237,6 +237,9 @@ def run(
         run_seed = seed + 1_000_000 * run_index
         _run_round(url, study, name, total_trials, run_seed, workers, heartbeat_s, progress)
     polish_study(study, Problem(space, duty_for(req), objectives))
+    # the dashboard says "finished" from this (a later run with a larger target says it again)
+    at = time.strftime("%Y-%m-%d %H:%M:%S")
+    study.set_user_attr("finished", {"target_trials": int(total_trials), "at": at})
     out = summary(study, total_trials)
     if progress:
         progress(out)

@@ -142,8 +142,12 @@ class TrialObjective:
 
     def __call__(self, trial: optuna.Trial):
         n0 = self.n_model_evaluations
-        pt = self.suggest(trial)
-        out = self.problem.evaluate(pt)
+        try:
+            pt = self.suggest(trial)
+            out = self.problem.evaluate(pt)
+        except Exception as exc:  # the trial fails; the study's trial table says why
+            trial.set_user_attr("error", f"{type(exc).__name__}: {exc}"[:300])
+            raise
         self.n_model_evaluations += 1
         record(trial, out, self.n_model_evaluations - n0)
         names = self.problem.objectives
