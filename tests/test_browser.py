@@ -144,9 +144,12 @@ def test_search_page_pick_and_download(server, browser, tmp_path):
     # click a point of the front (a real mouse: move onto it, then press): that design is
     # picked, evaluated and downloadable
     front = page.locator(".js-plotly-plot").first
-    points = front.locator(".scatterlayer .trace").first.locator(".point")
+    # the joint front's trace (behind it: infeasible and dominated trials, drawn faintly)
+    k = front.evaluate("(gd) => gd._fullData.findIndex(t => t.name.endsWith('joint front'))")
+    assert k >= 2, "the front is drawn in front of the infeasible and dominated trials"
+    points = front.locator(".scatterlayer .trace").nth(k).locator(".point")
     assert points.count() >= 2
-    trials = front.evaluate("(gd) => Array.from(gd._fullData[0].customdata).map(Number)")
+    trials = front.evaluate(f"(gd) => Array.from(gd._fullData[{k}].customdata).map(Number)")
     i = next(j for j, t in enumerate(trials) if t != first["provenance"]["trial"])
     front.scroll_into_view_if_needed()
     page.wait_for_timeout(300)
@@ -159,7 +162,8 @@ def test_search_page_pick_and_download(server, browser, tmp_path):
     page.mouse.up()
     chosen = trials[i]
     page.wait_for_function(
-        "(v) => document.querySelector('input[aria-label^=\"Design (trial\"]').value === v",
+        "(v) => document.querySelector('input[aria-label^=\"Design (trial\"]').value"
+        ".startsWith(v + ' ')",
         arg=str(chosen),
         timeout=60_000,
     )
@@ -311,4 +315,77 @@ def test_search_requirements_that_no_design_meets(server, browser, tmp_path):
         assert "Traceback" not in text
     finally:
         stored.unlink(missing_ok=True)
+    assert not errors, errors
+
+
+def test_search_follows_a_study_it_starts_to_its_end(server, browser, tmp_path):
+    """A study started on the Search page is opened at once and followed without a reload: its
+    count of the target rises while trials run (the panel's timer) until the page says it has
+    finished. Screenshots: the running study, both mechanisms' fronts, all objectives at once.
+    (Runs last: it leaves the newest study in the server's storage.)"""
+    import re
+
+    base, _ = server
+    relaxed = tmp_path / "relaxed.yaml"  # Scott-Russell designs are feasible at 30:1
+    relaxed.write_text("source: relaxed inertia ratio (30:1)\ninertia_ratio_max: 30\n")
+    errors = []
+    page = _page(browser, errors)
+    page.goto(base + "/Search")
+    page.wait_for_selector("text=Pareto front of", timeout=120_000)
+    _wait_idle(page, plots=3)
+    side = page.locator("[data-testid='stSidebar']")
+    side.get_by_text("Start a new study").click()
+    name = side.get_by_label("Study name")
+    name.fill("zz-followed")
+    name.press("Enter")
+    trials = side.get_by_label("Trials")
+    trials.fill("30")
+    trials.press("Enter")
+    _wait_idle(page)
+    side.get_by_label("Seed").fill("3")
+    side.get_by_label("Seed").press("Enter")
+    _wait_idle(page)
+    side.locator("input[type='file']").set_input_files(str(relaxed))
+    _wait_idle(page)
+    side.get_by_role("button", name="Start study").click()
+    main = page.locator("[data-testid='stMain']")
+    stored = ROOT / ".designspace" / "requirements" / "zz-followed.yaml"
+    try:
+        seen, shot = [], False
+        for _ in range(600):
+            text = main.inner_text()
+            m = re.search(r"trials done\s+(\d+) of 30", text)
+            if m and "Pareto front of zz-followed" in text:
+                seen.append(int(m.group(1)))
+                if not shot and 0 < seen[-1] < 30 and "Running:" in text:
+                    page.screenshot(path=str(SHOTS / "search_running.png"), full_page=True)
+                    shot = True
+            if "Finished: 30 of 30 trials done" in text:
+                break
+            page.wait_for_timeout(250)
+        else:
+            raise AssertionError(f"not followed to its end; counts seen: {sorted(set(seen))}")
+        assert seen == sorted(seen) and len(set(seen)) >= 3, sorted(set(seen))
+        assert shot, "no running state was shown"
+        _wait_idle(page, plots=3)
+        front = page.locator(".js-plotly-plot").first
+        names = front.evaluate("(gd) => gd._fullData.map(t => t.name)")
+        assert any(n.startswith("scott_russell") for n in names), names
+        assert any(n.startswith("kempe") for n in names), names
+        titles = front.evaluate(
+            "(gd) => [gd._fullLayout.xaxis.title.text, gd._fullLayout.yaxis.title.text]"
+        )
+        assert all(t.endswith("is better") for t in titles), titles
+        page.screenshot(path=str(SHOTS / "search_fronts.png"), full_page=True)
+        page.get_by_role("tab", name="All objectives at once").click()
+        page.wait_for_function(
+            "() => Array.from(document.querySelectorAll('.js-plotly-plot'))"
+            ".some(gd => gd._fullLayout && gd._fullLayout.scene)",
+            timeout=60_000,
+        )
+        page.wait_for_timeout(1500)
+        page.get_by_role("tabpanel").first.screenshot(path=str(SHOTS / "search_3d.png"))
+    finally:
+        stored.unlink(missing_ok=True)
+        (ROOT / ".designspace" / "logs" / "zz-followed.log").unlink(missing_ok=True)
     assert not errors, errors

@@ -17,6 +17,7 @@ from designspace.design.schema import requirements_from_dict
 from designspace.errors import DesignspaceError
 from designspace.files import atomic_write_text, parse_yaml_bytes
 from designspace.models.mechanisms import search_mechanisms
+from designspace.reporting import precompute
 from designspace.reporting import study_views as views
 from designspace.reporting.figures import (
     checks_frame,
@@ -48,34 +49,17 @@ def _catalogs():
     return load_catalogs()
 
 
-@st.cache_resource(max_entries=8)
 def _study(url: str, name: str):
-    """The study, kept: its storage caches finished trials, so a refresh reads only new ones."""
-    return jobs.load_study(jobs.open_storage(url), name)
+    return precompute.study(url, name)
 
 
 def _stamp(url: str, name: str) -> tuple:
-    """What a view of the study depends on: its trials' number and states, and whether its run
-    has ended."""
-    study = _study(url, name)
-    trials = study.get_trials(deepcopy=False)
-    return (
-        len(trials),
-        sum(t.state.is_finished() for t in trials),
-        str(study.user_attrs.get("finished")),
-    )
+    return precompute.study_stamp(url, name)
 
 
 @st.cache_data(max_entries=8, show_spinner=False)
 def _views(url: str, name: str, stamp: tuple):
-    """Every view of the whole study (progress, trial table, history, front layers)."""
-    study = _study(url, name)
-    return {
-        "progress": views.progress(study),
-        "trials": views.trials_frame(study),
-        "history": views.history_frame(study),
-        "layers": views.front_layers(study),
-    }
+    return precompute.study_views(url, name, stamp)
 
 
 @st.cache_data(max_entries=8, show_spinner="Optuna's parameter importances ...")
@@ -117,7 +101,7 @@ url = sb.text_input(
     help="sqlite:///FILE (local, the default) or postgresql://USER@HOST/DB",
 )
 try:
-    studies = jobs.list_studies(url)
+    studies = jobs.list_studies(url, precompute.storage)
 except DesignspaceError as exc:
     st.error(str(exc))
     st.stop()
@@ -192,17 +176,17 @@ with sb.expander("Start a new study", expanded=not studies):
         except DesignspaceError as exc:  # its message names the uploaded file, or the study
             st.error(str(exc).splitlines()[0])
 
-names = [s["study"] for s in studies] or [s["study"] for s in jobs.list_studies(url)]
+names = [s["study"] for s in studies]
 launched = st.session_state.get("launched")
 if launched and launched["name"] not in names:
-    names = [s["study"] for s in jobs.list_studies(url)]
+    names = [s["study"] for s in jobs.list_studies(url, precompute.storage)]
 
 
 @st.fragment(run_every=1.0)
 def wait_for_launch(launched: dict):
     """A study just started: wait until its worker has created it, then open it (or say why the
     worker ended first, from its log)."""
-    if launched["name"] in [s["study"] for s in jobs.list_studies(url)]:
+    if launched["name"] in [s["study"] for s in jobs.list_studies(url, precompute.storage)]:
         st.rerun(scope="app")
     code = launched["proc"].poll()
     if code:
@@ -283,6 +267,11 @@ def study_panel():
 
 
 study_panel()
+if live:
+    st.caption(
+        "While the study runs, the counts and the front above refresh every 2 s; the views "
+        "below are as of this page's last run and are drawn again when the study finishes."
+    )
 stamp = _stamp(url, study_name)
 v = _views(url, study_name, stamp)
 tab3d, tab_hist, tab_trials, tab_imp = st.tabs(

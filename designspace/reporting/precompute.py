@@ -14,6 +14,7 @@ import tempfile
 import threading
 from collections import OrderedDict
 from pathlib import Path
+from typing import Any
 
 # the ride page's widget defaults (its road, speed, sweep size, rear input; its bump)
 RIDE_DEFAULTS = {"road": "C", "speed_m_s": 15.0, "n_q": 20, "correlation": "delay"}
@@ -136,6 +137,70 @@ def identified(log):
     return diag
 
 
+_STUDIES: dict[tuple[str, str], Any] = {}
+_STORAGES: dict[str, Any] = {}
+WARM_STUDIES = 5  # the newest studies of the default storage read before a first visit
+
+
+def storage(url: str):
+    """The study storage at ``url``, opened once per process (opening one imports SQLAlchemy
+    and Alembic and checks the schema)."""
+    from ..search import jobs
+
+    with _LOCK:
+        if url in _STORAGES:
+            return _STORAGES[url]
+    opened = jobs.open_storage(url)
+    with _LOCK:
+        return _STORAGES.setdefault(url, opened)
+
+
+def study(url: str, name: str):
+    """A study, kept for the life of the process: Optuna's storage cache then holds its finished
+    trials, and a refresh reads only the trials that are new or were running."""
+    from ..search import jobs
+
+    with _LOCK:
+        if (url, name) in _STUDIES:
+            return _STUDIES[(url, name)]
+    loaded = jobs.load_study(storage(url), name)
+    with _LOCK:
+        return _STUDIES.setdefault((url, name), loaded)
+
+
+def study_stamp(url: str, name: str) -> tuple:
+    """What a view of a study depends on: its trials' number, how many have finished, and
+    whether its run has ended."""
+    s = study(url, name)
+    trials = s.get_trials(deepcopy=False)
+    finished = sum(t.state.is_finished() for t in trials)
+    return (len(trials), finished, str(s.user_attrs.get("finished")))
+
+
+@functools.lru_cache(maxsize=16)
+def study_views(url: str, name: str, stamp: tuple) -> dict:
+    """Every view of the whole study (:mod:`.study_views`: progress, trial table, history, front
+    layers) at one ``stamp`` of it."""
+    from . import study_views as views
+
+    s = study(url, name)
+    return {
+        "progress": views.progress(s),
+        "trials": views.trials_frame(s),
+        "history": views.history_frame(s),
+        "layers": views.front_layers(s),
+    }
+
+
+def warm_studies(url: str, n: int = WARM_STUDIES) -> None:
+    """Read the ``n`` newest studies of a storage and compute their views (a first visit of the
+    Search page then only draws them)."""
+    from ..search import jobs
+
+    for entry in jobs.list_studies(url, storage)[:n]:
+        study_views(url, entry["study"], study_stamp(url, entry["study"]))
+
+
 def warm(progress=None) -> None:
     """Import what the pages import and compute their first-visit results (the ride sweep and
     bump at the page defaults, the default identification example). ``progress(text)`` is told
@@ -154,3 +219,18 @@ def warm(progress=None) -> None:
     ride_bump(RIDE_DEFAULTS["speed_m_s"], **BUMP_DEFAULTS)
     say("identifying the default virtual-rig example")
     identified(virtual_rig_example(EXAMPLE_DEFAULT))
+    url = jobs.storage_url(None)
+    if jobs.list_studies(
+        url, storage
+    ):  # the studies are read while the server starts, in the background
+        say("reading the newest studies in the background")
+        threading.Thread(target=_warm_quietly, args=(url,), daemon=True).start()
+
+
+def _warm_quietly(url: str) -> None:
+    """:func:`warm_studies`, whose failure (a storage that went away) only costs the page the
+    time it would have saved."""
+    try:
+        warm_studies(url)
+    except Exception:  # noqa: BLE001  (the page reads the study again and names the problem)
+        pass

@@ -17,16 +17,24 @@ import optuna
 
 from ..search import jobs
 from ..search.pareto import hypervolume, nondominated_mask
-from ..search.problem import DIRECTIONS, LABELS, REFERENCE_POINT, reference_vector, to_minimization
+from ..search.problem import (
+    DIRECTIONS,
+    LABELS,
+    REFERENCE_POINT,
+    SHORT_LABELS,
+    UNITS,
+    reference_vector,
+    to_minimization,
+)
 
 STATES = optuna.trial.TrialState
 HISTORY_POINTS = 120  # the hypervolume history is computed at most at this many trial counts
 
 
-def axis_title(name: str) -> str:
+def axis_title(name: str, short: bool = False) -> str:
     """An objective's axis title with the better direction on it."""
     better = "lower" if DIRECTIONS[name] == "minimize" else "higher"
-    return f"{LABELS[name]}, {better} is better"
+    return f"{(SHORT_LABELS if short else LABELS)[name]}, {better} is better"
 
 
 def progress(study: optuna.Study) -> dict[str, Any]:
@@ -61,7 +69,7 @@ def hypervolume_sentence(names: tuple[str, ...]) -> str:
     """What the study's hypervolume measures, in one line."""
     parts = []
     for k in names:
-        unit = LABELS[k].split("[")[-1].split("]")[0] if "[" in LABELS[k] else ""
+        unit = UNITS[k]
         word = "at most" if DIRECTIONS[k] == "minimize" else "at least"
         parts.append(f"{k.replace('_', ' ')} {word} {REFERENCE_POINT[k]:g} {unit}".rstrip())
     return (
@@ -265,9 +273,13 @@ FAINT = {"color": "rgba(120,120,120,0.25)", "size": 5}
 INFEASIBLE = {"color": "rgba(214,39,40,0.22)", "size": 5, "symbol": "x"}
 
 
+MECHANISM_COLOURS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd")  # in the study's order
+
+
 def _layer_traces(layers: FrontLayers, dims: tuple[str, ...]):
     """(kwargs of a trace) for each layer, back to front, in the objectives ``dims``."""
     ix = [layers.names.index(k) for k in dims]
+    colour = {m: MECHANISM_COLOURS[i % 4] for i, m in enumerate(layers.joint)}
 
     def xyz(F):
         F = np.asarray(F).reshape(-1, len(layers.names))
@@ -282,7 +294,7 @@ def _layer_traces(layers: FrontLayers, dims: tuple[str, ...]):
             out.append(
                 {
                     "name": f"{m}: its own front only",
-                    "marker": {"size": 8, "symbol": "circle-open"},
+                    "marker": {"size": 8, "symbol": "circle-open", "color": colour[m]},
                     "customdata": layers.own_trials[m],
                     **xyz(F),
                 }
@@ -292,7 +304,7 @@ def _layer_traces(layers: FrontLayers, dims: tuple[str, ...]):
             out.append(
                 {
                     "name": f"{m}: on the joint front",
-                    "marker": {"size": 10},
+                    "marker": {"size": 10, "color": colour[m]},
                     "customdata": layers.joint_trials[m],
                     **xyz(F),
                 }
@@ -348,12 +360,16 @@ def front_figure_3d(layers: FrontLayers, marks: dict | None = None, title=""):
             mode="markers+text",
             text=[label],
             name=label,
-            marker={"symbol": "x", "size": 6, "color": "black"},
+            marker={"symbol": "diamond", "size": 6, "color": "black"},
         )
     fig.update_layout(
         title=title,
         height=620,
-        scene={f"{a}axis": {"title": {"text": axis_title(k)}} for a, k in zip("xyz", names)},
+        scene={
+            **{f"{a}axis": {"title": {"text": axis_title(k, True)}} for a, k in zip("xyz", names)},
+            "aspectmode": "cube",
+            "camera": {"eye": {"x": 1.6, "y": 1.6, "z": 1.0}},
+        },
         legend={"orientation": "h", "y": -0.05},
     )
     return fig

@@ -356,13 +356,17 @@ def finite_or_none(v):
     return v if isinstance(v, (int, float)) and math.isfinite(v) else None
 
 
-def list_studies(url: str | None = None) -> list[dict]:
+def list_studies(
+    url: str | None = None, open_with: Callable[[str], Any] | None = None
+) -> list[dict]:
     """The studies in a storage with their trial counts (newest first); none where the storage
-    file does not exist yet."""
-    path = _sqlite_path(storage_url(url))
+    file does not exist yet. ``open_with(url)``: how to open the storage (the dashboard keeps
+    its storages open); :func:`open_storage` by default."""
+    url = storage_url(url)
+    path = _sqlite_path(url)
     if path is not None and not path.exists():
         return []
-    storage = open_storage(url)
+    storage = (open_with or open_storage)(url)
     out = []
     for s in optuna.get_all_study_summaries(storage, include_best_trial=False):
         out.append(

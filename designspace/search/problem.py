@@ -51,10 +51,18 @@ DIRECTIONS = {
 }
 LABELS = {
     "moving_mass_kg": "moving mass referred to the seat [kg]",
-    "cost_index": "cost index [1 = paper's motor] (estimated)",
-    "accel_margin": "acceleration margin (lowest a_max / required) [1]",
+    "cost_index": "cost index [-] (estimated; the paper's 750 W motor costs 1)",
+    "accel_margin": "acceleration margin (lowest a_max / required) [-]",
     "comfort_wk_m_s2": "own ride: Wk-weighted RMS seat acceleration [m/s^2]",
 }
+# the same, short, where space is tight (a 3-D figure's axes), with each objective's unit
+SHORT_LABELS = {
+    "moving_mass_kg": "moving mass [kg]",
+    "cost_index": "cost index [-]",
+    "accel_margin": "acceleration margin [-]",
+    "comfort_wk_m_s2": "Wk RMS [m/s^2]",
+}
+UNITS = {"moving_mass_kg": "kg", "cost_index": "", "accel_margin": "", "comfort_wk_m_s2": "m/s^2"}
 # hypervolume reference point in the objectives' own units: worse than any design worth keeping
 REFERENCE_POINT = {
     "moving_mass_kg": 300.0,
