@@ -44,7 +44,8 @@ def test_design_explorer_page():
     assert not at.exception, at.exception
     # by default the other bundled design is drawn alongside, checks side by side
     both = at.dataframe[0].value
-    assert {"design1_scott_russell_edited", "design2_kempe"} <= set(both.columns)
+    # an unchanged design keeps its name
+    assert {"design1_scott_russell", "design2_kempe"} <= set(both.columns)
     compare = next(s for s in at.sidebar.selectbox if s.label == "Compare with")
     compare.set_value("nothing").run()
     assert not at.exception, at.exception
@@ -60,9 +61,36 @@ def test_design_explorer_page():
         return float(t.loc[t["check"] == "installation length (both mechanisms)", "value"].iloc[0])
 
     before = footprint()
-    lever.set_value(300.0).run()  # a longer lever changes the evaluation
+    lever.set_value(300.0).run()  # a longer lever changes the evaluation, and the name says so
     assert not at.exception, at.exception
     assert footprint() > before
+    compare.set_value("design2_kempe.yaml").run()
+    assert {"design1_scott_russell_edited", "design2_kempe"} <= set(at.dataframe[0].value.columns)
+
+
+def test_explorer_comparison_gives_each_design_its_own_limits():
+    """Side by side, each design's value and verdict sit beside its own limit (a speed or torque
+    limit is the design's own motor's), matched by check name."""
+    from designspace.catalogs import load_catalogs
+    from designspace.design.evaluate import evaluate
+    from designspace.design.schema import load_design
+    from designspace.reporting.format import display, fmt
+
+    at = AppTest.from_file(
+        str(ROOT / "app" / "pages" / "1_Design_explorer.py"), default_timeout=60
+    ).run()
+    both = at.dataframe[0].value.set_index("check")
+    cats = load_catalogs()
+    limits = {}
+    for name in ("design1_scott_russell", "design2_kempe"):
+        ev = evaluate(load_design(ROOT / "designs" / f"{name}.yaml"), None, cats)
+        for c in ev.checks:
+            limit, _ = display(c.as_dict()["limit"], c.unit)
+            shown = " to ".join(map(fmt, limit)) if isinstance(limit, list) else fmt(limit)
+            assert both.loc[c.name, f"{name} limit"] == shown, (name, c.name)
+            assert both.loc[c.name, f"{name} passed"] == bool(c.passed), (name, c.name)
+            limits.setdefault(c.name, set()).add(shown)
+    assert any(len(v) == 2 for v in limits.values())  # the designs' own limits do differ
 
 
 def test_ride_page():
@@ -122,6 +150,7 @@ def test_ride_requirements_go_to_the_explorer():
     from designspace.design.evaluate import evaluate
     from designspace.design.schema import load_design, requirements_from_dict
     from designspace.reporting.figures import failed_checks
+    from designspace.search import jobs
 
     at = AppTest.from_file(str(ROOT / "app" / "pages" / "2_Ride_comfort.py"), default_timeout=120)
     at.run()
@@ -156,8 +185,8 @@ def test_ride_requirements_go_to_the_explorer():
     assert not ex.exception, ex.exception
     assert req["source"] in ex.info[0].value
     design = load_design(ROOT / "designs" / "design1_scott_russell.yaml")
-    design = design.model_copy(update={"name": design.name + "_edited"})
-    expected = failed_checks(evaluate(design, requirements_from_dict(req), load_catalogs()))
+    ride = requirements_from_dict(req)  # with the ride's duty cycle, as the search sizes a drive
+    expected = failed_checks(evaluate(design, ride, load_catalogs(), duty=jobs.duty_for(ride)))
     banner = (ex.warning or ex.success)[0].value
     assert f"{len(expected)} required check(s) failed" in banner
     assert all(name in banner for name in expected)
@@ -365,7 +394,12 @@ def test_explorer_compares_with_a_search_result(small_study, monkeypatch):
     compare = next(s for s in ex.sidebar.selectbox if s.label == "Compare with")
     assert compare.value == f"search result: {picked['label']}"
     both = ex.dataframe[0].value
-    assert picked["design"]["name"] in set(both.columns)
+    name = picked["design"]["name"]
+    assert name in set(both.columns)
+    mine = next(c for c in both.columns if c.startswith("design1") and " " not in c)
+    held = both[both[name] != ""]  # every check the search result has is shown with its value
+    assert len(held) >= 20 and held[f"{name} limit"].ne("").all()
+    assert both[(both[mine] != "") & (both[name] != "")].shape[0] >= 20
 
 
 def test_the_dashboard_sends_no_usage_statistics(monkeypatch):

@@ -77,8 +77,7 @@ def test_every_joint_front_design_is_undominated_and_every_other_is_dominated():
 
     def dominated(v):  # by brute force: minimise mass and cost, maximise the margin
         return any(
-            w[0] <= v[0] and w[1] <= v[1] and w[2] >= v[2] and list(w) != list(v)
-            for w in feasible
+            w[0] <= v[0] and w[1] <= v[1] and w[2] >= v[2] and list(w) != list(v) for w in feasible
         )
 
     on_joint = [r for F in layers.joint.values() for r in F]

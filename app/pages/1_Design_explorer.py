@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 
 import numpy as np
@@ -23,6 +24,7 @@ from designspace.reporting.figures import (
     failed_checks,
 )
 from designspace.reporting.side_view import side_view_figure
+from designspace.search import jobs
 
 ROOT = Path(__file__).resolve().parents[2]
 st.set_page_config(page_title="Design explorer", layout="wide")
@@ -75,7 +77,24 @@ sp["arm_length_m"] = sb.slider("Spring arm [mm]", 50.0, 200.0, sp["arm_length_m"
 base["masses"]["seat_mass_kg"] = sb.slider(
     "Seat mass m_sd [kg]", 50.0, 250.0, base["masses"]["seat_mass_kg"], 5.0
 )
-base["name"] = base["name"] + "_edited"
+
+
+def _same(a, b) -> bool:
+    """Whether two design records hold the same values (numbers to round-off: a slider's mm
+    read back in m is not an edit)."""
+    if isinstance(a, dict) and isinstance(b, dict):
+        return a.keys() == b.keys() and all(_same(a[k], b[k]) for k in a)
+    if isinstance(a, list) and isinstance(b, list):
+        return len(a) == len(b) and all(map(_same, a, b))
+    if isinstance(a, float | int) and isinstance(b, float | int) and not isinstance(a, bool):
+        return math.isclose(a, b, rel_tol=1e-9, abs_tol=1e-12)
+    return a == b
+
+
+# "_edited" only when a value differs from the bundled file's
+edited = not _same(base, _bundled(base_name, (ROOT / "designs" / base_name).stat().st_mtime_ns))
+if edited:
+    base["name"] = base["name"] + "_edited"
 UPLOAD = "a design file (upload)"
 picked = st.session_state.get("compare_design")  # a search result sent from the Search page
 search_option = [f"search result: {picked['label']}"] if picked else []
@@ -102,14 +121,15 @@ compare_upload = (
 @st.cache_data(max_entries=64)
 def _evaluate(design_json: str, requirements_json: str | None = None):
     """Evaluation cached on the frozen design values (the JSON of the validated design) and the
-    requirements (None: the paper's Table 1)."""
+    requirements (None: the paper's Table 1), with the requirements' ride duty cycle when they
+    carry one (as the search sizes a drive)."""
     d = design_from_dict(json.loads(design_json), "edited design")
     req = (
         None
         if requirements_json is None
         else requirements_from_dict(json.loads(requirements_json), "the ride page's requirements")
     )
-    return d, evaluate(d, req, cats)
+    return d, evaluate(d, req, cats, duty=None if req is None else jobs.duty_for(req))
 
 
 ride_req = st.session_state.get("requirements")
@@ -145,7 +165,8 @@ try:
                 _bundled(compare, (ROOT / "designs" / compare).stat().st_mtime_ns), compare
             )
         if ref is not None:
-            other = (ref.name, _evaluate(ref.model_dump_json(), req_json)[1])
+            label = ref.name if ref.name != design.name else f"{ref.name} (compared)"
+            other = (label, _evaluate(ref.model_dump_json(), req_json)[1])
 except DesignspaceError as exc:
     st.error(str(exc).splitlines()[0])
     st.stop()
@@ -158,7 +179,16 @@ failed = failed_checks(ev)
 if other is None:
     st.dataframe(checks_frame(ev), hide_index=True, width="stretch")
 else:
-    st.caption(f"Solid: {design.name}; dashed: {other[0]}.")
+    st.caption(
+        f"Solid: {design.name}; dashed: {other[0]}. Each design's value, its own limit and its "
+        "verdict, both under the requirements above."
+    )
+    found = (ref.provenance or {}).get("requirements")
+    if found and found != other[1].requirements.model_dump(mode="json"):
+        st.info(
+            f"{other[0]} was found under other requirements ({found.get('source', 'its file')})"
+            f"; it is checked here under {other[1].requirements.source}."
+        )
     st.dataframe(
         compare_checks_frame({design.name: ev, other[0]: other[1]}),
         hide_index=True,

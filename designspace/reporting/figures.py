@@ -315,23 +315,34 @@ def envelopes_figure(envelope: dict, requirements, name: str | None = None, othe
 
 
 def compare_checks_frame(evaluations: dict):
-    """Several evaluations' checks side by side: one row per check, value and pass per design,
-    the checks that any design fails first."""
+    """Several evaluations' checks side by side, matched by name: per design its value, its own
+    limit and whether it passes (a check one design lacks is blank there), in the unit a person
+    reads; the checks that any design fails first."""
     import pandas as pd
 
-    from .format import fmt
+    from .format import display, fmt
 
     names = list(evaluations)
-    first = evaluations[names[0]]
+    by_name = {n: {c.name: c.as_dict() for c in evaluations[n].checks} for n in names}
+    order = list(dict.fromkeys(k for n in names for k in by_name[n]))
     rows = []
-    for i, c in enumerate(first.checks):
-        row = {"check": c.name, "unit": c.unit, "limit": fmt(c.as_dict()["limit"])}
+    for check in order:
+        unit = next(by_name[n][check]["unit"] for n in names if check in by_name[n])
+        row = {"check": check, "unit": display(0.0, unit)[1]}
         failed = False
         for n in names:
-            other = evaluations[n].checks[i] if i < len(evaluations[n].checks) else None
-            ok = other is not None and other.name == c.name
-            row[n] = f"{fmt(other.value)} {'pass' if other.passed else 'FAIL'}" if ok else "-"
-            failed |= ok and not other.passed and other.severity == "required"
+            c = by_name[n].get(check)
+            if c is None:
+                row.update({n: "", f"{n} limit": "", f"{n} passed": None})
+                continue
+            value, _ = display(c["value"], unit)
+            limit, _ = display(c["limit"], unit)
+            row[n] = fmt(value)
+            row[f"{n} limit"] = (
+                " to ".join(fmt(x) for x in limit) if isinstance(limit, list) else fmt(limit)
+            )
+            row[f"{n} passed"] = bool(c["passed"])
+            failed |= not c["passed"] and c["severity"] == "required"
         row["_k"] = not failed
         rows.append(row)
     df = pd.DataFrame(rows)
