@@ -220,6 +220,21 @@ def test_identification_upload_and_fitted_model_download(server, browser, tmp_pa
     cmd = [sys.executable, "-m", "designspace.cli", "validate", str(log), "--model", str(model)]
     res = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
     assert res.returncode == 0 and "fitted model" in res.stdout, res.stderr
+    # a second run of the same rig validates the fitted model with a verdict against its own
+    # noise floor (fields 2 and 3: the validation's CSV and sidecar)
+    second = write_experiment(
+        tmp_path / "second_run.csv",
+        PAPER_DESIGN1_RIG,
+        {"coulomb": {"coulomb_Nm": 0.1}},
+        duration_s=10.0,
+        frequency_Hz=0.15,
+        seed=8,
+    )
+    _upload(page, inputs, 2, second)
+    _upload(page, inputs, 3, second.with_suffix(".yaml"))
+    page.wait_for_selector("text=noise floor of", timeout=120_000)
+    text = page.locator("[data-testid='stMain']").inner_text()
+    assert "torque: the fitted model leaves" in text and ": within the noise" in text, text[-2000:]
     # a broken upload is named by its file name and the page keeps working
     bad = tmp_path / "broken.csv"
     bad.write_bytes(b"\x1f\x8b\x08\x00 not text")

@@ -354,6 +354,12 @@ def test_a_saved_model_validates_on_another_log(tmp_path, capsys):
     assert set(js["before"]) == set(js["after"]) == {"torque_rms_Nm", "position_rms_m"}
     assert js["after"]["torque_rms_Nm"] < 0.5 * js["before"]["torque_rms_Nm"]
     assert js["masked_samples"] == 0
+    # the verdict against this log's own noise floor: the fitted model is within the noise where
+    # the identification compares, the declared one (no friction) far above it
+    torque = js["against_noise_after"]["torque_rms_Nm"]
+    assert torque["ratio"] <= 1.5 and js["verdict"]["torque_rms_Nm"].startswith("within the noise")
+    assert js["against_noise_before"]["torque_rms_Nm"]["ratio"] > 10
+    assert js["against_noise_before"]["torque_rms_Nm"]["noise_floor"] == torque["noise_floor"] > 0
     p = pd.read_csv(pred)
     assert len(p) == len(pd.read_csv(val)) and not p.isna().any().any()
     assert list(p.columns) == ["time_s", "seat_position_pred_m", "torque_ref_pred_Nm"]

@@ -213,3 +213,8 @@ def test_validate_speaks_the_linear_axis_names(tmp_path, capsys):
     }
     # the published model on its own log: the filtered error is of the size the benchmark quotes
     assert 0.02 < js["relative_error_filtered_after"]["force_rms_N"] < 0.06
+    # the position is the axis's input (the declared model matches it to round-off): no verdict;
+    # the force gets one against the log's own noise floor
+    assert set(js["verdict"]) == {"force_rms_N"}
+    assert js["against_noise_after"]["force_rms_N"]["ratio"] > 1.5  # the model is not perfect
+    assert "times the noise floor" in js["verdict"]["force_rms_N"]

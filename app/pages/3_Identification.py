@@ -210,8 +210,16 @@ if v_csv and v_yaml:
                 ),
             }
             for k, b in res["before"].items()
-            if b is not None
+            if b is not None and (k in res["verdict"] or not res["verdict"])
         ]
         st.dataframe(pd.DataFrame(rows), hide_index=True, width="stretch")
+        for k, verdict in res["verdict"].items():
+            v = res["against_noise_after"][k]
+            (st.success if verdict.startswith("within") else st.warning)(
+                f"{k.split('_')[0]}: the fitted model leaves {fmt(v['rms'])} {UNITS.get(k, '')} "
+                f"where the identification compares (moving, filtered as it filters), against "
+                f"this log's noise floor of {fmt(v['noise_floor'])} {UNITS.get(k, '')}: "
+                f"{verdict}."
+            )
         for w in res["warnings"]:
             st.warning(w)

@@ -150,6 +150,12 @@ def cmd_validate(args) -> int:
                     f"{res['relative_error_filtered_before'][key]:.2%} -> "
                     f"{res['relative_error_filtered_after'][key]:.2%})"
                 )
+        for key, verdict in res["verdict"].items():
+            v = res["against_noise_after"][key]
+            print(
+                f"{key} where the identification compares: {_fmt(v['rms'])} against a noise "
+                f"floor of {_fmt(v['noise_floor'])}: {verdict}"
+            )
     return 0
 
 

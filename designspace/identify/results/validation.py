@@ -23,7 +23,7 @@ from ...files import dump_yaml, read_yaml
 from ..data.contract import RigLog
 from ..data.plausibility import model_warnings
 from ..model.effects import EFFECTS, shift_samples
-from ..model.nominal import nominal_context
+from ..model.nominal import noise_floor, nominal_context, valid_mask
 from .diagnosis import Diagnosis
 from .report import contract_names
 
@@ -236,6 +236,37 @@ def predict(
     return out
 
 
+WITHIN_NOISE = 1.5  # an error up to this many times the noise floor is "within the noise"
+UNINFORMATIVE = 1e-3  # a declared model's error below this share of the floor: no information
+
+
+def noise_verdict(ratio: float | None) -> str:
+    """A validation error against the log's noise floor, in words."""
+    if ratio is None or not math.isfinite(ratio):
+        return "no noise floor to compare with"
+    if ratio <= WITHIN_NOISE:
+        return f"within the noise ({ratio:.2g} times the noise floor)"
+    return f"{ratio:.3g} times the noise floor"
+
+
+def _against_floor(ctx, measured, pred, keys) -> dict[str, dict[str, float | None]]:
+    """Each channel's error where the identification compares it (its valid samples: moving,
+    away from the filter edges), the torque (force) smoothed as the identification smooths it,
+    against the noise floor the log's own sensors show (:func:`..model.nominal.noise_floor`)."""
+    out = {}
+    for k, channel in (("torque_ref_pred_Nm", "torque"), ("seat_position_pred_m", "position")):
+        if k not in measured or channel not in ctx.channels:
+            continue
+        mask = valid_mask(ctx, channel)
+        res = measured[k] - pred[k]
+        res = ctx.smooth(res) if channel == "torque" else res
+        err = float(np.sqrt(np.mean(res[mask] ** 2))) if mask.any() else None
+        floor = float(noise_floor(ctx, channel))
+        ratio = err / floor if err is not None and floor > 0 else None
+        out[keys[k]] = {"rms": err, "noise_floor": floor, "ratio": ratio}
+    return out
+
+
 def validate_log(log: RigLog, model: dict[str, Any], where: str = "model") -> dict[str, Any]:
     """The declared and the fitted model's error on every sample of ``log``, under the same keys
     as ``identify`` reports for the log's mechanism.
@@ -259,8 +290,10 @@ def validate_log(log: RigLog, model: dict[str, Any], where: str = "model") -> di
     -------
     dict
         ``before``/``after`` RMS errors (torque [N m] or force [N], position [m]), the relative
-        errors [1], the sample counts, warnings and the predictions (time [s], torque [N m] or
-        force [N], position [m]).
+        errors [1], the sample counts, ``against_noise_*`` (per channel, where the
+        identification compares: the RMS error, the log's noise floor and their ratio), the
+        ``verdict`` in words ("within the noise" up to :data:`WITHIN_NOISE` times the floor),
+        warnings and the predictions (time [s], torque [N m] or force [N], position [m]).
     """
     if model["mechanism"] != log.declared.mechanism:
         raise LogError(
@@ -299,6 +332,8 @@ def validate_log(log: RigLog, model: dict[str, Any], where: str = "model") -> di
 
     order = [keys[k] for k in ("torque_ref_pred_Nm", "seat_position_pred_m") if k in measured]
     before, after = rms(before_p), rms(after_p)
+    before_noise = _against_floor(ctx, measured, before_f, keys)
+    after_noise = _against_floor(ctx, measured, after_f, keys)
     window = None if log.window_s is None else [float(v) for v in log.window_s]
     renamed = {
         "torque_ref_pred_Nm": pred_name.get("torque"),
@@ -319,6 +354,16 @@ def validate_log(log: RigLog, model: dict[str, Any], where: str = "model") -> di
         "relative_error_filtered_after": rel(after_f, ctx.smooth),
         "samples": int(log.n),
         "masked_samples": 0,
+        # the verdict: the error where the identification compares, against the noise floor
+        "against_noise_before": before_noise,
+        "against_noise_after": after_noise,
+        # a channel the declared model already matches to round-off is the model's input (a
+        # position-controlled axis): it carries no information, and gets no verdict
+        "verdict": {
+            k: noise_verdict(v["ratio"])
+            for k, v in after_noise.items()
+            if before_noise[k]["ratio"] is None or before_noise[k]["ratio"] >= UNINFORMATIVE
+        },
         "warnings": list(log.warnings) + model_warnings(ctx),
         "predictions": {
             "time_s": np.asarray(log.data["time_s"], float),
