@@ -266,3 +266,66 @@ def test_lqr_gain_matches_python_control_dlqr(model, q):
     np.testing.assert_allclose(
         control.lqr_gain(model, q), K_ref, rtol=1e-6, atol=1e-9 * np.abs(K_ref).max()
     )
+
+
+@pytest.mark.parametrize("controller", ["PAS", "FAS", "FASr"])
+@pytest.mark.parametrize("correlation", covariance.CORRELATIONS)
+def test_exact_covariance_matches_the_frequency_integral(params, controller, correlation):
+    """The stationary covariance with the wheelbase delay and the ISO weightings as state spaces
+    against the frequency-domain integral on its grid (an independent method; the grid ends at
+    2e4 rad/s, which is the 1e-4 left), and against the Lyapunov equation where there is no delay
+    (to 1e-7: modes against Schur forms)."""
+    q = {"PAS": None, "FAS": 1e4, "FASr": 5e4}[controller]
+    K = control.controller_gain(params, controller, q)
+    m = ride.ride_model(params)
+    omega = covariance.frequency_grid()
+    grid = covariance.rms_frequency_domain(
+        m, K, W_C, correlation, omega, {k: weighting_gain(k, omega) for k in ("Wk", "Wf")}
+    )
+    exact = covariance.rms_covariance(m, K, W_C, correlation, {"Wk": "Wk", "Wf": "Wf"})
+    for k, v in grid.items():
+        assert exact[k] == pytest.approx(v, rel=2e-4), k
+    if correlation != "delay":
+        for k, v in covariance.rms_lyapunov(m, K, W_C, correlation).items():
+            assert exact[k] == pytest.approx(v, rel=1e-7), k
+
+
+def test_weighting_state_space_has_the_weighting_gain():
+    from designspace.models.comfort import weighting_ss
+
+    omega = np.geomspace(0.01, 5000.0, 200)
+    for name in ("Wk", "Wf"):
+        A, B, C, D = weighting_ss(name)
+        H = [(C @ np.linalg.solve(1j * w * np.eye(len(A)) - A, B) + D)[0, 0] for w in omega]
+        np.testing.assert_allclose(np.abs(H), weighting_gain(name, omega), rtol=1e-9)
+
+
+def test_modal_lyapunov_pair_matches_bartels_stewart(model):
+    import scipy.linalg as sla
+
+    K = control.controller_gain(model.params, "FASr", 5e4)
+    A = model.A - model.B @ K
+    lam, vec = np.linalg.eig(A)
+    V, Q = model.G @ model.G.T, np.eye(10) + np.diag(np.arange(10.0))
+    P, L = control._lyapunov_pair(A, lam, vec, V, Q)
+    np.testing.assert_allclose(P, sla.solve_continuous_lyapunov(A, -V), rtol=1e-7, atol=1e-14)
+    np.testing.assert_allclose(L, sla.solve_continuous_lyapunov(A.T, -Q), rtol=1e-7, atol=1e-10)
+
+
+def test_gains_are_kept_per_model_and_weight_and_are_the_same_at_any_speed():
+    """A gain is computed once per model, weight and warm start: the cached one equals a fresh
+    one, a caller cannot change the kept one, and the speed (the road's delay and intensity
+    only) changes no gain."""
+    slow, fast = ride.ride_parameters(speed_m_s=8.0), ride.ride_parameters(speed_m_s=30.0)
+    control.reduced_gain.cache_clear()
+    fresh = control.reduced_gain(ride.ride_model(slow), 5e4)
+    kept = control.reduced_gain(ride.ride_model(fast), 5e4)
+    np.testing.assert_array_equal(kept, fresh)
+    kept[0, 0] = 1e9
+    assert control.reduced_gain(ride.ride_model(slow), 5e4)[0, 0] == fresh[0, 0]
+    other = ride.ride_parameters(seat_mass_kg=120.0)
+    assert not np.allclose(control.reduced_gain(ride.ride_model(other), 5e4), fresh)
+    control.lqr_gain.cache_clear()
+    np.testing.assert_array_equal(
+        control.lqr_gain(ride.ride_model(slow), 1e4), control.lqr_gain(ride.ride_model(fast), 1e4)
+    )

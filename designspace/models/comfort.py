@@ -4,6 +4,7 @@ value."""
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -21,24 +22,52 @@ WEIGHTINGS = {
 
 def weighting_tf(name: str):
     """(num, den) polynomials in s of the full weighting ``H_h H_l H_t H_s`` [1]."""
-    try:
-        c = WEIGHTINGS[name]
-    except KeyError:
-        raise ValueError(f"unknown weighting {name!r} (valid: {', '.join(WEIGHTINGS)})") from None
-    w = {k: 2 * math.pi * c[k] for k in ("f1", "f2", "f3", "f4", "f5", "f6")}
-    hh = ([1, 0, 0], [1, math.sqrt(2) * w["f1"], w["f1"] ** 2])
-    hl = ([w["f2"] ** 2], [1, math.sqrt(2) * w["f2"], w["f2"] ** 2])
-    num_t = [1.0] if math.isinf(w["f3"]) else [1 / w["f3"], 1]
-    ht = (num_t, [1 / w["f4"] ** 2, 1 / (c["Q4"] * w["f4"]), 1])
-    k = (w["f5"] / w["f6"]) ** 2
-    hs = (
-        [k / w["f5"] ** 2, k / (c["Q5"] * w["f5"]), k],
-        [1 / w["f6"] ** 2, 1 / (c["Q6"] * w["f6"]), 1],
-    )
+    if name not in WEIGHTINGS:
+        raise ValueError(f"unknown weighting {name!r} (valid: {', '.join(WEIGHTINGS)})")
     num, den = np.array([1.0]), np.array([1.0])
-    for n_, d_ in (hh, hl, ht, hs):
+    for n_, d_ in _sections(name):
         num, den = np.polymul(num, n_), np.polymul(den, d_)
     return num, den
+
+
+def _sections(name: str):
+    """The weighting's four second-order factors ``H_h, H_l, H_t, H_s`` as (num, den) in s."""
+    c = WEIGHTINGS[name]
+    w = {k: 2 * math.pi * c[k] for k in ("f1", "f2", "f3", "f4", "f5", "f6")}
+    k = (w["f5"] / w["f6"]) ** 2
+    return [
+        ([1, 0, 0], [1, math.sqrt(2) * w["f1"], w["f1"] ** 2]),
+        ([w["f2"] ** 2], [1, math.sqrt(2) * w["f2"], w["f2"] ** 2]),
+        (
+            [1.0] if math.isinf(w["f3"]) else [1 / w["f3"], 1],
+            [1 / w["f4"] ** 2, 1 / (c["Q4"] * w["f4"]), 1],
+        ),
+        (
+            [k / w["f5"] ** 2, k / (c["Q5"] * w["f5"]), k],
+            [1 / w["f6"] ** 2, 1 / (c["Q6"] * w["f6"]), 1],
+        ),
+    ]
+
+
+@functools.cache
+def weighting_ss(name: str):
+    """The weighting as a state space ``(A, B, C, D)``, its four second-order factors in series
+    (well conditioned where the eighth-order polynomial is not; read-only arrays, computed once)
+    [1]."""
+    if name not in WEIGHTINGS:
+        raise ValueError(f"unknown weighting {name!r} (valid: {', '.join(WEIGHTINGS)})")
+    A, B, C, D = np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), np.ones((1, 1))
+    for num, den in _sections(name):
+        a, b, c, d = signal.tf2ss(num, den)
+        n0, n1 = A.shape[0], a.shape[0]
+        # the section after the chain so far: its input is the chain's output C x + D u
+        A = np.block([[A, np.zeros((n0, n1))], [b @ C, a]])
+        B = np.vstack([B, b @ D])
+        C = np.hstack([d @ C, c])
+        D = d @ D
+    for x in (A, B, C, D):
+        x.flags.writeable = False
+    return A, B, C, D
 
 
 def weighting_gain(name: str, omega_rad_s) -> np.ndarray:

@@ -8,7 +8,10 @@ stroke and the seat velocity (analytic gradient from two Lyapunov equations).
 
 from __future__ import annotations
 
+import functools
+import hashlib
 import math
+from collections import OrderedDict
 from typing import Literal
 
 import numpy as np
@@ -40,6 +43,43 @@ def _feedback_cost(Q, N, R, K):
     return Q - N @ K - K.T @ N.T + K.T @ R @ K
 
 
+GAIN_CACHE_SIZE = 4096  # gains kept per process (a sweep of 60 q values holds 120)
+
+
+def _gain_key(model: RideModel, q: float, F0) -> tuple:
+    """A gain's identity: the model's matrices and every parameter but the speed (which no gain
+    reads: it sets only the road's delay and intensity), the weight and the warm start."""
+    h = hashlib.blake2b(digest_size=16)
+    for x in (model.A, model.B, model.G, model.C_acc, np.array([model.D_acc])):
+        h.update(np.ascontiguousarray(x, dtype=float).tobytes())
+    h.update(model.params.model_dump_json(exclude={"speed_m_s"}).encode())
+    start = None if F0 is None else np.asarray(F0, dtype=float).tobytes()
+    return h.hexdigest(), float(q), start
+
+
+def _memoised(fn):
+    """A gain computed once per process for the same model, weight and warm start (a ride page's
+    road or speed changes no gain); each caller gets its own copy."""
+    cache: OrderedDict = OrderedDict()
+
+    @functools.wraps(fn)
+    def gain(model: RideModel, q: float, *args, **kwargs):
+        start = args[0] if args else kwargs.get("F0")
+        key = _gain_key(model, q, start)
+        if key in cache:
+            cache.move_to_end(key)
+            return cache[key].copy()
+        K = fn(model, q, *args, **kwargs)
+        cache[key] = K.copy()
+        while len(cache) > GAIN_CACHE_SIZE:
+            cache.popitem(last=False)
+        return K
+
+    gain.cache_clear = cache.clear
+    return gain
+
+
+@_memoised
 def lqr_gain(model: RideModel, q: float) -> np.ndarray:
     """FAS: discrete-time LQR for ``sum(z_seat''^2 + q z_ss^2)`` with the cross term, via the
     DARE."""
@@ -141,6 +181,24 @@ def fasr_bound_active(params: RideParameters, F) -> bool:
     )
 
 
+MODAL_CONDITION_MAX = 1e8  # eigenvectors worse conditioned than this: Bartels-Stewart instead
+
+
+def _lyapunov_pair(A, lam, vec, V, Q):
+    """``P`` and ``L`` of ``A P + P A' + V = 0`` and ``A' L + L A + Q = 0`` in the modes of
+    ``A = vec diag(lam) vec^-1``, element by element (a tenth of the time of two Schur
+    solutions); Bartels-Stewart where the eigenvectors are ill conditioned."""
+    inv = np.linalg.inv(vec)
+    # the 1-norm condition number of the eigenvectors (an SVD would cost as much as the rest)
+    if np.abs(vec).sum(axis=0).max() * np.abs(inv).sum(axis=0).max() > MODAL_CONDITION_MAX:
+        return sla.solve_continuous_lyapunov(A, -V), sla.solve_continuous_lyapunov(A.T, -Q)
+    d = lam[:, None] + lam[None, :]
+    P = vec @ (-(inv @ V @ inv.T) / d) @ vec.T
+    L = inv.T @ (-(vec.T @ Q @ vec) / d) @ inv
+    return P.real, L.real
+
+
+@_memoised
 def reduced_gain(model: RideModel, q: float, F0=None) -> np.ndarray:
     """FASr: two static gains on ``[z_ss, v_seat]`` minimising :func:`design_cost`.
 
@@ -169,12 +227,12 @@ def reduced_gain(model: RideModel, q: float, F0=None) -> np.ndarray:
         F = to_F(theta)
         K = F[None, :] @ Cy
         Acl = model.A - model.B @ K
-        growth = np.max(np.linalg.eigvals(Acl).real)
+        lam, vec = np.linalg.eig(Acl)
+        growth = float(np.max(lam.real))
         if growth >= -1e-9:
             return 1e3 * (1 + growth), np.zeros(2)
         Qk = _feedback_cost(Q, N, R, K)
-        P = sla.solve_continuous_lyapunov(Acl, -V)
-        L = sla.solve_continuous_lyapunov(Acl.T, -Qk)
+        P, L = _lyapunov_pair(Acl, lam, vec, V, Qk)
         E = Ca - Da * K
         grad_F = -2 * (Da * (E @ P) + model.B.T @ L @ P) @ Cy.T
         J = float(np.trace(Qk @ P))

@@ -95,6 +95,58 @@ def rms_frequency_domain(
     return out
 
 
+def rms_covariance(
+    model: RideModel,
+    K: np.ndarray,
+    W: float,
+    correlation: Literal["delay", "none", "same"] = "delay",
+    weightings: dict[str, str] | None = None,
+) -> dict:
+    """Exact stationary RMS of every output (the frequency-domain integral of
+    :func:`rms_frequency_domain`, without its grid), with the wheelbase delay.
+
+    The rear input is the front's delayed by ``tau``: the state covariance is
+    ``W (P_f + P_r + e^{A tau} X + (e^{A tau} X)')``, where ``P_f``, ``P_r`` are the Lyapunov
+    solutions of each axle's input alone and ``A X + X A' + g_f g_r' = 0`` (the front input's
+    correlation with the rear's, ``tau`` later). ``weightings`` maps an output name to an ISO 2631
+    weighting (``"Wk"``, ``"Wf"``) of the seat acceleration, realised as its state space
+    (:func:`~designspace.models.comfort.weighting_ss`) in series with the closed loop.
+    """
+    from ..models.comfort import weighting_ss
+
+    if correlation not in CORRELATIONS:
+        raise ParameterError(f"unknown correlation {correlation!r} (valid: delay, none, same)")
+    Acl, C = _closed_loop(model, K)
+    if np.max(np.linalg.eigvals(Acl).real) >= 0:
+        raise ParameterError("closed loop is unstable")
+    acc = C[OUTPUTS.index("seat_accel")][None, :]
+    A, rows, names = Acl, list(C), list(OUTPUTS)
+    for name, weighting in (weightings or {}).items():
+        Aw, Bw, Cw, Dw = weighting_ss(weighting)
+        n, m = A.shape[0], Aw.shape[0]
+        A = np.block([[A, np.zeros((n, m))], [np.hstack([Bw @ acc, np.zeros((m, n - 10))]), Aw]])
+        rows = [np.concatenate([r, np.zeros(m)]) for r in rows]
+        rows.append(np.concatenate([(Dw @ acc)[0], np.zeros(n - 10), Cw[0]]))
+        names.append(name)
+    G = np.vstack([model.G, np.zeros((A.shape[0] - 10, 2))])
+    # in the closed loop's modes every Lyapunov equation is solved element by element:
+    # A = V diag(lam) V^-1, and A P + P A' + g h' = 0 is P~_ij = -(g~ h~^H)_ij / (lam_i + lam_j*)
+    lam, V = np.linalg.eig(A)
+    gm = np.linalg.solve(V, G)
+    gf, gr = gm[:, :1], gm[:, 1:]
+    denom = -1.0 / (lam[:, None] + lam.conj()[None, :])
+    if correlation == "same":
+        P = (gf + gr) @ (gf + gr).conj().T * denom
+    else:
+        P = (gf @ gf.conj().T + gr @ gr.conj().T) * denom
+        if correlation == "delay":
+            cross = np.exp(lam * model.params.delay_s)[:, None] * (gf @ gr.conj().T * denom)
+            P = P + cross + cross.conj().T
+    CV = np.vstack(rows) @ V
+    var = np.einsum("oi,ij,oj->o", CV, P, CV.conj()).real * W
+    return {name: math.sqrt(max(v, 0.0)) for name, v in zip(names, var)}
+
+
 def rms_lyapunov(
     model: RideModel, K: np.ndarray, W: float, correlation: Literal["none", "same"] = "none"
 ) -> dict:

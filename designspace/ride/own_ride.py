@@ -22,7 +22,7 @@ from ..design.evaluate import DesignParameters, envelope
 from ..design.schema import DutyCycleSpec, Requirements
 from ..errors import ParameterError
 from ..models import drive
-from ..models.comfort import weighted_series, weighting_gain
+from ..models.comfort import weighted_series
 from ..models.road import road_velocity_intensity
 from .actuator import (
     ActuatedRun,
@@ -33,7 +33,7 @@ from .actuator import (
     simulate_actuated,
 )
 from .control import controller_gain, q_from_paper
-from .covariance import frequency_grid, rms_frequency_domain
+from .covariance import rms_covariance
 from .model import RideParameters, ride_model
 from .scenarios import bump_scenario, stochastic_scenario
 
@@ -256,13 +256,9 @@ def ideal_comfort_covariance(
     setting: ComfortSetting, params: RideParameters | None = None
 ) -> float:
     """The ideal actuator's Wk-weighted RMS seat acceleration on the stationary road, from the
-    frequency-domain covariance with the exact wheelbase delay [m/s^2]: the bound a design's
+    stationary covariance with the exact wheelbase delay [m/s^2]: the bound a design's
     comfort approaches as its actuator becomes ideal."""
     params = (params or RideParameters()).with_(speed_m_s=setting.speed_m_s)
     K = controller_gain(params, setting.controller, setting.q)
-    omega = frequency_grid()
     W = road_velocity_intensity(setting.road_class, setting.speed_m_s)
-    r = rms_frequency_domain(
-        ride_model(params), K, W, "delay", omega, {"wk": weighting_gain("Wk", omega)}
-    )
-    return r["wk"]
+    return rms_covariance(ride_model(params), K, W, "delay", {"wk": "Wk"})["wk"]

@@ -6,10 +6,10 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import ParameterError
-from ..models.comfort import msdv_m_s15, weighting_gain
+from ..models.comfort import msdv_m_s15
 from ..models.road import road_velocity_intensity
 from .control import PAPER_Q, fasr_bound_active, lqr_gain, q_from_paper, reduced_gain
-from .covariance import closed_loop_stable, frequency_grid, rms_frequency_domain
+from .covariance import closed_loop_stable, rms_covariance
 from .model import I_VSEAT, I_ZSS, RideParameters, ride_model
 
 PAPER_SEAT_DAMPING_N_S_M = (1e3, 1e5)
@@ -73,11 +73,7 @@ def comfort_tradeoff(
         if passive_damping_N_s_m is None
         else np.asarray(passive_damping_N_s_m, float)
     )
-    omega = frequency_grid()
-    wts = {
-        "rms_seat_accel_wk_m_s2": weighting_gain("Wk", omega),
-        "rms_seat_accel_wf_m_s2": weighting_gain("Wf", omega),
-    }
+    wts = {"rms_seat_accel_wk_m_s2": "Wk", "rms_seat_accel_wf_m_s2": "Wf"}
     rows = []
     total = (len(b_values) if "PAS" in controllers else 0) + len(q_values) * (
         ("FAS" in controllers) + ("FASr" in controllers)
@@ -86,7 +82,7 @@ def comfort_tradeoff(
 
     def record(ctrl, q, b, K, model, bound=False):
         nonlocal done
-        r = rms_frequency_domain(model, K, W, correlation, omega, wts)
+        r = rms_covariance(model, K, W, correlation, wts)
         rows.append(
             {
                 "controller": ctrl,
@@ -144,7 +140,7 @@ def tradeoff_summary(df, params: RideParameters, road_class: str) -> dict:
         }
         for b in PAPER_SEAT_DAMPING_N_S_M:
             mp = ride_model(params.with_(seat_damping_N_s_m=b))
-            r = rms_frequency_domain(
+            r = rms_covariance(
                 mp, np.zeros((1, 10)), road_velocity_intensity(road_class, params.speed_m_s)
             )
             out[f"passive_b_{b:.0e}"] = {
@@ -181,10 +177,8 @@ def tradeoff_summary(df, params: RideParameters, road_class: str) -> dict:
     W = road_velocity_intensity(road_class, params.speed_m_s)
     readings = {}
     for scaling in ("si", "per_g2"):
-        r_fas = rms_frequency_domain(
-            model, lqr_gain(model, q_from_paper(PAPER_Q["FAS"], scaling)), W
-        )
-        r_fasr = rms_frequency_domain(
+        r_fas = rms_covariance(model, lqr_gain(model, q_from_paper(PAPER_Q["FAS"], scaling)), W)
+        r_fasr = rms_covariance(
             model, reduced_gain(model, q_from_paper(PAPER_Q["FASr"], scaling)), W
         )
         readings[scaling] = {
