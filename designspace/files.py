@@ -147,8 +147,9 @@ def check_output_path(path: str | Path, what: str = "output") -> Path:
     return path
 
 
-def atomic_write_text(path: str | Path, text: str) -> Path:
-    """Write ``text`` to ``path`` through a temporary file in the same folder and a rename."""
+def atomic_write_text(path: str | Path, text: str | bytes) -> Path:
+    """Write ``text`` (or bytes) to ``path`` through a temporary file in the same folder and a
+    rename."""
     path = check_output_path(path)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     umask = os.umask(0)
@@ -156,7 +157,7 @@ def atomic_write_text(path: str | Path, text: str) -> Path:
     # a replaced file keeps its mode; a new one gets the usual mode
     os.chmod(tmp, (path.stat().st_mode & 0o7777) if path.is_file() else 0o666 & ~umask)
     try:
-        with os.fdopen(fd, "w") as fh:
+        with os.fdopen(fd, "wb" if isinstance(text, bytes) else "w") as fh:
             fh.write(text)
             fh.flush()
             os.fsync(fh.fileno())

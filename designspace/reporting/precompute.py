@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import functools
 import hashlib
+import subprocess
+import sys
 import tempfile
 import threading
 from collections import OrderedDict
@@ -72,10 +74,18 @@ def ride_road(speed_m_s: float, road: str, q_reading: str, duration_s: float = 1
     )
 
 
-@functools.lru_cache(maxsize=16)
+@functools.lru_cache(maxsize=32)
 def virtual_rig_example(case: str):
-    """A virtual-rig log of one standard case (``"(none)"``: no effect), read into memory; its
-    files are written to a temporary folder that is removed at once."""
+    """A virtual-rig log of one standard case (``"(none)"``: no effect), from the disk cache of
+    :mod:`.examples` or simulated (:func:`simulate_example`) and kept there."""
+    from .examples import cached_example
+
+    return cached_example(case, simulate_example)
+
+
+def simulate_example(case: str):
+    """Simulate the virtual-rig log of one standard case, read into memory; its files are written
+    to a temporary folder that is removed at once."""
     from ..identify.data.logs import read_log
     from ..identify.simulation.cases import standard_cases
     from ..identify.simulation.virtual_rig import PAPER_DESIGN1_RIG, write_experiment
@@ -219,6 +229,16 @@ def warm(progress=None) -> None:
     ride_bump(RIDE_DEFAULTS["speed_m_s"], **BUMP_DEFAULTS)
     say("identifying the default virtual-rig example")
     identified(virtual_rig_example(EXAMPLE_DEFAULT))
+    from .examples import missing_examples
+
+    if missing_examples():  # simulated in a process of their own, at low priority
+        say("simulating the other virtual-rig examples in the background")
+        subprocess.Popen(
+            [sys.executable, "-m", "designspace.reporting.examples"],
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+            start_new_session=True,
+        )
     url = jobs.storage_url(None)
     if jobs.list_studies(
         url, storage

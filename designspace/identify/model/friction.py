@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 
+import numba
 import numpy as np
 
 from ...models.drive import nut_travel_per_motor_angle_m
@@ -26,25 +27,30 @@ from .plant import FRICTION_FORMS
 from .problem import Problem
 
 
+@numba.njit(cache=True)
+def _dahl_kernel(th, direction, sigma_over_fc):
+    """Sample by sample: within a stroke, ``F = s - (s - F0) exp(-sigma |th - th0|)`` from the
+    stroke's first angle ``th0`` and force ``F0`` (the force the previous stroke ended at)."""
+    out = np.empty_like(th)
+    F0 = direction[0]
+    start = 0
+    for i in range(len(th)):
+        if i > 0 and direction[i] != direction[i - 1]:
+            F0 = out[i - 1]
+            start = i
+        s = direction[i]
+        out[i] = s - (s - F0) * math.exp(-sigma_over_fc * abs(th[i] - th[start]))
+    return out
+
+
 def dahl_unit(th, w, sigma_over_fc):
     """Dahl friction of unit Coulomb level against the motor angle.
 
     ``dF/dth = s (1 - F sgn(dth))``, in closed form per stroke between reversals [1].
     """
-    direction = np.sign(w)
+    direction = np.sign(np.asarray(w, dtype=float))
     direction[direction == 0] = 1
-    out = np.empty_like(th)
-    F = float(direction[0])
-    start = 0
-    change = np.flatnonzero(np.diff(direction) != 0) + 1
-    for stop in list(change) + [len(th)]:
-        s = direction[start]
-        seg = slice(start, stop)
-        dist = np.abs(th[seg] - th[start])
-        out[seg] = s - (s - F) * np.exp(-sigma_over_fc * dist)
-        F = out[stop - 1]
-        start = stop
-    return out
+    return _dahl_kernel(np.asarray(th, dtype=float), direction, float(sigma_over_fc))
 
 
 def _cogging_prescreen(prob: Problem, base_X, base_fixed, grid, rows, keep: int = 3):
