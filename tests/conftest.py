@@ -60,10 +60,12 @@ def make_study(directory, name: str, trials: int = 40, seed: int = 1) -> str:
 
 
 @contextmanager
-def serve_dashboard(env_extra: dict | None = None, timeout_s: float = 90.0, script=None):
-    """``make run``'s command on a free local port (or ``streamlit run script``); yields the base
-    URL once the server answers its health check, and stops the server afterwards (tests and
-    benchmarks/bench_browser.py)."""
+def serve_dashboard(
+    env_extra: dict | None = None, timeout_s: float = 90.0, script=None, port: int | None = None
+):
+    """``make run``'s command on a free local port (or ``port``; or ``streamlit run script``);
+    yields the base URL once the server answers its health check, and stops the server
+    afterwards (tests and benchmarks/bench_browser.py)."""
     import os
     import socket
     import subprocess
@@ -71,9 +73,10 @@ def serve_dashboard(env_extra: dict | None = None, timeout_s: float = 90.0, scri
     import time
     import urllib.request
 
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        port = s.getsockname()[1]
+    if port is None:
+        with socket.socket() as s:
+            s.bind(("127.0.0.1", 0))
+            port = s.getsockname()[1]
     cmd = (
         [sys.executable, str(ROOT / "app" / "serve.py")]
         if script is None

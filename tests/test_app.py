@@ -335,6 +335,10 @@ def test_search_page_shows_the_whole_study(small_study, monkeypatch):
     assert metrics["trials done"] == "40 of 40" and metrics["running"] == "0"
     assert any(s.value.startswith("Finished: 40 of 40 trials done") for s in at.success)
     assert any(c.value.startswith("Hypervolume: the volume") for c in at.caption)
+    charts = len(at.get("plotly_chart"))
+    view = next(w for w in at.get("button_group") if w.label == "The whole study")
+    view.set_value("Every trial").run()  # one view at a time
+    assert not at.exception, at.exception
     table = next(d.value for d in at.dataframe if "state" in d.value.columns)
     assert sorted(table["trial"]) == sorted(t.number for t in study.trials)
     assert set(table["state"]) == {"complete"}
@@ -342,10 +346,11 @@ def test_search_page_shows_the_whole_study(small_study, monkeypatch):
     assert searched.sum() == 40 and table.loc[searched, "duration [s]"].notna().all()
     infeasible = table[~table["feasible"]]
     assert len(infeasible) and (infeasible["binding check"] != "").all()
-    charts = len(at.get("plotly_chart"))
-    at.toggle[0].set_value(True).run()  # the importances, computed on demand
+    assert len(at.get("plotly_chart")) == charts - 1  # the history chart gave way to the table
+    view = next(w for w in at.get("button_group") if w.label == "The whole study")
+    view.set_value("Parameter importances").run()
     assert not at.exception, at.exception
-    assert len(at.get("plotly_chart")) == charts + 1
+    assert len(at.get("plotly_chart")) == charts
 
 
 def test_search_page_follows_a_study_it_starts(tmp_path, monkeypatch):

@@ -392,14 +392,14 @@ def test_search_follows_a_study_it_starts_to_its_end(server, browser, tmp_path):
         )
         assert all(t.endswith("is better") for t in titles), titles
         page.screenshot(path=str(SHOTS / "search_fronts.png"), full_page=True)
-        page.get_by_role("tab", name="All objectives at once").click()
+        page.get_by_role("button", name="All objectives at once").click()
         page.wait_for_function(
             "() => Array.from(document.querySelectorAll('.js-plotly-plot'))"
             ".some(gd => gd._fullLayout && gd._fullLayout.scene)",
             timeout=60_000,
         )
         page.wait_for_timeout(1500)
-        page.get_by_role("tabpanel").first.screenshot(path=str(SHOTS / "search_3d.png"))
+        page.locator(".js-plotly-plot").nth(1).screenshot(path=str(SHOTS / "search_3d.png"))
     finally:
         stored.unlink(missing_ok=True)
         (ROOT / ".designspace" / "logs" / "zz-followed.log").unlink(missing_ok=True)

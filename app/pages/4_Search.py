@@ -274,27 +274,26 @@ if live:
     )
 stamp = _stamp(url, study_name)
 v = _views(url, study_name, stamp)
-tab3d, tab_hist, tab_trials, tab_imp = st.tabs(
-    ["All objectives at once", "History", "Every trial", "Parameter importances"]
-)
-with tab3d:
+# one view of the whole study at a time: only the chosen one is computed and drawn
+VIEWS = ["History", "All objectives at once", "Every trial", "Parameter importances"]
+view = st.segmented_control("The whole study", VIEWS, default=VIEWS[0], key="study_view")
+if view == "All objectives at once":
     if len(objective_names) == 3:
         st.plotly_chart(
             views.front_figure_3d(v["layers"], _problem(url, study_name)[1], "The whole front"),
             width="stretch",
             key="front3d",
         )
-with tab_hist:
+elif view == "History":
     st.plotly_chart(views.history_figure(v["history"], objective_names), width="stretch")
-with tab_trials:
+elif view == "Every trial":
     st.dataframe(v["trials"], hide_index=True, width="stretch", height=360)
-with tab_imp:
-    if st.toggle("Compute the importances", help="Optuna's evaluator over every complete trial"):
-        imp = _importances(url, study_name, stamp)
-        if imp.empty:
-            st.info("Importances need at least 20 complete trials.")
-        else:
-            st.plotly_chart(views.importance_figure(imp), width="stretch")
+elif view == "Parameter importances":
+    imp = _importances(url, study_name, stamp)
+    if imp.empty:
+        st.info("Importances need at least 20 complete trials.")
+    else:
+        st.plotly_chart(views.importance_figure(imp), width="stretch")
 
 rows = _rows(url, study_name, stamp)
 if not rows:

@@ -15,6 +15,7 @@ import functools
 import hashlib
 import os
 import pickle
+import shutil
 import sys
 from collections.abc import Callable
 from pathlib import Path
@@ -73,15 +74,28 @@ def missing_examples() -> list[str]:
 
 
 def main() -> int:
-    """Fill the cache (at low priority: a dashboard may be starting beside it)."""
+    """Fill the cache (at low priority: a dashboard may be starting beside it); a second filler
+    started meanwhile (another server) leaves at once."""
+    import fcntl
+
     from .precompute import simulate_example
 
     try:
         os.nice(10)
     except (AttributeError, OSError):
         pass
-    for case in missing_examples():
-        cached_example(case, simulate_example)
+    folder = CACHE / code_digest()
+    folder.mkdir(parents=True, exist_ok=True)
+    with open(folder / ".filling", "w") as lock:
+        try:
+            fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            return 0
+        for old in CACHE.iterdir():  # the logs of earlier code versions are of no more use
+            if old.is_dir() and old.name != folder.name:
+                shutil.rmtree(old, ignore_errors=True)
+        for case in missing_examples():
+            cached_example(case, simulate_example)
     return 0
 
 

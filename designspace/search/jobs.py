@@ -62,6 +62,7 @@ def create_study(
         "catalog_sha256": catalogs.hashes(),
         "objectives": list(objectives),
         "designspace": __version__,
+        "created": time.strftime("%Y-%m-%dT%H:%M:%S"),
     }
     with _creation_lock(storage.url):
         study = optuna.create_study(
@@ -359,26 +360,30 @@ def finite_or_none(v):
 def list_studies(
     url: str | None = None, open_with: Callable[[str], Any] | None = None
 ) -> list[dict]:
-    """The studies in a storage with their trial counts (newest first); none where the storage
-    file does not exist yet. ``open_with(url)``: how to open the storage (the dashboard keeps
-    its storages open); :func:`open_storage` by default."""
+    """The studies in a storage (newest first: name and, for studies that record it, when it was
+    created); none where the storage file does not exist yet. ``open_with(url)``: how to open
+    the storage (the dashboard keeps its storages open); :func:`open_storage` by default."""
     url = storage_url(url)
     path = _sqlite_path(url)
     if path is not None and not path.exists():
         return []
     storage = (open_with or open_storage)(url)
     out = []
-    for s in optuna.get_all_study_summaries(storage, include_best_trial=False):
+    # the studies' own records: nothing reads their trials (Optuna's study summaries, and even
+    # its trial count, read every trial of every study)
+    for s in storage.get_all_studies():
         out.append(
             {
                 "study": s.study_name,
-                "trials": s.n_trials,
-                "started": s.datetime_start.isoformat(timespec="seconds")
-                if s.datetime_start
-                else "",
+                "started": s.user_attrs.get("settings", {}).get("created", ""),
+                "_id": storage.get_study_id_from_name(s.study_name),
             }
         )
-    return sorted(out, key=lambda d: d["started"], reverse=True)
+    # newest first: the storage numbers its studies as it creates them
+    return [
+        {k: v for k, v in d.items() if k != "_id"}
+        for d in sorted(out, key=lambda d: d["_id"], reverse=True)
+    ]
 
 
 def launch(
