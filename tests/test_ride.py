@@ -329,3 +329,19 @@ def test_gains_are_kept_per_model_and_weight_and_are_the_same_at_any_speed():
     np.testing.assert_array_equal(
         control.lqr_gain(ride.ride_model(slow), 1e4), control.lqr_gain(ride.ride_model(fast), 1e4)
     )
+
+
+@pytest.mark.parametrize("length_m, dx_m", [(300.0, 0.015), (307.55, 0.015), (123.4, 0.0137)])
+def test_road_profile_is_the_sum_of_its_harmonics(length_m, dx_m):
+    """The ISO 8608 profile (a chirp z-transform) against its definition, one cosine per
+    harmonic and sample, with the same random phases."""
+    from designspace.models import road
+
+    x, z = road.stochastic_profile(length_m, dx_m, "C", seed=3)
+    rng = np.random.default_rng(3)
+    dn = 1.0 / length_m
+    n = np.arange(max(0.011, dn), 2.83, dn)
+    amp = np.sqrt(2 * road.iso8608_gd("C") * (n / road.N0_CYCLES_M) ** -2 * dn)
+    phase = rng.uniform(0, 2 * np.pi, n.size)
+    direct = sum(a * np.cos(2 * np.pi * f * x + p) for a, f, p in zip(amp, n, phase))
+    np.testing.assert_allclose(z, direct, atol=1e-9 * np.max(np.abs(direct)))

@@ -8,6 +8,7 @@ unique, provenance is present) and returns a :class:`Catalogs` mapping of famili
 from __future__ import annotations
 
 import csv
+import functools
 import hashlib
 import math
 from collections.abc import Iterator, Mapping
@@ -272,8 +273,23 @@ def _check_schema(schema: Any, label: str) -> None:
 
 def load_catalogs(directory: str | Path | None = None) -> Catalogs:
     """Load every family declared in ``<directory>/schema.yaml`` (default: the bundled
-    catalogues)."""
+    catalogues); read once per process while no file of the folder changes (the catalogues are
+    read-only, so every caller may share them)."""
     directory = Path(directory) if directory is not None else DEFAULT_DIR
+    try:
+        files = sorted(p for p in directory.iterdir() if p.is_file())
+        signature = tuple((p.name, p.stat().st_mtime_ns, p.stat().st_size) for p in files)
+    except OSError:
+        return _load_catalogs(directory)  # the error names what is missing
+    return _cached_catalogs(directory, signature)
+
+
+@functools.lru_cache(maxsize=8)
+def _cached_catalogs(directory: Path, signature: tuple) -> Catalogs:
+    return _load_catalogs(directory)
+
+
+def _load_catalogs(directory: Path) -> Catalogs:
     schema_path = directory / "schema.yaml"
     if not schema_path.is_file():
         raise CatalogError(f"{schema_path}: catalogue schema not found")
