@@ -165,19 +165,31 @@ st.markdown(f"**value {v}**")
 """
 
 
-def _floor_steps(chromium: str, folder: Path, runs: int) -> list[float]:
-    """The slider step on a page with only a slider and a text (Streamlit's own round trip)."""
+FLOOR_SLIDER_CHART_PAGE = """import plotly.graph_objects as go
+import streamlit as st
+v = st.sidebar.slider("Lever length [mm]", 100.0, 400.0, 200.0, 1.0)
+st.markdown(f"**value {v}**")
+x = [i / 40 for i in range(41)]
+fig = go.Figure([go.Scatter(x=x, y=[v * (1 + k * xi) for xi in x]) for k in range(4)])
+st.plotly_chart(fig, key="chart")
+"""
+
+
+def _floor_steps(chromium: str, folder: Path, runs: int, page_text: str = "") -> list[float]:
+    """The slider step on a page with only a slider and a text (Streamlit's own round trip), or
+    another such page (``page_text``: a slider, the text and a chart that follows the slider)."""
     from conftest import serve_dashboard
     from playwright.sync_api import sync_playwright
 
     script = folder / "floor.py"
-    script.write_text(FLOOR_PAGE)
+    script.write_text(page_text or FLOOR_PAGE)
     out = []
     with serve_dashboard(script=script, timeout_s=120) as base, sync_playwright() as pw:
         b = pw.chromium.launch(executable_path=chromium, args=["--no-sandbox"])
         page = b.new_page(viewport={"width": 1400, "height": 1800})
         page.goto(base)
         page.wait_for_selector("text=value", timeout=120_000)
+        page.wait_for_function(IDLE, timeout=120_000)
         page.wait_for_timeout(1000)
         for _ in range(3 * runs):
             before = page.locator("strong").first.inner_text()
@@ -277,6 +289,9 @@ def main() -> int:
         "load_again": {p: stats(v) for p, v in warm.items()},
         "explorer_slider_step": stats(slider),
         "streamlit_floor_slider_step": stats(_floor_steps(chromium, tmp, args.runs)),
+        "streamlit_floor_slider_step_with_a_chart": stats(
+            _floor_steps(chromium, tmp, args.runs, FLOOR_SLIDER_CHART_PAGE)
+        ),
         **{f"ride_{k}": stats(v) for k, v in ride.items()},
         "identification_example": stats(examples),
         f"open_a_{args.study_trials}_trial_study": stats(study_open),

@@ -154,14 +154,8 @@ scaling = c3.selectbox(
 )
 
 
-@st.cache_data
-def _bump(speed, height, freq, scaling):
-    return precompute.ride_bump(speed, height, freq, scaling)
-
-
-@st.cache_data
-def _road(speed, road, scaling):
-    return precompute.ride_road(speed, road, scaling)
+# the time responses are kept process-wide and only read here: no copy per session
+_bump, _road = precompute.ride_bump, precompute.ride_road
 
 
 with st.spinner("Simulating"):
@@ -260,9 +254,7 @@ friction = r4.number_input(
 comp = r5.slider("Friction fed forward [%]", 0, 100, 0, 10) / 100
 
 
-@st.cache_data(max_entries=32)
-def _own_ride(design_json: str, ctrl, q, road, speed, height, freq, friction, comp):
-    return precompute.own_ride(design_json, ctrl, q, road, speed, height, freq, friction, comp)
+_own_ride = precompute.own_ride  # kept process-wide (the last 32), only read here
 
 
 design_data = (

@@ -100,6 +100,7 @@ def simulate_example(case: str):
         return read_log(path)
 
 
+@functools.lru_cache(maxsize=32)
 def own_ride(design_json: str, controller, q, road, speed, height, freq, friction, comp):
     """A design's own ride and the ideal actuator's (:mod:`designspace.ride.own_ride`) on the
     ride page's road (20 s) and bump: ``(own, ideal)``."""
