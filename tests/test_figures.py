@@ -8,7 +8,6 @@ import plotly.graph_objects as go
 import pytest
 
 from designspace.catalogs import load_catalogs
-from designspace.constants import GRAVITY_M_S2
 from designspace.design.evaluate import evaluate
 from designspace.design.paper import DESIGNS_DIR
 from designspace.design.schema import load_design
@@ -42,9 +41,10 @@ def test_envelope_traces_carry_the_evaluation(evaluations):
     fig = envelopes_figure(e1.envelope, e1.requirements, name="one", others={"two": e2.envelope})
     d = go.Figure(fig.to_dict())
     by_name = {(t.name, t.xaxis): t for t in d.data}
-    # the acceleration panel (second axes) in g, the positions in mm
+    # the acceleration panel (second axes) in m/s^2 as in the checks, the positions in mm
     acc = by_name[("one: max torque", "x2")]
-    np.testing.assert_allclose(acc.y, np.asarray(e1.envelope["accel_max_m_s2"]) / GRAVITY_M_S2)
+    np.testing.assert_allclose(acc.y, np.asarray(e1.envelope["accel_max_m_s2"]))
+    assert d.layout.yaxis2.title.text == "seat acceleration [m/s^2]"
     np.testing.assert_allclose(acc.x, np.asarray(e1.envelope["seat_position_m"]) * 1e3)
     other = by_name[("two: max torque", "x")]
     assert other.line.dash == "dash"
@@ -52,7 +52,7 @@ def test_envelope_traces_carry_the_evaluation(evaluations):
     # one requirement line per panel at the requirement's value
     ys = sorted(s.y0 for s in d.layout.shapes)
     req = e1.requirements
-    expected = sorted([req.seat_force_N, req.seat_accel_m_s2 / GRAVITY_M_S2, req.bandwidth_Hz])
+    expected = sorted([req.seat_force_N, req.seat_accel_m_s2, req.bandwidth_Hz])
     np.testing.assert_allclose(ys, expected)
     # three panels side by side, not overlapping
     doms = [d.layout[k].domain for k in ("xaxis", "xaxis2", "xaxis3")]

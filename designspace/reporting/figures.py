@@ -5,8 +5,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..constants import GRAVITY_M_S2
-
 
 def tradeoff_figure(df, measure: str = "rms_seat_accel_m_s2"):
     """Plotly figure like the paper's Figure 3: RMS seat acceleration against RMS stroke."""
@@ -159,10 +157,10 @@ _ENVELOPE_PANELS = {
     ),
     "accel": (
         "Seat acceleration (Eq. 9)",
-        "seat acceleration [g]",
+        "seat acceleration [m/s^2]",  # as in the checks and the ride page (the glossary's unit)
         [("accel_max_m_s2", "max torque"), ("accel_rated_m_s2", "rated torque")],
         "seat_accel_m_s2",
-        1 / GRAVITY_M_S2,
+        1.0,
     ),
     "frequency": (
         "Drivetrain mode (Eq. 12)",
