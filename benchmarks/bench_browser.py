@@ -109,11 +109,13 @@ def _ride_changes(page, base: str) -> dict[str, list[float]]:
 
 
 def _identification_examples(page, base: str) -> list[float]:
-    """The identification page: each of a few virtual-rig examples picked (simulated, or read
-    from the disk cache, and identified)."""
+    """The identification page: every virtual-rig example picked in turn (read from the disk
+    cache and identified)."""
+    from designspace.identify.simulation.cases import standard_cases
+
     _load(page, base + "/Identification", *PAGES["/Identification"])
     out = []
-    for case in ("coulomb", "viscous", "presliding"):
+    for case in standard_cases():
         out.append(
             _chart_change(
                 page,

@@ -17,12 +17,14 @@ import os
 import pickle
 import shutil
 import sys
+import tempfile
 from collections.abc import Callable
 from pathlib import Path
 
 from .. import __version__
 from ..files import atomic_write_text
 
+EXAMPLE_DEFAULT = "(none)"  # the identification page's default virtual-rig case
 CACHE = Path(".designspace") / "cache" / "virtual-rig"
 PACKAGE = Path(__file__).resolve().parents[1]
 # what a simulated log depends on: the rig, the log contract and reader, the models
@@ -65,10 +67,28 @@ def cached_example(case: str, simulate: Callable[[str], object]):
     return log
 
 
+def simulate_example(case: str):
+    """Simulate the virtual-rig log of one standard case, read into memory; its files are written
+    to a temporary folder that is removed at once."""
+    from ..identify.data.logs import read_log
+    from ..identify.simulation.cases import standard_cases
+    from ..identify.simulation.virtual_rig import PAPER_DESIGN1_RIG, write_experiment
+
+    effects, exp, kw = (
+        ({}, "slow_sine", {"duration_s": 20.0})
+        if case == EXAMPLE_DEFAULT
+        else standard_cases()[case][:3]
+    )
+    with tempfile.TemporaryDirectory(prefix="designspace-rig-") as d:
+        path = write_experiment(
+            Path(d) / f"{case.strip('()')}.csv", PAPER_DESIGN1_RIG, effects, experiment=exp, **kw
+        )
+        return read_log(path)
+
+
 def missing_examples() -> list[str]:
     """The examples not in the cache yet."""
     from ..identify.simulation.cases import standard_cases
-    from .precompute import EXAMPLE_DEFAULT
 
     return [c for c in (EXAMPLE_DEFAULT, *standard_cases()) if not example_path(c).exists()]
 
@@ -77,8 +97,6 @@ def main() -> int:
     """Fill the cache (at low priority: a dashboard may be starting beside it); a second filler
     started meanwhile (another server) leaves at once."""
     import fcntl
-
-    from .precompute import simulate_example
 
     try:
         os.nice(10)

@@ -12,16 +12,20 @@ import functools
 import hashlib
 import subprocess
 import sys
-import tempfile
 import threading
 from collections import OrderedDict
-from pathlib import Path
 from typing import Any
+
+from .examples import (  # noqa: F401  (EXAMPLE_DEFAULT: the pages' default case)
+    EXAMPLE_DEFAULT,
+    cached_example,
+    missing_examples,
+    simulate_example,
+)
 
 # the ride page's widget defaults (its road, speed, sweep size, rear input; its bump)
 RIDE_DEFAULTS = {"road": "C", "speed_m_s": 15.0, "n_q": 20, "correlation": "delay"}
 BUMP_DEFAULTS = {"height_m": 0.10, "frequency_Hz": 10.0, "q_reading": "per_g2"}
-EXAMPLE_DEFAULT = "(none)"  # the identification page's default virtual-rig case
 
 
 @functools.lru_cache(maxsize=32)
@@ -78,26 +82,7 @@ def ride_road(speed_m_s: float, road: str, q_reading: str, duration_s: float = 1
 def virtual_rig_example(case: str):
     """A virtual-rig log of one standard case (``"(none)"``: no effect), from the disk cache of
     :mod:`.examples` or simulated (:func:`simulate_example`) and kept there."""
-    from .examples import cached_example
-
     return cached_example(case, simulate_example)
-
-
-def simulate_example(case: str):
-    """Simulate the virtual-rig log of one standard case, read into memory; its files are written
-    to a temporary folder that is removed at once."""
-    from ..identify.data.logs import read_log
-    from ..identify.simulation.cases import standard_cases
-    from ..identify.simulation.virtual_rig import PAPER_DESIGN1_RIG, write_experiment
-
-    effects, exp, kw = (
-        ({}, "slow_sine", {"duration_s": 20.0}) if case == "(none)" else standard_cases()[case][:3]
-    )
-    with tempfile.TemporaryDirectory(prefix="designspace-rig-") as d:
-        path = write_experiment(
-            Path(d) / f"{case.strip('()')}.csv", PAPER_DESIGN1_RIG, effects, experiment=exp, **kw
-        )
-        return read_log(path)
 
 
 @functools.lru_cache(maxsize=32)
@@ -230,8 +215,6 @@ def warm(progress=None) -> None:
     ride_bump(RIDE_DEFAULTS["speed_m_s"], **BUMP_DEFAULTS)
     say("identifying the default virtual-rig example")
     identified(virtual_rig_example(EXAMPLE_DEFAULT))
-    from .examples import missing_examples
-
     if missing_examples():  # simulated in a process of their own, at low priority
         say("simulating the other virtual-rig examples in the background")
         subprocess.Popen(
