@@ -85,6 +85,24 @@ def virtual_rig_example(case: str):
     return cached_example(case, simulate_example)
 
 
+def own_ride_defaults() -> tuple:
+    """The arguments of :func:`own_ride` for the ride page's first visit: the first bundled
+    design, the full-state controller at the paper's q (read per g^2), the page's road, speed
+    and bump, the design's own friction, nothing fed forward."""
+    import json
+
+    from ..design.paper import DESIGNS_DIR
+    from ..design.schema import load_design
+    from ..ride.control import PAPER_Q, q_from_paper
+
+    first = sorted(DESIGNS_DIR.glob("*.yaml"))[0]
+    design = json.dumps(load_design(first).model_dump(mode="json"), sort_keys=True)
+    q = float(f"{q_from_paper(PAPER_Q['FAS'], BUMP_DEFAULTS['q_reading']):.4g}")
+    road, speed = RIDE_DEFAULTS["road"], RIDE_DEFAULTS["speed_m_s"]
+    height, freq = BUMP_DEFAULTS["height_m"], BUMP_DEFAULTS["frequency_Hz"]
+    return design, "FAS", q, road, speed, height, freq, None, 0.0
+
+
 @functools.lru_cache(maxsize=32)
 def own_ride(design_json: str, controller, q, road, speed, height, freq, friction, comp):
     """A design's own ride and the ideal actuator's (:mod:`designspace.ride.own_ride`) on the
@@ -213,6 +231,11 @@ def warm(progress=None) -> None:
     say("computing the ride page's sweep and bump")
     ride_sweep(**RIDE_DEFAULTS)
     ride_bump(RIDE_DEFAULTS["speed_m_s"], **BUMP_DEFAULTS)
+    say("simulating the first bundled design's own ride")
+    own_ride(*own_ride_defaults())
+    import pandas  # noqa: F401
+    import pyarrow  # noqa: F401  (Streamlit's tables)
+
     say("identifying the default virtual-rig example")
     identified(virtual_rig_example(EXAMPLE_DEFAULT))
     if missing_examples():  # simulated in a process of their own, at low priority
