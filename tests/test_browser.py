@@ -347,7 +347,7 @@ def test_search_follows_a_study_it_starts_to_its_end(server, browser, tmp_path):
     page = _page(browser, errors)
     page.goto(base + "/Search")
     page.wait_for_selector("text=Pareto front of", timeout=120_000)
-    _wait_idle(page, plots=3)
+    _wait_idle(page, plots=1)  # the newest study may have no feasible design (one chart)
     side = page.locator("[data-testid='stSidebar']")
     side.get_by_text("Start a new study").click()
     name = side.get_by_label("Study name")
@@ -392,7 +392,9 @@ def test_search_follows_a_study_it_starts_to_its_end(server, browser, tmp_path):
         )
         assert all(t.endswith("is better") for t in titles), titles
         page.screenshot(path=str(SHOTS / "search_fronts.png"), full_page=True)
-        page.get_by_role("button", name="All objectives at once").click()
+        page.locator("[data-testid='stButtonGroup'] button").filter(
+            has_text="All objectives at once"
+        ).first.click()
         page.wait_for_function(
             "() => Array.from(document.querySelectorAll('.js-plotly-plot'))"
             ".some(gd => gd._fullLayout && gd._fullLayout.scene)",
