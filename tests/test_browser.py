@@ -197,14 +197,18 @@ def test_identification_upload_and_fitted_model_download(server, browser, tmp_pa
     """Upload a log pair, download the fitted model, and apply it with ``validate``."""
     from designspace.identify.simulation.virtual_rig import PAPER_DESIGN1_RIG, write_experiment
 
-    log = write_experiment(
-        tmp_path / "uploaded_run.csv",
-        PAPER_DESIGN1_RIG,
-        {"coulomb": {"coulomb_Nm": 0.1}},
-        duration_s=10.0,
-        frequency_Hz=0.1,
-        seed=3,
-    )
+    def run(name, frequency_Hz, seed):  # a run of the same rig: 0.1 N m of Coulomb friction
+        effects = {"coulomb": {"coulomb_Nm": 0.1}}
+        return write_experiment(
+            tmp_path / name,
+            PAPER_DESIGN1_RIG,
+            effects,
+            duration_s=10.0,
+            frequency_Hz=frequency_Hz,
+            seed=seed,
+        )
+
+    log = run("uploaded_run.csv", 0.1, 3)
     errors = []
     page, inputs = _upload_page(browser, server[0], errors)
     _upload(page, inputs, 0, log)
@@ -222,14 +226,7 @@ def test_identification_upload_and_fitted_model_download(server, browser, tmp_pa
     assert res.returncode == 0 and "fitted model" in res.stdout, res.stderr
     # a second run of the same rig validates the fitted model with a verdict against its own
     # noise floor (fields 2 and 3: the validation's CSV and sidecar)
-    second = write_experiment(
-        tmp_path / "second_run.csv",
-        PAPER_DESIGN1_RIG,
-        {"coulomb": {"coulomb_Nm": 0.1}},
-        duration_s=10.0,
-        frequency_Hz=0.15,
-        seed=8,
-    )
+    second = run("second_run.csv", 0.15, 8)
     _upload(page, inputs, 2, second)
     _upload(page, inputs, 3, second.with_suffix(".yaml"))
     page.wait_for_selector("text=noise floor of", timeout=120_000)
@@ -283,6 +280,19 @@ def test_identification_bad_uploads_are_named(server, browser, tmp_path):
     assert not errors, errors
 
 
+def _new_study_form(page, name: str, trials: int, seed: int | None = None):
+    """The Search page's new-study form opened and filled (name, trials, seed); the sidebar."""
+    side = page.locator("[data-testid='stSidebar']")
+    side.get_by_text("Start a new study").click()
+    for label, value in (("Study name", name), ("Trials", trials), ("Seed", seed)):
+        if value is not None:
+            field = side.get_by_label(label)
+            field.fill(str(value))
+            field.press("Enter")
+            _wait_idle(page)
+    return side
+
+
 def test_search_requirements_that_no_design_meets(server, browser, tmp_path):
     """Requirements no design meets: the study runs, and the page says that nothing is feasible
     for the uploaded file's requirements and what binds, instead of drawing an empty front; an
@@ -297,15 +307,7 @@ def test_search_requirements_that_no_design_meets(server, browser, tmp_path):
     page.goto(base + "/Search")
     page.wait_for_selector("text=Pareto front of browser", timeout=120_000)
     _wait_idle(page, plots=3)
-    side = page.locator("[data-testid='stSidebar']")
-    side.get_by_text("Start a new study").click()
-    name = side.get_by_label("Study name")
-    name.fill("zz-impossible")
-    name.press("Enter")
-    trials = side.get_by_label("Trials")
-    trials.fill("10")
-    trials.press("Enter")
-    _wait_idle(page)
+    side = _new_study_form(page, "zz-impossible", 10)
     side.locator("input[type='file']").set_input_files(str(invalid))
     _wait_idle(page)
     side.get_by_role("button", name="Start study").click()
@@ -348,18 +350,7 @@ def test_search_follows_a_study_it_starts_to_its_end(server, browser, tmp_path):
     page.goto(base + "/Search")
     page.wait_for_selector("text=Pareto front of", timeout=120_000)
     _wait_idle(page, plots=1)  # the newest study may have no feasible design (one chart)
-    side = page.locator("[data-testid='stSidebar']")
-    side.get_by_text("Start a new study").click()
-    name = side.get_by_label("Study name")
-    name.fill("zz-followed")
-    name.press("Enter")
-    trials = side.get_by_label("Trials")
-    trials.fill("30")
-    trials.press("Enter")
-    _wait_idle(page)
-    side.get_by_label("Seed").fill("3")
-    side.get_by_label("Seed").press("Enter")
-    _wait_idle(page)
+    side = _new_study_form(page, "zz-followed", 30, seed=3)
     side.locator("input[type='file']").set_input_files(str(relaxed))
     _wait_idle(page)
     side.get_by_role("button", name="Start study").click()

@@ -184,21 +184,14 @@ def front_figure(
     ``names``}``), paper designs marked."""
     import plotly.graph_objects as go
 
+    from .study_views import add_marks
+
     ix, iy = names.index(x), names.index(y)
     fig = go.Figure()
     for label, F in points.items():
         F = np.asarray(F)
         if F.size:
             fig.add_scatter(x=F[:, ix], y=F[:, iy], mode="markers", name=label)
-    for label, obj in (marks or {}).items():
-        fig.add_scatter(
-            x=[obj[x]],
-            y=[obj[y]],
-            mode="markers+text",
-            text=[label],
-            textposition="top center",
-            marker={"symbol": "x", "size": 14, "color": "black"},
-            name=label,
-        )
+    add_marks(fig, marks, x, y)
     fig.update_layout(title=title, xaxis_title=LABELS[x], yaxis_title=LABELS[y])
     return fig

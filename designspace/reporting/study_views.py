@@ -312,6 +312,21 @@ def _layer_traces(layers: FrontLayers, dims: tuple[str, ...]):
     return out
 
 
+def add_marks(fig, marks: dict | None, x: str, y: str) -> None:
+    """Designs to compare with (``marks``: label -> objectives, the paper's) as labelled black
+    crosses on a two-objective figure."""
+    for label, obj in (marks or {}).items():
+        fig.add_scatter(
+            x=[obj[x]],
+            y=[obj[y]],
+            mode="markers+text",
+            text=[label],
+            name=label,
+            textposition="top center",
+            marker={"symbol": "x", "size": 14, "color": "black"},
+        )
+
+
 def front_figure_2d(layers: FrontLayers, x: str, y: str, marks: dict | None = None, title=""):
     """Two objectives of the front with every layer; the better direction on each axis; paper
     designs (``marks``: label -> objectives) as crosses."""
@@ -326,16 +341,7 @@ def front_figure_2d(layers: FrontLayers, x: str, y: str, marks: dict | None = No
             + "%{x:.4g}, %{y:.4g}<extra>%{fullData.name}</extra>",
             **tr,
         )
-    for label, obj in (marks or {}).items():
-        fig.add_scatter(
-            x=[obj[x]],
-            y=[obj[y]],
-            mode="markers+text",
-            text=[label],
-            name=label,
-            textposition="top center",
-            marker={"symbol": "x", "size": 14, "color": "black"},
-        )
+    add_marks(fig, marks, x, y)
     fig.update_layout(title=title, xaxis_title=axis_title(x), yaxis_title=axis_title(y))
     fig.update_layout(height=520, legend={"orientation": "h", "y": -0.2})
     return fig
