@@ -56,8 +56,9 @@ def _slider_step(page):
     handle.focus()
     t0 = time.perf_counter()
     page.keyboard.press("ArrowRight")
-    page.wait_for_function(
-        "(old) => document.querySelector('.js-plotly-plot').innerHTML !== old",
+    page.wait_for_function(  # the chart may be absent for a moment while it is replaced
+        "(old) => document.querySelector('.js-plotly-plot') && "
+        "document.querySelector('.js-plotly-plot').innerHTML !== old",
         arg=plot_before,
         timeout=60_000,
     )

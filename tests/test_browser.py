@@ -116,8 +116,9 @@ def test_home_and_explorer_pages(server, browser):
         "[data-testid='stSidebar'] [data-testid='stSlider'] input[type='range']"
     ).first.focus()
     page.keyboard.press("ArrowRight")
-    page.wait_for_function(
-        "(old) => document.querySelector('.js-plotly-plot').innerHTML !== old",
+    page.wait_for_function(  # the chart may be absent for a moment while it is replaced
+        "(old) => document.querySelector('.js-plotly-plot') && "
+        "document.querySelector('.js-plotly-plot').innerHTML !== old",
         arg=chart,
         timeout=60_000,
     )
