@@ -42,9 +42,25 @@ def test_the_cached_example_log_is_the_simulated_one(tmp_path, monkeypatch):
     assert "(none)" not in examples.missing_examples()
 
 
-def test_the_digest_follows_the_simulations_source():
+def test_the_digest_follows_the_simulations_source(tmp_path, monkeypatch):
     digest = examples.code_digest()
     assert len(digest) == 16
     assert any((examples.PACKAGE / f).is_dir() for f in examples.SOURCES)
     examples.code_digest.cache_clear()
     assert examples.code_digest() == digest  # the same code, the same folder
+    # a changed source file makes a new folder (a copy of the package, one file edited)
+    source = tmp_path / "designspace"
+    for folder in examples.SOURCES:
+        for path in (examples.PACKAGE / folder).rglob("*.py"):
+            (source / path.relative_to(examples.PACKAGE)).parent.mkdir(parents=True, exist_ok=True)
+            (source / path.relative_to(examples.PACKAGE)).write_bytes(path.read_bytes())
+    monkeypatch.setattr(examples, "PACKAGE", source)
+    try:
+        examples.code_digest.cache_clear()
+        assert examples.code_digest() == digest
+        edited = source / "models" / "road.py"
+        edited.write_text(edited.read_text() + "\n# edited\n")
+        examples.code_digest.cache_clear()
+        assert examples.code_digest() != digest
+    finally:
+        examples.code_digest.cache_clear()

@@ -13,7 +13,6 @@ from designspace.reporting import precompute
 from designspace.reporting.figures import scenario_figure, tradeoff_figure
 from designspace.reporting.glossary import tip
 from designspace.reporting.ride_figures import own_ride_figure, own_ride_frame
-from designspace.ride.control import PAPER_Q, q_from_paper
 from designspace.ride.model import ride_parameters
 from designspace.ride.scenarios import REQUIREMENT_RESERVE, requirements_from_simulations
 
@@ -234,12 +233,11 @@ which_design = r1.selectbox(
     help="a bundled design, or the one picked on the Search page",
 )
 own_ctrl = r2.radio("Controller", ["FAS", "FASr"], horizontal=True, key="own_ctrl")
-q_default = q_from_paper(PAPER_Q[own_ctrl], scaling)
 own_q = r3.number_input(
     "q [1/s^4]",
     min_value=1e-3,
     max_value=1e7,
-    value=float(f"{q_default:.4g}"),
+    value=precompute.default_q(own_ctrl, scaling),
     format="%.4g",
     help="the weight on the stroke; the default is the paper's, read as chosen above",
 )

@@ -49,17 +49,9 @@ def _catalogs():
     return load_catalogs()
 
 
-def _study(url: str, name: str):
-    return precompute.study(url, name)
-
-
-def _stamp(url: str, name: str) -> tuple:
-    return precompute.study_stamp(url, name)
-
-
-@st.cache_data(max_entries=8, show_spinner=False)
-def _views(url: str, name: str, stamp: tuple):
-    return precompute.study_views(url, name, stamp)
+# the study, its stamp and its views are kept process-wide and only read here (no copy per
+# session and refresh)
+_study, _stamp, _views = precompute.study, precompute.study_stamp, precompute.study_views
 
 
 @st.cache_data(max_entries=8, show_spinner="Optuna's parameter importances ...")

@@ -22,8 +22,6 @@ WEIGHTINGS = {
 
 def weighting_tf(name: str):
     """(num, den) polynomials in s of the full weighting ``H_h H_l H_t H_s`` [1]."""
-    if name not in WEIGHTINGS:
-        raise ValueError(f"unknown weighting {name!r} (valid: {', '.join(WEIGHTINGS)})")
     num, den = np.array([1.0]), np.array([1.0])
     for n_, d_ in _sections(name):
         num, den = np.polymul(num, n_), np.polymul(den, d_)
@@ -32,6 +30,8 @@ def weighting_tf(name: str):
 
 def _sections(name: str):
     """The weighting's four second-order factors ``H_h, H_l, H_t, H_s`` as (num, den) in s."""
+    if name not in WEIGHTINGS:
+        raise ValueError(f"unknown weighting {name!r} (valid: {', '.join(WEIGHTINGS)})")
     c = WEIGHTINGS[name]
     w = {k: 2 * math.pi * c[k] for k in ("f1", "f2", "f3", "f4", "f5", "f6")}
     k = (w["f5"] / w["f6"]) ** 2
@@ -54,8 +54,6 @@ def weighting_ss(name: str):
     """The weighting as a state space ``(A, B, C, D)``, its four second-order factors in series
     (well conditioned where the eighth-order polynomial is not; read-only arrays, computed once)
     [1]."""
-    if name not in WEIGHTINGS:
-        raise ValueError(f"unknown weighting {name!r} (valid: {', '.join(WEIGHTINGS)})")
     A, B, C, D = np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), np.ones((1, 1))
     for num, den in _sections(name):
         a, b, c, d = signal.tf2ss(num, den)

@@ -68,20 +68,14 @@ def stochastic_profile(
     n = np.arange(max(n_min, dn), n_max, dn)
     amp = np.sqrt(2 * gd * (n / N0_CYCLES_M) ** -2 * dn)
     phase = rng.uniform(0, 2 * np.pi, n.size)
-    if n.size and x.size:
-        # the same sum as a chirp z-transform: with n_i = n_0 + i dn and x_j = j dx,
-        # z_j = Re(exp(2 pi i n_0 x_j) sum_i a_i exp(i phi_i) w^(i j)), w = exp(2 pi i dn dx)
-        # (Bluestein's algorithm: FFTs instead of one cosine per harmonic and sample)
-        c = amp * np.exp(1j * phase)
-        w = np.exp(2j * np.pi * dn * dx_m)
-        return x, (np.exp(2j * np.pi * n[0] * x) * signal.czt(c, x.size, w, 1.0)).real
-    z = np.zeros_like(x)
-    for chunk in range(0, n.size, 256):
-        sl = slice(chunk, chunk + 256)
-        z += (amp[sl, None] * np.cos(2 * np.pi * n[sl, None] * x[None, :] + phase[sl, None])).sum(
-            axis=0
-        )
-    return x, z
+    if not (n.size and x.size):
+        return x, np.zeros_like(x)
+    # the sum of the harmonics as a chirp z-transform: with n_i = n_0 + i dn and x_j = j dx,
+    # z_j = Re(exp(2 pi i n_0 x_j) sum_i a_i exp(i phi_i) w^(i j)), w = exp(2 pi i dn dx)
+    # (Bluestein's algorithm: FFTs instead of one cosine per harmonic and sample)
+    c = amp * np.exp(1j * phase)
+    w = np.exp(2j * np.pi * dn * dx_m)
+    return x, (np.exp(2j * np.pi * n[0] * x) * signal.czt(c, x.size, w, 1.0)).real
 
 
 def add_events(x_m, z_m, events):

@@ -54,9 +54,7 @@ def cached_example(case: str, simulate: Callable[[str], object]):
     try:
         with open(path, "rb") as fh:
             return pickle.load(fh)
-    except FileNotFoundError:
-        pass
-    except Exception:  # noqa: BLE001  (a damaged cache file: simulate again and replace it)
+    except Exception:  # noqa: BLE001  (none yet, or damaged: simulate it and write it)
         pass
     log = simulate(case)
     try:

@@ -318,7 +318,7 @@ def compare_checks_frame(evaluations: dict):
     reads; the checks that any design fails first."""
     import pandas as pd
 
-    from .format import display, fmt
+    from .format import display, display_unit, fmt, limit_text
 
     names = list(evaluations)
     by_name = {n: {c.name: c.as_dict() for c in evaluations[n].checks} for n in names}
@@ -326,7 +326,7 @@ def compare_checks_frame(evaluations: dict):
     rows = []
     for check in order:
         unit = next(by_name[n][check]["unit"] for n in names if check in by_name[n])
-        row = {"check": check, "unit": display(0.0, unit)[1]}
+        row = {"check": check, "unit": display_unit(unit)}
         failed = False
         for n in names:
             c = by_name[n].get(check)
@@ -336,9 +336,7 @@ def compare_checks_frame(evaluations: dict):
             value, _ = display(c["value"], unit)
             limit, _ = display(c["limit"], unit)
             row[n] = fmt(value)
-            row[f"{n} limit"] = (
-                " to ".join(fmt(x) for x in limit) if isinstance(limit, list) else fmt(limit)
-            )
+            row[f"{n} limit"] = limit_text(limit)
             row[f"{n} passed"] = bool(c["passed"])
             failed |= not c["passed"] and c["severity"] == "required"
         row["_k"] = not failed
@@ -358,7 +356,7 @@ def checks_table(checks):
     checks first, then failed advisory ones."""
     import pandas as pd
 
-    from .format import display, fmt
+    from .format import display, fmt, limit_text
 
     rows = []
     for c in checks:
@@ -368,9 +366,7 @@ def checks_table(checks):
             {
                 "check": c["name"],
                 "value": fmt(value),
-                "limit": " to ".join(fmt(x) for x in limit)
-                if isinstance(limit, list)
-                else fmt(limit),
+                "limit": limit_text(limit),
                 "unit": unit,
                 "passed": bool(c["passed"]),
                 "severity": c["severity"],

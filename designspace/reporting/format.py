@@ -28,3 +28,13 @@ def display(value, unit: str):
     if isinstance(value, (int, float)) and not isinstance(value, bool):
         return value * factor, shown
     return value, shown
+
+
+def display_unit(unit: str) -> str:
+    """The unit a person reads a quantity of ``unit`` in (:data:`DISPLAY_UNITS`)."""
+    return DISPLAY_UNITS.get(unit, (unit, 1.0))[0]
+
+
+def limit_text(limit) -> str:
+    """A check's limit (already in its display unit) as text: a range as "lo to hi"."""
+    return " to ".join(fmt(x) for x in limit) if isinstance(limit, list) else fmt(limit)

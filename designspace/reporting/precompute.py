@@ -85,6 +85,14 @@ def virtual_rig_example(case: str):
     return cached_example(case, simulate_example)
 
 
+def default_q(controller: str, q_reading: str) -> float:
+    """The ride page's default q for a controller: the paper's, read as ``q_reading``, to the
+    four digits the page's field shows [1/s^4]."""
+    from ..ride.control import PAPER_Q, q_from_paper
+
+    return float(f"{q_from_paper(PAPER_Q[controller], q_reading):.4g}")
+
+
 def own_ride_defaults() -> tuple:
     """The arguments of :func:`own_ride` for the ride page's first visit: the first bundled
     design, the full-state controller at the paper's q (read per g^2), the page's road, speed
@@ -93,11 +101,10 @@ def own_ride_defaults() -> tuple:
 
     from ..design.paper import DESIGNS_DIR
     from ..design.schema import load_design
-    from ..ride.control import PAPER_Q, q_from_paper
 
     first = sorted(DESIGNS_DIR.glob("*.yaml"))[0]
     design = json.dumps(load_design(first).model_dump(mode="json"), sort_keys=True)
-    q = float(f"{q_from_paper(PAPER_Q['FAS'], BUMP_DEFAULTS['q_reading']):.4g}")
+    q = default_q("FAS", BUMP_DEFAULTS["q_reading"])
     road, speed = RIDE_DEFAULTS["road"], RIDE_DEFAULTS["speed_m_s"]
     height, freq = BUMP_DEFAULTS["height_m"], BUMP_DEFAULTS["frequency_Hz"]
     return design, "FAS", q, road, speed, height, freq, None, 0.0
@@ -246,12 +253,8 @@ def warm(progress=None) -> None:
             stderr=subprocess.DEVNULL,
             start_new_session=True,
         )
-    url = jobs.storage_url(None)
-    if jobs.list_studies(
-        url, storage
-    ):  # the studies are read while the server starts, in the background
-        say("reading the newest studies in the background")
-        threading.Thread(target=_warm_quietly, args=(url,), daemon=True).start()
+    say("reading the newest studies in the background")  # (opening a storage takes a second)
+    threading.Thread(target=_warm_quietly, args=(jobs.storage_url(None),), daemon=True).start()
 
 
 def _warm_quietly(url: str) -> None:

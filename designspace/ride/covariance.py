@@ -117,8 +117,6 @@ def rms_covariance(
     if correlation not in CORRELATIONS:
         raise ParameterError(f"unknown correlation {correlation!r} (valid: delay, none, same)")
     Acl, C = _closed_loop(model, K)
-    if np.max(np.linalg.eigvals(Acl).real) >= 0:
-        raise ParameterError("closed loop is unstable")
     acc = C[OUTPUTS.index("seat_accel")][None, :]
     A, rows, names = Acl, list(C), list(OUTPUTS)
     for name, weighting in (weightings or {}).items():
@@ -131,7 +129,9 @@ def rms_covariance(
     G = np.vstack([model.G, np.zeros((A.shape[0] - 10, 2))])
     # in the closed loop's modes every Lyapunov equation is solved element by element:
     # A = V diag(lam) V^-1, and A P + P A' + g h' = 0 is P~_ij = -(g~ h~^H)_ij / (lam_i + lam_j*)
-    lam, V = np.linalg.eig(A)
+    lam, V = np.linalg.eig(A)  # the loop's modes and the (stable) weightings'
+    if np.max(lam.real) >= 0:
+        raise ParameterError("closed loop is unstable")
     gm = np.linalg.solve(V, G)
     gf, gr = gm[:, :1], gm[:, 1:]
     denom = -1.0 / (lam[:, None] + lam.conj()[None, :])

@@ -368,21 +368,17 @@ def list_studies(
     if path is not None and not path.exists():
         return []
     storage = (open_with or open_storage)(url)
-    out = []
     # the studies' own records: nothing reads their trials (Optuna's study summaries, and even
-    # its trial count, read every trial of every study)
-    for s in storage.get_all_studies():
-        out.append(
-            {
-                "study": s.study_name,
-                "started": s.user_attrs.get("settings", {}).get("created", ""),
-                "_id": storage.get_study_id_from_name(s.study_name),
-            }
-        )
-    # newest first: the storage numbers its studies as it creates them
+    # its trial count, read every trial of every study); newest first, as the storage numbers
+    # its studies when it creates them
+    studies = sorted(
+        storage.get_all_studies(),
+        key=lambda s: storage.get_study_id_from_name(s.study_name),
+        reverse=True,
+    )
     return [
-        {k: v for k, v in d.items() if k != "_id"}
-        for d in sorted(out, key=lambda d: d["_id"], reverse=True)
+        {"study": s.study_name, "started": s.user_attrs.get("settings", {}).get("created", "")}
+        for s in studies
     ]
 
 
