@@ -118,7 +118,7 @@ def test_a_50_hz_line_is_flagged_whatever_else_is_added(tmp_path):
 def test_the_draw_is_seeded_and_spans_what_the_issue_asks():
     a, b = draw_cases(300, seed=7), draw_cases(300, seed=7)
     assert [c.effects for c in a] == [c.effects for c in b]
-    assert {c.mechanism for c in a} == {"scott_russell", "kempe", "linear_axis"}
+    assert {c.mechanism for c in a} == {"scott_russell", "kempe", "linear_axis", "rotary_axis"}
     assert {len(c.effects) for c in a} == {0, 1, 2, 3}
     assert {c.options.get("waveform") for c in a} >= {"sine", "multisine", "chirp"}
     assert any(c.alternative_forms for c in a) and any(c.disturbances for c in a)

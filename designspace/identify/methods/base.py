@@ -362,3 +362,6 @@ class Selection:
     last_gain: dict[str, float] = field(default_factory=dict)
     last_nl: dict[str, float | None] = field(default_factory=dict)
     last_evidence: dict[str, Evidence] = field(default_factory=dict)  # in the last round tried
+    # effects refused because their change to a declared prior is within its tolerance (the
+    # relative change, in the last round tried)
+    within_prior: dict[str, float] = field(default_factory=dict)

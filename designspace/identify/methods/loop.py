@@ -13,7 +13,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from ..data.contract import RigLog
-from ..model.effects import EFFECTS
+from ..model.effects import EFFECTS, PRIOR_TOLERANCE
 from ..model.nominal import nominal_context
 from ..model.problem import Problem, with_columns
 from ..results.diagnosis import Diagnosis, Fitted, clean
@@ -129,7 +129,12 @@ def diagnose_channel(ctxs, channel, names, diag, selection: str = DEFAULT_SELECT
         }
         if ev is not None:
             row.update(evidence_t=ev.t, evidence_p=ev.p, weak_evidence=ev.weak(prob.floor))
-            if not taken and ev.weak(prob.floor):
+            if not taken and name in sel.within_prior:
+                weak.append(
+                    f"{name} (changes the declared value by {sel.within_prior[name]:+.1%}, "
+                    f"within the {PRIOR_TOLERANCE:.0%} a declaration is known to; {ev.words()})"
+                )
+            elif not taken and ev.weak(prob.floor):
                 weak.append(f"{name} ({ev.words()})")
         diag.candidates.append(row)
     diag.after[key] = rms(resid[prob.mask])

@@ -17,11 +17,12 @@ from .effects import (
     not_below_declared,
     on_seat_rig,
     register_effect,
+    scaled,
     shift_samples,
     stack,
 )
-from .nominal import Context
-from .plant import HOLDS
+from .nominal import Context, reflected_inertia_kg_m2
+from .plant import HOLDS, SAMPLE_S
 
 
 # ----------------------------------------------------------------------------- physical bounds
@@ -57,6 +58,19 @@ def _inertia_params(p, nl, c):
         # a bare axis: the "motor" is the axis itself, the extra inertia is moving mass [kg]
         return {"inertia_extra_kg_m2": p[0], c.mechanism.moving_inertia_name: d.seat_mass_kg + p[0]}
     return {"inertia_extra_kg_m2": p[0], "drive_inertia_kg_m2": d.drive_inertia_kg_m2 + p[0]}
+
+
+def _torque_constant_change(q, c):
+    return q["torque_constant"] / c.log.declared.torque_constant - 1.0
+
+
+def _inertia_change(q, c):
+    return q["inertia_extra_kg_m2"] / reflected_inertia_kg_m2(c)
+
+
+def _payload_change(q, c):
+    m = c.log.declared.seat_mass_kg
+    return q["seat_payload_kg"] / m if m > 0 else math.inf
 
 
 def _inertia_valid(q):
@@ -155,7 +169,8 @@ def _offset_rig(p, plant):
 
 
 def _delay_draw(rng):
-    return {"delay_s": log_uniform(rng, 0.8e-3, 2.5e-3)}
+    """0.5 to 5 periods of the virtual rig's sample."""
+    return {"delay_s": log_uniform(rng, 0.5, 5.0) * SAMPLE_S}
 
 
 def _delay_ramped(p, rng, plant):
@@ -172,6 +187,7 @@ register_effect(
         _torque_constant_columns,
         _torque_constant_params,
         valid=_torque_constant_valid,
+        prior_change=_torque_constant_change,
         bounds=lambda c: [(-0.99, None)],
         rescales_torque=True,
         units={"torque_constant": "1"},
@@ -192,6 +208,7 @@ register_effect(
                     rng.choice([log_uniform(rng, 0.75, 0.9), log_uniform(rng, 1.12, 1.35)])
                 )
             },
+            size=scaled("torque_constant", null_from="torque_constant"),
             seat_experiments=("speed_step",),
         ),
     )
@@ -205,6 +222,7 @@ register_effect(
         _inertia_columns,
         _inertia_params,
         valid=_inertia_valid,
+        prior_change=_inertia_change,
         bounds=not_below_declared(_declared_inertia),
         units={
             "inertia_extra_kg_m2": "kg m^2",
@@ -222,6 +240,8 @@ register_effect(
         stress=StressDraw(
             seat=lambda rng: {"inertia_extra_kg_m2": log_uniform(rng, 0.4e-4, 1.0e-4)},
             axis=lambda rng: {"inertia_extra_kg_m2": log_uniform(rng, 6.0, 20.0)},
+            rotor=lambda rng: {"inertia_extra_kg_m2": log_uniform(rng, 1e-3, 3e-3)},
+            size=scaled("inertia_extra_kg_m2"),
             seat_experiments=("speed_step",),
             axis_experiments=("speed_step",),
         ),
@@ -236,6 +256,7 @@ register_effect(
         _payload_columns,
         _payload_params,
         valid=_payload_valid,
+        prior_change=_payload_change,
         bounds=not_below_declared(lambda c: c.log.declared.seat_mass_kg),
         units={"seat_payload_kg": "kg", "seat_mass_kg": "kg"},
         rig=_payload_rig,
@@ -249,6 +270,7 @@ register_effect(
         applies_to=on_seat_rig,
         stress=StressDraw(
             seat=lambda rng: {"seat_payload_kg": log_uniform(rng, 4.0, 12.0)},
+            size=scaled("seat_payload_kg"),
             seat_experiments=("speed_step",),
         ),
     )
@@ -306,6 +328,8 @@ register_effect(
         stress=StressDraw(
             seat=_delay_draw,
             axis=_delay_draw,
+            rotor=_delay_draw,
+            size=scaled("delay_s"),
             seat_experiments=("speed_step",),
             axis_experiments=("speed_step",),
             other_form=_delay_ramped,

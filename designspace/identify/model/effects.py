@@ -34,6 +34,22 @@ class StandardCase:
     expect: tuple[tuple[str, float, float], ...]
 
 
+# how well a declared inertia, mass or torque constant is known at best (catalogue rotor inertias
+# and weighed masses to a few per cent; a judgment, estimated): a fitted change within it is not
+# taken as a correction, and is listed with its evidence
+PRIOR_TOLERANCE = 0.02
+
+
+def within_prior(effect: Effect, params: dict, c: Context) -> float | None:
+    """The relative change an effect's fitted parameters make to a declared prior when it lies
+    within :data:`PRIOR_TOLERANCE` (None: the effect corrects no prior, or the change is
+    larger)."""
+    if effect.prior_change is None:
+        return None
+    change = float(effect.prior_change(params, c))
+    return change if abs(change) < PRIOR_TOLERANCE else None
+
+
 def log_uniform(rng, lo: float, hi: float) -> float:
     """A draw between ``lo`` and ``hi``, uniform in the logarithm."""
     return float(math.exp(rng.uniform(math.log(lo), math.log(hi))))
@@ -45,11 +61,12 @@ class StressDraw:
 
     Attributes
     ----------
-    seat, axis : callable, optional
-        ``draw(rng) -> parameters`` on the seat rig, and on a linear axis (in its units: N, N
-        s/m, kg, m/s); None: never drawn there.
+    seat, axis, rotor : callable, optional
+        ``draw(rng) -> parameters`` on the seat rig, on a linear axis (in its units: N, N
+        s/m, kg, m/s) and on a rotary axis (a servo rotor of about 0.01 kg m^2 run at up to 30
+        rad/s, in N m, N m s/rad, kg m^2); None: never drawn there.
     seat_experiments, axis_experiments : tuple of str
-        The experiments whose cases may draw it.
+        The experiments whose cases may draw it (an axis's serve a rotary axis too).
     drawn_on : callable, optional
         ``drawn_on(mechanism) -> bool``: the mechanisms it is drawn on (default: those it
         applies to).
@@ -67,6 +84,10 @@ class StressDraw:
     comparable : callable, optional
         ``comparable(reported, rig) -> reported`` with what ``compare`` adds (a change from the
         declared value, say).
+    size : callable, optional
+        ``size(parameters, s, rig) -> parameters`` with the effect ``s`` times as large (its trace
+        in the torque grows about in proportion; :func:`scaled`): the effect-to-noise study sets
+        each effect's size against the log's noise with it. None: not in that study.
     """
 
     seat: Callable[[Any], dict] | None = None
@@ -79,6 +100,19 @@ class StressDraw:
     answers: Callable[[Mapping[str, Any]], Sequence[tuple[set, set]]] | None = None
     compare: Callable[[Mapping[str, Any], Mapping[str, Any]], dict] | None = None
     comparable: Callable[[dict, Mapping[str, Any]], dict] | None = None
+    rotor: Callable[[Any], dict] | None = None
+    size: Callable[[Mapping[str, Any], float, Mapping[str, Any]], dict] | None = None
+
+
+def scaled(*names: str, null_from: str | None = None) -> Callable:
+    """A :attr:`StressDraw.size`: the named parameters moved to ``s`` times their distance from
+    the value at which the effect leaves no trace (0, or the rig's declared ``null_from``)."""
+
+    def size(params: Mapping[str, Any], s: float, rig: Mapping[str, Any]) -> dict:
+        null = float(rig[null_from]) if null_from else 0.0
+        return {**params, **{n: null + s * (float(params[n]) - null) for n in names}}
+
+    return size
 
 
 @dataclass(frozen=True)
@@ -99,6 +133,10 @@ class Effect:
         None  # where the effect is identifiable (None: everywhere)
     )
     valid: Callable[[dict], bool] | None = None  # physical plausibility of the fitted parameters
+    # an effect that corrects a declared prior (an inertia, a mass, a gain): the relative change
+    # its fitted parameters make to what the data measure of that prior; a change within
+    # PRIOR_TOLERANCE is no evidence against the declaration (:func:`within_prior`)
+    prior_change: Callable[[dict, Context], float] | None = None
     fixed: bool = (
         False  # the column enters with coefficient 1: the nonlinear parameter carries the size
     )

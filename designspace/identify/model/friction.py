@@ -20,6 +20,7 @@ from .effects import (
     nut_travel,
     positive,
     register_effect,
+    scaled,
     stack,
 )
 from .nominal import Context
@@ -217,6 +218,14 @@ def _rig_coulomb(rig) -> float:
     return float(rig.get("coulomb_friction_Nm", rig.get("coulomb_friction_N", 0.0)))
 
 
+def _cogging_draw(rng, lo_Nm, hi_Nm):
+    return {
+        "amplitude_Nm": log_uniform(rng, lo_Nm, hi_Nm),
+        "periods_per_rev": int(rng.integers(4, 17)),
+        "phase_rad": float(rng.uniform(0, 2 * math.pi)),
+    }
+
+
 def _stribeck_draw(rng, static, speed):
     p = {
         "static_extra_Nm": log_uniform(rng, *static),
@@ -295,6 +304,8 @@ register_effect(
         stress=StressDraw(
             seat=lambda rng: {"coulomb_Nm": log_uniform(rng, 0.04, 0.2)},
             axis=lambda rng: {"coulomb_Nm": log_uniform(rng, 5.0, 30.0)},
+            rotor=lambda rng: {"coulomb_Nm": log_uniform(rng, 0.05, 0.3)},
+            size=scaled("coulomb_Nm"),
             seat_experiments=("slow_sine", "speed_step"),
             axis_experiments=("slow_sine", "speed_step"),
             compare=lambda p, rig: {"total_coulomb_Nm": _rig_coulomb(rig) + p["coulomb_Nm"]},
@@ -327,6 +338,8 @@ register_effect(
         stress=StressDraw(
             seat=lambda rng: {"viscous_Nm_s_rad": log_uniform(rng, 0.015, 0.06) / RAD_S_PER_100RPM},
             axis=lambda rng: {"viscous_Nm_s_rad": log_uniform(rng, 50.0, 250.0)},
+            rotor=lambda rng: {"viscous_Nm_s_rad": log_uniform(rng, 3e-3, 1.2e-2)},
+            size=scaled("viscous_Nm_s_rad"),
             seat_experiments=("slow_sine",),
             axis_experiments=("slow_sine",),
         ),
@@ -356,6 +369,8 @@ register_effect(
         stress=StressDraw(
             seat=lambda rng: _stribeck_draw(rng, (0.06, 0.15), (1.0, 4.0)),
             axis=lambda rng: _stribeck_draw(rng, (6.0, 20.0), (0.004, 0.02)),
+            rotor=lambda rng: _stribeck_draw(rng, (0.05, 0.2), (0.5, 3.0)),
+            size=scaled("static_extra_Nm"),
             seat_experiments=("slow_sine",),
             axis_experiments=("slow_sine",),
             other_form=_stribeck_below_coulomb,
@@ -418,6 +433,7 @@ register_effect(
         applies_to=lambda m: not m.constant_ratio,
         stress=StressDraw(
             seat=lambda rng: {"seat_friction_N": log_uniform(rng, 12.0, 35.0)},
+            size=scaled("seat_friction_N"),
             seat_experiments=("slow_sine",),
             other_form=_position_friction_other_shape,
             in_other_form=lambda p: p.get("shape_exponent", 1.0) != 1.0,
@@ -447,12 +463,11 @@ register_effect(
         ),
         applies_to=lambda m: m.motor_angle_logged,  # a motor's angle (a seat rig, a rotor)
         stress=StressDraw(
-            seat=lambda rng: {
-                "amplitude_Nm": log_uniform(rng, 0.025, 0.06),
-                "periods_per_rev": int(rng.integers(4, 17)),
-                "phase_rad": float(rng.uniform(0, 2 * math.pi)),
-            },
+            seat=lambda rng: _cogging_draw(rng, 0.025, 0.06),
+            rotor=lambda rng: _cogging_draw(rng, 0.02, 0.08),
+            size=scaled("amplitude_Nm"),
             seat_experiments=("slow_sine",),
+            axis_experiments=("slow_sine",),
             compare=lambda p, rig: {
                 "amplitude_Nm": p["amplitude_Nm"],
                 "periods_per_rev": p["periods_per_rev"],

@@ -220,6 +220,18 @@ def valid_mask(c: Context, channel: str = "position"):
     return m
 
 
+def reflected_inertia_kg_m2(c: Context) -> float:
+    """The declared inertia the motor feels [kg m^2] (an axis's moving mass [kg]): the drive's,
+    the carrier's and the seat's through the median of the squared ratio."""
+    d = c.log.declared
+    k = c.nut_travel_m_per_rad
+    return (
+        d.drive_inertia_kg_m2
+        + d.carrier_mass_kg * k**2
+        + d.seat_mass_kg * float(np.median(c.dydth**2))
+    )
+
+
 def noise_floor(c: Context, channel: str) -> float:
     """Residual RMS that the sensors alone leave after the filters, from what the data show of
     them (:mod:`..data.sensors`): encoder quantisation through the acceleration filter times the
@@ -230,12 +242,7 @@ def noise_floor(c: Context, channel: str) -> float:
         # smoothing does not average it down, so the floor is the quantum's own RMS
         return c.position_resolution_m / math.sqrt(12)
     d = c.log.declared
-    k = c.nut_travel_m_per_rad
-    j_eff = (
-        d.drive_inertia_kg_m2
-        + d.carrier_mass_kg * k**2
-        + d.seat_mass_kg * float(np.median(c.dydth**2))
-    )
+    j_eff = reflected_inertia_kg_m2(c)
     h2 = np.convolve(
         np.array([1.0, -2.0, 1.0]) / c.dt**2, signal.savgol_coeffs(SG_WINDOW, SG_ORDER)
     )

@@ -13,6 +13,8 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any, Protocol
 
+SAMPLE_S = 0.5e-3  # the virtual rig's sample period [s] (its logs are at 2 kHz)
+
 
 class RigKinematics(Protocol):
     """What a term may ask of the rig's kinematics: the seat height and its first two derivatives

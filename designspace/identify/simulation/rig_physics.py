@@ -11,10 +11,7 @@ import numpy as np
 
 from ...models.drive import nut_travel_per_motor_angle_m
 from ...models.mechanisms import get_mechanism
-from ..model.plant import Plant
-
-SAMPLE_S = 0.5e-3
-
+from ..model.plant import SAMPLE_S, Plant
 
 LOCK_STIFFNESS_N_M = 7696.0 / 0.23e-3  # §6.5.2: 0.23 mm of lock deflection for 7696 N peak to peak
 

@@ -18,14 +18,24 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
 
-from ...models.mechanisms import KEMPE, LINEAR_AXIS, SCOTT_RUSSELL, get_mechanism
+from ...models.mechanisms import KEMPE, LINEAR_AXIS, ROTARY_AXIS, SCOTT_RUSSELL, get_mechanism
+from ..data.contract import SENSOR_FIELDS
 from ..model.effects import EFFECTS, log_uniform
-from .virtual_rig import LINEAR_AXIS_RIG, PAPER_DESIGN1_RIG, rig_drive, rig_plant
+from .virtual_rig import (
+    AXIS_RUNS,
+    ENCODER_COUNTS,
+    LINEAR_AXIS_RIG,
+    LINEAR_RESOLUTION_M,
+    PAPER_DESIGN1_RIG,
+    ROTARY_AXIS_RIG,
+    rig_drive,
+    rig_plant,
+)
 
 RIGS = {
     SCOTT_RUSSELL.name: dict(PAPER_DESIGN1_RIG),
@@ -33,8 +43,32 @@ RIGS = {
     KEMPE.name: {**PAPER_DESIGN1_RIG, "mechanism": KEMPE.name, "lever_length_m": 0.370},
     # an EMPS-like carriage on a screw, logged as a linear axis (position, force)
     LINEAR_AXIS.name: dict(LINEAR_AXIS_RIG),
+    # a direct-drive servo rotor with its load, logged as a rotary axis (angle, torque)
+    ROTARY_AXIS.name: dict(ROTARY_AXIS_RIG),
 }
 SEAT_RIGS = (SCOTT_RUSSELL.name, KEMPE.name)
+
+# what a case's sidecar says of its sensors: nothing (as the contract allows), the rig's own
+# figures, or each of them wrong by a factor of ten (the loop measures them and must warn)
+SENSOR_VARIANTS = ("omitted", "declared", "wrong")
+WRONG_FACTOR = 10.0
+
+# an axis's noise and disturbance levels, in its units (a linear axis: m/s and N; a rotor: rad/s
+# and N m)
+AXIS_LEVELS = {
+    LINEAR_AXIS.name: {
+        "speed_noise": (2e-4, 5e-4, 1e-3),
+        "torque_noise": (0.0, 0.0, 0.2, 0.5),
+        "drift": (0.3, 0.9),
+        "pickup": (1.0, 3.0),
+    },
+    ROTARY_AXIS.name: {
+        "speed_noise": (0.002, 0.005, 0.01),
+        "torque_noise": (0.0, 0.0, 0.005, 0.02),
+        "drift": (0.003, 0.01),
+        "pickup": (0.02, 0.06),
+    },
+}
 
 # experiment -> simulation options drawn per case (the effects each can identify are the effects'
 # own: ``Effect.stress``)
@@ -57,6 +91,13 @@ EXPERIMENT_WEIGHTS = {
 AXIS_EXPERIMENTS = {"slow_sine": {"duration_s": 20.0}, "speed_step": {"duration_s": 8.0}}
 
 
+def draw_of(stress, mech):
+    """An effect's draw on a mechanism's rig: a seat rig's, a linear axis's or a rotor's."""
+    if not mech.axis_log:
+        return stress.seat
+    return stress.rotor if mech.motor_angle_logged else stress.axis
+
+
 def pool(experiment: str, mechanism: str) -> list[str]:
     """The effects a case of ``experiment`` on ``mechanism`` may draw, in the library's order."""
     mech = get_mechanism(mechanism)
@@ -66,15 +107,13 @@ def pool(experiment: str, mechanism: str) -> list[str]:
         if s is None:
             continue
         on = s.axis_experiments if mech.axis_log else s.seat_experiments
-        draw = s.axis if mech.axis_log else s.seat
-        if experiment in on and draw is not None and (s.drawn_on or e.applies)(mech):
+        if experiment in on and draw_of(s, mech) is not None and (s.drawn_on or e.applies)(mech):
             out.append(e.name)
     return out
 
 
 def _draw(name: str, rng, mechanism: str) -> dict:
-    s = EFFECTS[name].stress
-    return (s.axis if get_mechanism(mechanism).axis_log else s.seat)(rng)
+    return draw_of(EFFECTS[name].stress, get_mechanism(mechanism))(rng)
 
 
 @dataclass(frozen=True)
@@ -88,6 +127,9 @@ class Case:
     options: Mapping[str, Any]
     disturbances: Mapping[str, Mapping[str, float]] = field(default_factory=dict)  # no effect's
     alternative_forms: tuple[str, ...] = ()  # effects injected in another form than the library's
+    sensors: str = "omitted"  # what the sidecar says of the sensors (SENSOR_VARIANTS)
+    # the effect-to-noise study's figures (:mod:`.effect_to_noise`): target and measured ratio
+    study: Mapping[str, float] = field(default_factory=dict)
 
     @property
     def expected(self) -> set[str]:
@@ -127,50 +169,83 @@ class Case:
         return tuple(self.disturbances)
 
 
-def draw_cases(n: int = 300, seed: int = 2026, n_axis: int | None = None) -> list[Case]:
+def draw_cases(
+    n: int = 300, seed: int = 2026, n_axis: int | None = None, n_rotary: int | None = None
+) -> list[Case]:
     """``n`` seeded cases on the two seat mechanisms, then ``n_axis`` (a fifth of ``n`` by
-    default) on the linear axis, drawn from their own seeded stream so that adding axis cases
-    leaves the seat cases as they were (see the module docstring)."""
+    default) on the linear axis and ``n_rotary`` (a tenth) on the rotary axis, each set drawn
+    from its own seeded stream so that adding cases leaves the others as they were (see the
+    module docstring). Each case's sidecar omits, declares or misdeclares its sensors, drawn
+    from a stream of its own."""
     cases = _draw_seat_cases(n, seed)
     n_axis = n // 5 if n_axis is None else n_axis
-    return cases + _draw_axis_cases(n_axis, seed + 1, start=len(cases))
+    n_rotary = n // 10 if n_rotary is None else n_rotary
+    cases += _draw_axis_cases(n_axis, seed + 1, len(cases), LINEAR_AXIS.name)
+    cases += _draw_axis_cases(n_rotary, seed + 2, len(cases), ROTARY_AXIS.name)
+    return [
+        replace(c, sensors=str(np.random.default_rng([seed, 11, c.index]).choice(SENSOR_VARIANTS)))
+        for c in cases
+    ]
 
 
-def _draw_axis_cases(n: int, seed: int, start: int) -> list[Case]:
-    """Cases on the EMPS-like linear axis: sine-type and speed-step experiments, 0 to 3
-    effects, noise, drifts and 50 Hz lines in the axis's units."""
+def _draw_axis_cases(n: int, seed: int, start: int, mechanism: str) -> list[Case]:
+    """Cases on an axis (the EMPS-like linear axis or the servo rotor): sine-type and
+    speed-step experiments, 0 to 3 effects, noise, drifts and 50 Hz lines in the axis's
+    units."""
     rng = np.random.default_rng(seed)
+    levels = AXIS_LEVELS[mechanism]
     cases = []
     for i in range(n):
         exp = str(rng.choice(list(AXIS_EXPERIMENTS), p=[0.6, 0.4]))
-        names = pool(exp, LINEAR_AXIS.name)
+        names = pool(exp, mechanism)
         k = int(rng.choice([0, 1, 2, 3], p=[0.15, 0.4, 0.3, 0.15]))
         chosen = list(rng.choice(names, size=min(k, len(names)), replace=False))
-        effects = {str(e): _draw(str(e), rng, LINEAR_AXIS.name) for e in chosen}
+        effects = {str(e): _draw(str(e), rng, mechanism) for e in chosen}
         opts: dict[str, Any] = dict(AXIS_EXPERIMENTS[exp])
         if exp == "slow_sine":
             opts["frequency_Hz"] = log_uniform(rng, 0.1, 0.5)
             opts["waveform"] = str(rng.choice(["sine", "sine", "multisine", "chirp"]))
-        opts["speed_noise_rad_s"] = float(rng.choice([2e-4, 5e-4, 1e-3]))  # m/s
-        opts["torque_noise_Nm"] = float(rng.choice([0.0, 0.0, 0.2, 0.5]))  # N
+        opts["speed_noise_rad_s"] = float(rng.choice(levels["speed_noise"]))
+        opts["torque_noise_Nm"] = float(rng.choice(levels["torque_noise"]))
         opts["seed"] = int(rng.integers(0, 2**31))
         disturbances: dict[str, dict[str, float]] = {}
         u = rng.random()
         if u < 0.12:
             sign = float(rng.choice([-1, 1]))
-            disturbances["drift"] = {"torque_Nm_per_s": sign * log_uniform(rng, 0.3, 0.9)}  # N/s
+            disturbances["drift"] = {"torque_Nm_per_s": sign * log_uniform(rng, *levels["drift"])}
         elif u < 0.18:
             disturbances["pickup"] = {
                 "frequency_Hz": 50.0,
-                "amplitude_Nm": log_uniform(rng, 1.0, 3.0),
+                "amplitude_Nm": log_uniform(rng, *levels["pickup"]),
             }
-        _other_forms(effects, np.random.default_rng([seed, 7, i]), LINEAR_AXIS.name)
+        _other_forms(effects, np.random.default_rng([seed, 7, i]), mechanism)
         cases.append(
-            Case(
-                start + i, LINEAR_AXIS.name, exp, effects, opts, disturbances, _alternative(effects)
-            )
+            Case(start + i, mechanism, exp, effects, opts, disturbances, _alternative(effects))
         )
     return cases
+
+
+def sensor_block(case: Case) -> dict[str, float] | None:
+    """The ``sensors:`` block of a case's sidecar: None (omitted), the rig's own figures
+    (encoder counts, the seat's linear encoder, the torque channel's added noise where there is
+    any), or each of them a factor of ten off (up or down, from the case's own stream, kept
+    within the contract's ranges)."""
+    if case.sensors == "omitted":
+        return None
+    mech = get_mechanism(case.mechanism)
+    counts = AXIS_RUNS[mech.name]["encoder_counts"] if mech.axis_log else ENCODER_COUNTS
+    block = {"encoder_counts_per_rev": float(case.options.get("encoder_counts", counts))}
+    if not mech.axis_log:
+        block["seat_position_resolution_m"] = LINEAR_RESOLUTION_M
+    if case.options.get("torque_noise_Nm", 0.0) > 0:
+        block["torque_noise_rms"] = float(case.options["torque_noise_Nm"])
+    if case.sensors == "wrong":
+        rng = np.random.default_rng([case.index, 13])
+        for key, v in block.items():
+            lo, hi = SENSOR_FIELDS[key]
+            f = WRONG_FACTOR if rng.random() < 0.5 else 1.0 / WRONG_FACTOR
+            block[key] = v * f if lo <= v * f <= hi else v / f
+    return block
 
 
 def _other_forms(effects: dict, rng, mechanism: str) -> None:
@@ -244,5 +319,6 @@ def simulate_case(case: Case, path) -> Any:
         {**case.effects, **case.disturbances},
         experiment=case.experiment,
         description=f"stress case {case.index}",
+        sensors=sensor_block(case),
         **case.options,
     )

@@ -14,7 +14,11 @@ from typing import Any
 import numpy as np
 
 from ..model.effects import EFFECTS
-from .stress import EXPERIMENTS, RIGS, Case
+from .rig_physics import SAMPLE_S
+from .stress import EXPERIMENTS, RIGS, SENSOR_VARIANTS, Case
+
+ON_TARGET = 0.25  # an effect-to-noise case counts at its target when it reached it within this
+DELAY_BINS = ((0.5, 1.0), (1.0, 2.0), (2.0, 5.0))  # in sample periods
 
 
 def expected_params(case: Case) -> dict[str, dict[str, float]]:
@@ -45,6 +49,7 @@ class Outcome:
     param_errors: dict[str, float] = field(default_factory=dict)
     ambiguous: dict[str, list[str]] = field(default_factory=dict)  # effect -> alternatives
     truth_ambiguous: dict[str, list[str]] = field(default_factory=dict)  # of the injected set
+    sensor_warnings: int = 0  # the log's warnings about a declared sensor
 
     @property
     def exact(self) -> bool:
@@ -257,7 +262,98 @@ def score(outcomes: Sequence[Outcome]) -> dict[str, Any]:
         "by_mechanism": {
             m: _share([o for o in ok if o.case.mechanism == m], lambda o: o.exact) for m in RIGS
         },
+        "by_sensors": {
+            v: _by_sensors([o for o in ok if o.case.sensors == v]) for v in SENSOR_VARIANTS
+        },
+        "delay_by_samples": _delay_by_samples(ok),
     }
+
+
+def _by_sensors(items: Sequence[Outcome]) -> dict[str, Any]:
+    identifiable = [o for o in items if not o.truth_ambiguous]
+    return {
+        "n": len(items),
+        "exact": _share(items, lambda o: o.exact)["share"],
+        "identifiable_n": len(identifiable),
+        "identifiable_exact": _share(identifiable, lambda o: o.exact)["share"],
+        "warned": _share(items, lambda o: o.sensor_warnings > 0)["share"],
+        "highest_false_positive_rate": _worst_fp(items),
+    }
+
+
+def _worst_fp(items: Sequence[Outcome]) -> float | None:
+    names = {e for o in items for e in o.found}
+    rates = []
+    for e in names:
+        negatives = [o for o in items if e not in o.case.allowed]
+        if negatives:
+            rates.append(sum(1 for o in negatives if e in o.found) / len(negatives))
+    return max(rates) if rates else None
+
+
+def _delay_by_samples(ok: Sequence[Outcome]) -> dict[str, Any]:
+    """The delay's recall by its length in sample periods."""
+    out = {}
+    for lo, hi in DELAY_BINS:
+        items = [
+            o
+            for o in ok
+            if "delay" in o.case.required
+            and lo <= o.case.effects["delay"]["delay_s"] / SAMPLE_S < hi + 1e-9
+        ]
+        out[f"{lo:g}-{hi:g}"] = _share(items, lambda o: "delay" in o.found)
+    return out
+
+
+def effect_to_noise(outcomes: Sequence[Outcome]) -> dict[str, Any]:
+    """The effect-to-noise study's answers (:mod:`.effect_to_noise`) by target ratio: the share
+    of cases that found the effect, found exactly it, and found something else too, overall, per
+    effect and per mechanism; and the share found at 1.5 times the noise or more."""
+    ok = [o for o in outcomes if not o.error]
+    on = [o for o in ok if _on_target(o)]
+    ratios = sorted({float(o.case.study["target_ratio"]) for o in ok})
+
+    def row(items):
+        return {
+            "n": len(items),
+            "found": _share(items, _found_it)["share"],
+            "exact": _share(items, lambda o: o.exact)["share"],
+            "with_false_positive": _share(items, lambda o: bool(o.found - o.case.allowed))["share"],
+        }
+
+    def by_ratio(items):
+        return {r: row([o for o in items if o.case.study["target_ratio"] == r]) for r in ratios}
+
+    effects = sorted({e for o in ok for e in o.case.effects})
+    strong = [o for o in on if o.case.study["target_ratio"] >= 1.5]
+    return {
+        "cases": len(outcomes),
+        "errors": len(outcomes) - len(ok),
+        "off_target": len(ok) - len(on),
+        "by_ratio": by_ratio(on),
+        "by_effect": {e: by_ratio([o for o in on if e in o.case.effects]) for e in effects},
+        "by_mechanism": {m: by_ratio([o for o in on if o.case.mechanism == m]) for m in RIGS},
+        "found_at_1_5_or_more": _share(strong, _found_it),
+        "measured_ratio": {
+            r: [
+                float(np.min(v)) if v else None,
+                float(np.max(v)) if v else None,
+            ]
+            for r in ratios
+            for v in [
+                [o.case.study["effect_to_noise"] for o in on if o.case.study["target_ratio"] == r]
+            ]
+        },
+    }
+
+
+def _found_it(o: Outcome) -> bool:
+    return o.case.required <= o.found
+
+
+def _on_target(o: Outcome) -> bool:
+    r, t = o.case.study.get("effect_to_noise", 0.0), o.case.study["target_ratio"]
+    return abs(r / t - 1.0) <= ON_TARGET
 
 
 def _hidden(o: Outcome) -> set[str]:

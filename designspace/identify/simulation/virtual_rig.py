@@ -285,6 +285,7 @@ def write_experiment(
     *,
     experiment="slow_sine",
     description: str = "",
+    sensors: Mapping[str, float] | None = None,
     **kw,
 ) -> Path:
     """Simulate one experiment on the virtual rig and write its log.
@@ -303,6 +304,8 @@ def write_experiment(
         One of the contract's experiments.
     description : str
         The sidecar's description.
+    sensors : mapping, optional
+        A ``sensors:`` block for the sidecar (none by default: the loop measures them).
     kw : dict
         Options of :func:`simulate_experiment` (durations [s], frequencies [Hz], noise, seed).
 
@@ -313,7 +316,9 @@ def write_experiment(
     """
     declared = dict(declared or PAPER_DESIGN1_RIG)
     if get_mechanism(declared["mechanism"]).axis_log:
-        return _write_axis_experiment(path, declared, effects, experiment, description, **kw)
+        return _write_axis_experiment(
+            path, declared, effects, experiment, description, sensors, **kw
+        )
     data = simulate_experiment(declared, effects, experiment=experiment, **kw)
     excitation = {"kind": "none"}
     if experiment in ("slow_sine", "spring", "presliding", "free"):
@@ -333,6 +338,7 @@ def write_experiment(
         "description": description or f"virtual rig: {experiment}",
         "excitation": excitation,
         "declared": declared,
+        **({"sensors": dict(sensors)} if sensors else {}),
     }
     return write_log(path, data, sidecar)
 
@@ -370,7 +376,7 @@ ROTARY_OPTIONS = {
 AXIS_RUNS = {LINEAR_AXIS.name: AXIS_OPTIONS, ROTARY_AXIS.name: ROTARY_OPTIONS}
 
 
-def _write_axis_experiment(path, axis, effects, experiment, description, **kw) -> Path:
+def _write_axis_experiment(path, axis, effects, experiment, description, sensors, **kw) -> Path:
     """An axis log: its mechanism's contract columns (a linear axis's time, position, force and
     position reference; a rotary axis's time, angle, torque and angle reference) and the sidecar
     as a user writes it: the declared quantities and no ``sensors:`` block (the loop measures
@@ -396,5 +402,6 @@ def _write_axis_experiment(path, axis, effects, experiment, description, **kw) -
         "description": description or f"virtual rig, {mech.label}: {experiment}",
         "excitation": excitation,
         "declared": dict(axis),
+        **({"sensors": dict(sensors)} if sensors else {}),
     }
     return write_log(path, cols, sidecar)

@@ -1,0 +1,165 @@
+"""The widened stress test: sidecars that omit, declare or misdeclare their sensors, rotary-axis
+cases, delays of 0.5 to 5 sample periods, and the effect-to-noise study's sizing and scoring."""
+
+import math
+
+import numpy as np
+import pytest
+import yaml
+
+from designspace.identify.data.contract import SENSOR_FIELDS
+from designspace.identify.data.logs import read_log
+from designspace.identify.model.effects import EFFECTS, scaled
+from designspace.identify.simulation.effect_to_noise import (
+    RATIO_TOL,
+    SAMPLES,
+    calibrate,
+    draw_ratio_cases,
+    logged_torque,
+)
+from designspace.identify.simulation.rig_physics import SAMPLE_S
+from designspace.identify.simulation.stress import (
+    SENSOR_VARIANTS,
+    WRONG_FACTOR,
+    Case,
+    draw_cases,
+    sensor_block,
+    simulate_case,
+)
+from designspace.identify.simulation.stress_score import Outcome, effect_to_noise, score
+from designspace.identify.simulation.virtual_rig import ENCODER_COUNTS, LINEAR_RESOLUTION_M
+from designspace.models.mechanisms import ROTARY_AXIS, SCOTT_RUSSELL
+
+
+def test_the_draw_has_rotary_cases_every_sensor_variant_and_delays_of_half_to_five_samples():
+    cases = draw_cases(360, 2026)
+    rotary = [c for c in cases if c.mechanism == ROTARY_AXIS.name]
+    assert len(rotary) == 36 and {c.experiment for c in rotary} == {"slow_sine", "speed_step"}
+    # the rotor draws the effects that apply to a rotor, in its own units (N m, kg m^2)
+    assert {e for c in rotary for e in c.effects} >= {"coulomb", "viscous", "inertia", "cogging"}
+    assert all(c.effects["coulomb"]["coulomb_Nm"] < 1.0 for c in rotary if "coulomb" in c.effects)
+    variants = [c.sensors for c in cases]
+    assert set(variants) == set(SENSOR_VARIANTS)
+    assert min(variants.count(v) for v in SENSOR_VARIANTS) > len(cases) / 4
+    delays = [c.effects["delay"]["delay_s"] / SAMPLE_S for c in cases if "delay" in c.effects]
+    assert len(delays) > 20 and 0.5 <= min(delays) < 1.0 and 3.0 < max(delays) <= 5.0
+    # the seat and axis cases are the ones drawn before rotary cases were added (same seeds)
+    assert [c.index for c in cases[:432]] == list(range(432))
+    assert draw_cases(360, 2026)[376].effects == cases[376].effects
+
+
+def test_a_sensor_block_is_the_rigs_own_or_ten_times_off_within_the_contract():
+    base = Case(3, SCOTT_RUSSELL.name, "speed_step", {}, {"torque_noise_Nm": 0.005})
+    assert sensor_block(base) is None
+    right = sensor_block(Case(**{**base.__dict__, "sensors": "declared"}))
+    assert right == {
+        "encoder_counts_per_rev": ENCODER_COUNTS,
+        "seat_position_resolution_m": LINEAR_RESOLUTION_M,
+        "torque_noise_rms": 0.005,
+    }
+    wrong = sensor_block(Case(**{**base.__dict__, "sensors": "wrong"}))
+    for key, v in wrong.items():
+        ratio = v / right[key]
+        assert ratio == pytest.approx(WRONG_FACTOR) or ratio == pytest.approx(1 / WRONG_FACTOR)
+        lo, hi = SENSOR_FIELDS[key]
+        assert lo <= v <= hi
+    # a linear axis's 5e-8 m quantum is 1.26e8 counts: ten times more is past the contract's
+    # range, so it is declared ten times fewer
+    axis = next(c for c in draw_cases(10, 5) if c.mechanism == "linear_axis")
+    block = sensor_block(Case(**{**axis.__dict__, "sensors": "wrong"}))
+    assert block["encoder_counts_per_rev"] <= SENSOR_FIELDS["encoder_counts_per_rev"][1]
+
+
+@pytest.mark.parametrize("variant", ["declared", "wrong"])
+def test_a_declared_block_reaches_the_sidecar_and_a_wrong_one_is_warned_of(tmp_path, variant):
+    case = Case(
+        1,
+        SCOTT_RUSSELL.name,
+        "speed_step",
+        {},
+        {"duration_s": 3.0, "torque_noise_Nm": 0.005, "seed": 4},
+        sensors=variant,
+    )
+    path = simulate_case(case, tmp_path / "c.csv")
+    side = yaml.safe_load(path.with_suffix(".yaml").read_text())
+    assert side["sensors"] == sensor_block(case)
+    warned = [w for w in read_log(path).warnings if "field sensors." in w]
+    if variant == "wrong":
+        # each figure the data show is named with both values (the linear encoder is not
+        # measured on a log this short and still)
+        assert any("encoder_counts_per_rev" in w and "the data show" in w for w in warned)
+        assert any("torque_noise_rms" in w for w in warned)
+    else:
+        assert not [w for w in warned if "encoder_counts_per_rev" in w]
+
+
+def test_scaled_moves_a_parameter_from_where_the_effect_has_no_trace():
+    size = scaled("torque_constant", null_from="torque_constant")
+    assert size({"torque_constant": 1.3}, 0.5, {"torque_constant": 1.0}) == {
+        "torque_constant": pytest.approx(1.15)
+    }
+    assert scaled("coulomb_Nm")({"coulomb_Nm": 0.2, "x": 1}, 0.25, {}) == {
+        "coulomb_Nm": pytest.approx(0.05),
+        "x": 1,
+    }
+
+
+def test_the_ratio_study_covers_every_sized_effect_on_every_rig():
+    cases = draw_ratio_cases(2026, reps=1)
+    assert {c.mechanism for c in cases} == {"scott_russell", "kempe", "linear_axis", "rotary_axis"}
+    sized = {n for n, e in EFFECTS.items() if e.stress is not None and e.stress.size is not None}
+    assert {e for c in cases for e in c.effects} == sized
+    assert all(c.options["duration_s"] == pytest.approx(SAMPLES * SAMPLE_S) for c in cases)
+    assert all(c.options["torque_noise_Nm"] > 0 for c in cases)  # a drive's current is noisy
+    assert all(c.sensors == "omitted" for c in cases)
+
+
+@pytest.mark.parametrize("effect", ["coulomb", "inertia"])
+def test_an_effect_is_sized_to_its_target_ratio_of_the_noise(effect):
+    case = next(
+        c
+        for c in draw_ratio_cases(2026, reps=1)
+        if c.mechanism == SCOTT_RUSSELL.name
+        and effect in c.effects
+        and c.study["target_ratio"] == 1.5
+    )
+    sized = calibrate(case)
+    # measured again, independently of the calibration's own loop
+    without = logged_torque(sized, {})
+    noise = np.sqrt(np.mean((without - logged_torque(sized, {}, noise=False)) ** 2))
+    trace = np.sqrt(np.mean((logged_torque(sized, sized.effects) - without) ** 2))
+    assert sized.study["noise_rms"] == pytest.approx(noise)
+    assert trace / noise == pytest.approx(sized.study["effect_to_noise"])
+    assert abs(trace / noise / 1.5 - 1) <= RATIO_TOL
+    assert math.isfinite(sized.study["effect_to_noise"])
+
+
+def _ratio_outcome(effect, ratio, reached, found, mech="kempe"):
+    case = Case(0, mech, "speed_step", {effect: {}}, {}, study={"target_ratio": ratio})
+    case = Case(**{**case.__dict__, "study": {"target_ratio": ratio, "effect_to_noise": reached}})
+    return Outcome(case, set(found), {}, False, "", 0.0)
+
+
+def test_effect_to_noise_scoring_counts_found_exact_false_positives_and_off_target():
+    outs = [
+        _ratio_outcome("coulomb", 0.5, 0.52, []),
+        _ratio_outcome("coulomb", 1.5, 1.49, ["coulomb"]),
+        _ratio_outcome("coulomb", 1.5, 1.55, ["coulomb", "offset"]),
+        _ratio_outcome("inertia", 3.0, 2.9, ["inertia"]),
+        _ratio_outcome("inertia", 3.0, 0.0, []),  # never reached its target: left out
+    ]
+    t = effect_to_noise(outs)
+    assert t["off_target"] == 1
+    assert t["by_ratio"][1.5] == {
+        "n": 2,
+        "found": 1.0,
+        "exact": 0.5,
+        "with_false_positive": 0.5,
+    }
+    assert t["by_ratio"][0.5]["found"] == 0.0
+    assert t["found_at_1_5_or_more"] == {"n": 3, "share": 1.0}
+    assert t["by_effect"]["inertia"][3.0]["n"] == 1
+    # the main score's sensor and delay tables
+    s = score(outs)
+    assert s["by_sensors"]["omitted"]["n"] == 5
+    assert s["delay_by_samples"]["0.5-1"]["n"] == 0
