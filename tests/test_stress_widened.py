@@ -163,3 +163,21 @@ def test_effect_to_noise_scoring_counts_found_exact_false_positives_and_off_targ
     s = score(outs)
     assert s["by_sensors"]["omitted"]["n"] == 5
     assert s["delay_by_samples"]["0.5-1"]["n"] == 0
+
+
+def test_a_change_within_a_declarations_tolerance_is_listed_not_taken(tmp_path):
+    """Stress case 150 (seed 2026): a Kempe speed step with nothing injected and a noise-free
+    torque channel. The loop took an inertia 0.5 % above the declared one (the rig's own
+    round-off, significant on a log this clean); a change within the 2 % a declared inertia is
+    known to is now listed with its evidence and not taken."""
+    from designspace.identify.methods.loop import identify_logs
+    from designspace.identify.model.effects import PRIOR_TOLERANCE
+    from designspace.identify.results.report import contract_json
+
+    case = draw_cases(360, 2026)[150]
+    assert case.mechanism == "kempe" and case.experiment == "speed_step" and not case.effects
+    case = Case(**{**case.__dict__, "options": {**case.options, "torque_noise_Nm": 0.0}})
+    js = contract_json(identify_logs([read_log(simulate_case(case, tmp_path / "c.csv"))]))
+    assert "inertia" not in {e["effect"] for e in js["effects_added"]}
+    within = [w for w in js["weak_evidence"] if f"within the {PRIOR_TOLERANCE:.0%}" in w]
+    assert any(w.startswith("torque: inertia (changes the declared value by +0.") for w in within)
