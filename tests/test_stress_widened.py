@@ -181,3 +181,25 @@ def test_a_change_within_a_declarations_tolerance_is_listed_not_taken(tmp_path):
     assert "inertia" not in {e["effect"] for e in js["effects_added"]}
     within = [w for w in js["weak_evidence"] if f"within the {PRIOR_TOLERANCE:.0%}" in w]
     assert any(w.startswith("torque: inertia (changes the declared value by +0.") for w in within)
+
+
+def test_the_same_log_gets_the_same_answer_whatever_its_sidecar_says_of_the_sensors(tmp_path):
+    """The data's sensor figures are used, so omitting the block, declaring it or declaring it
+    ten times off changes the warnings, never the effects found or their parameters."""
+    from designspace.identify.methods.loop import identify_logs
+    from designspace.identify.results.report import contract_json
+
+    base = Case(
+        2,
+        SCOTT_RUSSELL.name,
+        "slow_sine",
+        {"coulomb": {"coulomb_Nm": 0.1}, "viscous": {"viscous_Nm_s_rad": 0.004}},
+        {"duration_s": 8.0, "frequency_Hz": 0.4, "torque_noise_Nm": 0.005, "seed": 9},
+    )
+    answers = []
+    for v in SENSOR_VARIANTS:
+        path = simulate_case(Case(**{**base.__dict__, "sensors": v}), tmp_path / f"{v}.csv")
+        js = contract_json(identify_logs([read_log(path)]))
+        answers.append({e["effect"]: e["params"] for e in js["effects_added"]})
+    assert set(answers[0]) == {"coulomb", "viscous"}
+    assert answers[1] == answers[0] and answers[2] == answers[0]

@@ -31,7 +31,12 @@ def sensor_lines(s) -> list[str]:
         "",
         "The loop measures its noise floor from the log (the encoder's quantum from its steps, "
         "the torque channel's noise from its spectrum); a declared figure is compared with "
-        "what the data show and warned of when they differ by more than a factor of two.",
+        "what the data show and warned of when they differ by more than a factor of two. The "
+        "rig's own figures declare the torque sensor's added noise: on speed steps the speed "
+        "loop turns the speed sensor's noise into torque noise several times larger, and the "
+        "data's larger figure is rightly warned of. The data's figures are used whatever the "
+        "sidecar says, so the three rows differ only by their cases (drawn apart; the same log "
+        "under the three sidecars gets the same answer, a test).",
         "",
         "| sidecar | cases | exact sets | exact sets, identifiable cases | warned of a sensor | "
         "highest false-positive rate of an effect |",
