@@ -36,6 +36,17 @@ SELECTIONS = {"greedy": select_greedy, "convex": select_convex}
 DEFAULT_SELECTION = "greedy"
 
 
+def _weak_words(name: str, ev, sel, floor: float) -> list[str]:
+    """A candidate not taken, listed with its evidence: one whose change to a declared prior is
+    within the declaration's tolerance, or one with some evidence (none: nothing to list)."""
+    if name in sel.within_prior:
+        return [
+            f"{name} (changes the declared value by {sel.within_prior[name]:+.1%}, "
+            f"within the {PRIOR_TOLERANCE:.0%} a declaration is known to; {ev.words()})"
+        ]
+    return [f"{name} ({ev.words()})"] if ev.weak(floor) else []
+
+
 def diagnose_channel(ctxs, channel, names, diag, selection: str = DEFAULT_SELECTION):
     prob = Problem(ctxs, channel)
     if not prob.ctxs:
@@ -129,13 +140,8 @@ def diagnose_channel(ctxs, channel, names, diag, selection: str = DEFAULT_SELECT
         }
         if ev is not None:
             row.update(evidence_t=ev.t, evidence_p=ev.p, weak_evidence=ev.weak(prob.floor))
-            if not taken and name in sel.within_prior:
-                weak.append(
-                    f"{name} (changes the declared value by {sel.within_prior[name]:+.1%}, "
-                    f"within the {PRIOR_TOLERANCE:.0%} a declaration is known to; {ev.words()})"
-                )
-            elif not taken and ev.weak(prob.floor):
-                weak.append(f"{name} ({ev.words()})")
+            if not taken:
+                weak += _weak_words(name, ev, sel, prob.floor)
         diag.candidates.append(row)
     diag.after[key] = rms(resid[prob.mask])
     diag.floor[key] = prob.floor
