@@ -234,7 +234,7 @@ def markdown(summary, outcomes, seed) -> str:
         lines.append(f"| {x} | {r['n']} | {_pct(r['share'])} |")
     lines += sensor_lines(s) + delay_lines(s)
     if s.get("effect_to_noise"):
-        lines += ratio_lines(s["effect_to_noise"])
+        lines += ratio_lines(s["effect_to_noise"], selection)
     if others:
         lines += comparison({selection: s, **others})
     wrong = [o for o in outcomes if not o.error and not o.exact]
@@ -322,7 +322,7 @@ def _doc_only(args) -> int:
     summary = score(outcomes)  # the scoring as it is now, on the stored answers
     if ratio:
         summary["effect_to_noise"] = effect_to_noise(ratio)
-        write_figure(summary["effect_to_noise"], FIGURES)
+        write_figure(summary["effect_to_noise"], FIGURES, args.selection)
     for k in ("wall_s", "identify_s_min_median_max", "selection"):
         if k in res["summary"]:
             summary[k] = res["summary"][k]
@@ -392,7 +392,7 @@ def main() -> int:
     summary["selection"] = args.selection
     if ratio:
         summary["effect_to_noise"] = effect_to_noise(ratio)
-        write_figure(summary["effect_to_noise"], FIGURES)
+        write_figure(summary["effect_to_noise"], FIGURES, args.selection)
     out = args.results
     out.parent.mkdir(exist_ok=True)
     res = {

@@ -9,7 +9,10 @@ from pathlib import Path
 from ..identify.simulation.effect_to_noise import RATIOS, SAMPLES
 from ..identify.simulation.rig_physics import SAMPLE_S
 
-FIGURE_NAME = "stress_effect_to_noise.png"
+
+def figure_name(selection: str = "greedy") -> str:
+    """The effect-to-noise figure's file name for a selection method's run."""
+    return "stress_effect_to_noise" + ("" if selection == "greedy" else f"_{selection}") + ".png"
 
 
 def _pct(v):
@@ -65,7 +68,7 @@ def delay_lines(s) -> list[str]:
     return lines
 
 
-def ratio_lines(t) -> list[str]:
+def ratio_lines(t, selection: str = "greedy") -> list[str]:
     """The effect-to-noise study: found, exact and false positives by ratio, per effect and per
     mechanism, and its figure."""
     ratios = list(t["by_ratio"])
@@ -107,7 +110,8 @@ def ratio_lines(t) -> list[str]:
         for name, by in t[key].items():
             cells = [f"{_pct(by[r]['found'])} ({by[r]['n']})" for r in ratios]
             lines.append(f"| {name} | " + " | ".join(cells) + " |")
-    lines += ["", f"![Share found against the effect-to-noise ratio](figures/{FIGURE_NAME})"]
+    figure = figure_name(selection)
+    lines += ["", f"![Share found against the effect-to-noise ratio](figures/{figure})"]
     return lines
 
 
@@ -141,11 +145,11 @@ def ratio_figure(t):
     return fig
 
 
-def write_figure(t, folder: Path) -> Path:
+def write_figure(t, folder: Path, selection: str = "greedy") -> Path:
     """The effect-to-noise figure as a PNG in ``folder`` (through a temporary file)."""
     folder.mkdir(exist_ok=True)
-    path = folder / FIGURE_NAME
-    tmp = folder / f".{FIGURE_NAME}.tmp.png"
+    path = folder / figure_name(selection)
+    tmp = folder / f".{path.name}.tmp.png"
     ratio_figure(t).write_image(str(tmp))
     tmp.replace(path)
     return path
