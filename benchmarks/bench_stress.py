@@ -37,6 +37,7 @@ from designspace.identify.simulation.stress_score import (  # noqa: E402
 )
 from designspace.reporting.stress_report import (  # noqa: E402
     delay_lines,
+    pct,
     ratio_lines,
     sensor_lines,
     write_figure,
@@ -88,17 +89,17 @@ def comparison(summaries: dict) -> list[str]:
 
     rows = [
         ("cases run", lambda s: str(s["cases"])),
-        ("exact sets, identifiable cases", lambda s: _pct(s["identifiable_exact"]["share"])),
-        ("exact sets, all cases", lambda s: _pct(s["exact_share"])),
+        ("exact sets, identifiable cases", lambda s: pct(s["identifiable_exact"]["share"])),
+        ("exact sets, all cases", lambda s: pct(s["exact_share"])),
         (
             "not identifiable: reported ambiguous or exact",
-            lambda s: _pct(s["not_identifiable_reported_ambiguous_or_exact"]["share"]),
+            lambda s: pct(s["not_identifiable_reported_ambiguous_or_exact"]["share"]),
         ),
         (
             "ambiguous truth: reported ambiguous or exact",
-            lambda s: _pct(s["ambiguous_truth_reported_ambiguous_or_exact"]["share"]),
+            lambda s: pct(s["ambiguous_truth_reported_ambiguous_or_exact"]["share"]),
         ),
-        ("highest false-positive rate of an effect", lambda s: _pct(worst_fp(s))),
+        ("highest false-positive rate of an effect", lambda s: pct(worst_fp(s))),
         (
             "exact sets with every parameter within 10 %",
             lambda s: (
@@ -108,7 +109,7 @@ def comparison(summaries: dict) -> list[str]:
         ),
         (
             "drift or 50 Hz flagged when present",
-            lambda s: _pct(s["flagged_when_disturbed"]["share"]),
+            lambda s: pct(s["flagged_when_disturbed"]["share"]),
         ),
         (
             "identification time per case, median",
@@ -183,38 +184,38 @@ def markdown(summary, outcomes, seed) -> str:
         f"- **identifiable cases** (the injected set is not itself ambiguous on its log: no "
         f"other candidate, fitted in an injected effect's place, explains the log as well; "
         f"{s['identifiable_exact']['n']} cases): exact effect sets "
-        f"**{_pct(s['identifiable_exact']['share'])}**, exact or the truth among the "
+        f"**{pct(s['identifiable_exact']['share'])}**, exact or the truth among the "
         "explanations reported as equivalent "
-        f"{_pct(s['identifiable_exact_or_reported_ambiguous']['share'])}",
+        f"{pct(s['identifiable_exact_or_reported_ambiguous']['share'])}",
         f"- not identifiable ({s['not_identifiable_covered']['n']} cases): reported ambiguous "
-        f"or exact {_pct(s['not_identifiable_reported_ambiguous_or_exact']['share'])}, the truth "
-        f"among the reported explanations {_pct(s['not_identifiable_covered']['share'])}; of "
+        f"or exact {pct(s['not_identifiable_reported_ambiguous_or_exact']['share'])}, the truth "
+        f"among the reported explanations {pct(s['not_identifiable_covered']['share'])}; of "
         f"these, where another candidate explains the log as well "
         f"({s['ambiguous_truth_reported_ambiguous_or_exact']['n']} cases): reported ambiguous "
-        f"or exact **{_pct(s['ambiguous_truth_reported_ambiguous_or_exact']['share'])}**; where "
+        f"or exact **{pct(s['ambiguous_truth_reported_ambiguous_or_exact']['share'])}**; where "
         f"an injected effect leaves no trace the log can show "
         f"({s['undetectable_rest_exact']['n']} cases): the rest found exactly "
-        f"{_pct(s['undetectable_rest_exact']['share'])}",
+        f"{pct(s['undetectable_rest_exact']['share'])}",
         f"- exact effect sets over all cases: **{s['exact_sets']} of {s['cases'] - s['errors']} "
         f"({s['exact_share']:.1%})**; with the library's forms only: "
         f"{s['exact_share_standard_forms']['share']:.1%} of {s['exact_share_standard_forms']['n']}",
         f"- the injected set among the explanations reported as equivalent (`ambiguous_with`): "
-        f"{_pct(s['exact_or_reported_ambiguous']['share'])}; wrong and not reported ambiguous: "
-        f"{_pct(s['wrong_and_not_reported_ambiguous']['share'])}",
-        f"- ambiguity reported in {_pct(s['ambiguity_reported']['share'])} of the cases "
-        f"({_pct(s['ambiguity_reported_when_exact']['share'])} of those had the exact set as "
+        f"{pct(s['exact_or_reported_ambiguous']['share'])}; wrong and not reported ambiguous: "
+        f"{pct(s['wrong_and_not_reported_ambiguous']['share'])}",
+        f"- ambiguity reported in {pct(s['ambiguity_reported']['share'])} of the cases "
+        f"({pct(s['ambiguity_reported_when_exact']['share'])} of those had the exact set as "
         f"first answer); of the answers with no ambiguity, "
-        f"{_pct(s['unambiguous_answers_exact']['share'])} are exact "
+        f"{pct(s['unambiguous_answers_exact']['share'])} are exact "
         f"({s['unambiguous_answers_exact']['n']} cases)",
         f"- exact sets with every parameter within 10 %: {s['exact_with_params_within_10pct']} "
         f"of the {s.get('exact_sets_params_compared', s['exact_sets'])} whose effects are all "
         "in the library's form (with one in another form, how correlated terms share the curve "
         "is the model's choice, not the truth's); "
-        f"parameter error median {_pct(s['param_error_median'])}, 90th percentile "
-        f"{_pct(s['param_error_p90'])}",
-        f"- unexplained residual flagged: {_pct(s['flagged_when_disturbed']['share'])} of "
+        f"parameter error median {pct(s['param_error_median'])}, 90th percentile "
+        f"{pct(s['param_error_p90'])}",
+        f"- unexplained residual flagged: {pct(s['flagged_when_disturbed']['share'])} of "
         f"{s['flagged_when_disturbed']['n']} disturbed cases, "
-        f"{_pct(s['flagged_when_clean']['share'])} of {s['flagged_when_clean']['n']} others",
+        f"{pct(s['flagged_when_clean']['share'])} of {s['flagged_when_clean']['n']} others",
         f"- crashes: {s['errors']}",
         "",
         "| effect | injected | found | missed | false positives | recall | precision | "
@@ -224,14 +225,14 @@ def markdown(summary, outcomes, seed) -> str:
     for e, r in s["per_effect"].items():
         lines.append(
             f"| {e} | {r['injected']} | {r['found']} | {r['missed']} | {r['false_positives']} | "
-            f"{_pct(r['recall'])} | {_pct(r['precision'])} | {_pct(r['false_positive_rate'])} |"
+            f"{pct(r['recall'])} | {pct(r['precision'])} | {pct(r['false_positive_rate'])} |"
         )
     lines += ["", "| experiment | cases | exact sets |", "|---|---:|---:|"]
     for x, r in s["by_experiment"].items():
-        lines.append(f"| {x} | {r['n']} | {_pct(r['share'])} |")
+        lines.append(f"| {x} | {r['n']} | {pct(r['share'])} |")
     lines += ["", "| mechanism | cases | exact sets |", "|---|---:|---:|"]
     for x, r in s["by_mechanism"].items():
-        lines.append(f"| {x} | {r['n']} | {_pct(r['share'])} |")
+        lines.append(f"| {x} | {r['n']} | {pct(r['share'])} |")
     lines += sensor_lines(s) + delay_lines(s)
     if s.get("effect_to_noise"):
         lines += ratio_lines(s["effect_to_noise"], selection)
@@ -331,10 +332,6 @@ def _doc_only(args) -> int:
     atomic_write_text(args.doc, markdown(summary, outcomes, args.seed))
     print(f"wrote {args.doc}")
     return 0
-
-
-def _pct(v):
-    return "-" if v is None else f"{v:.1%}"
 
 
 def main() -> int:

@@ -2,6 +2,7 @@
 cases, delays of 0.5 to 5 sample periods, and the effect-to-noise study's sizing and scoring."""
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -27,8 +28,12 @@ from designspace.identify.simulation.stress import (
     simulate_case,
 )
 from designspace.identify.simulation.stress_score import Outcome, effect_to_noise, score
-from designspace.identify.simulation.virtual_rig import ENCODER_COUNTS, LINEAR_RESOLUTION_M
-from designspace.models.mechanisms import ROTARY_AXIS, SCOTT_RUSSELL
+from designspace.identify.simulation.virtual_rig import (
+    AXIS_RUNS,
+    ENCODER_COUNTS,
+    LINEAR_RESOLUTION_M,
+)
+from designspace.models.mechanisms import LINEAR_AXIS, ROTARY_AXIS, SCOTT_RUSSELL
 
 
 def test_the_draw_has_rotary_cases_every_sensor_variant_and_delays_of_half_to_five_samples():
@@ -43,31 +48,35 @@ def test_the_draw_has_rotary_cases_every_sensor_variant_and_delays_of_half_to_fi
     assert min(variants.count(v) for v in SENSOR_VARIANTS) > len(cases) / 4
     delays = [c.effects["delay"]["delay_s"] / SAMPLE_S for c in cases if "delay" in c.effects]
     assert len(delays) > 20 and 0.5 <= min(delays) < 1.0 and 3.0 < max(delays) <= 5.0
-    # the seat and axis cases are the ones drawn before rotary cases were added (same seeds)
-    assert [c.index for c in cases[:432]] == list(range(432))
-    assert draw_cases(360, 2026)[376].effects == cases[376].effects
+    # the seat and axis cases are the ones drawn without rotary cases (their own seeds)
+    before = draw_cases(360, 2026, n_rotary=0)
+    assert len(before) == 432
+    assert [(c.mechanism, c.effects, c.options) for c in before] == [
+        (c.mechanism, c.effects, c.options) for c in cases[:432]
+    ]
 
 
 def test_a_sensor_block_is_the_rigs_own_or_ten_times_off_within_the_contract():
     base = Case(3, SCOTT_RUSSELL.name, "speed_step", {}, {"torque_noise_Nm": 0.005})
     assert sensor_block(base) is None
-    right = sensor_block(Case(**{**base.__dict__, "sensors": "declared"}))
+    right = sensor_block(replace(base, sensors="declared"))
     assert right == {
         "encoder_counts_per_rev": ENCODER_COUNTS,
         "seat_position_resolution_m": LINEAR_RESOLUTION_M,
         "torque_noise_rms": 0.005,
     }
-    wrong = sensor_block(Case(**{**base.__dict__, "sensors": "wrong"}))
+    wrong = sensor_block(replace(base, sensors="wrong"))
     for key, v in wrong.items():
         ratio = v / right[key]
         assert ratio == pytest.approx(WRONG_FACTOR) or ratio == pytest.approx(1 / WRONG_FACTOR)
         lo, hi = SENSOR_FIELDS[key]
         assert lo <= v <= hi
     # a linear axis's 5e-8 m quantum is 1.26e8 counts: ten times more is past the contract's
-    # range, so it is declared ten times fewer
-    axis = next(c for c in draw_cases(10, 5) if c.mechanism == "linear_axis")
-    block = sensor_block(Case(**{**axis.__dict__, "sensors": "wrong"}))
-    assert block["encoder_counts_per_rev"] <= SENSOR_FIELDS["encoder_counts_per_rev"][1]
+    # range, so it is declared ten times fewer, whichever way the case's draw went
+    counts = AXIS_RUNS[LINEAR_AXIS.name]["encoder_counts"]
+    for axis in [c for c in draw_cases(40, 5) if c.mechanism == LINEAR_AXIS.name][:6]:
+        block = sensor_block(replace(axis, sensors="wrong"))
+        assert block["encoder_counts_per_rev"] == pytest.approx(counts / WRONG_FACTOR)
 
 
 @pytest.mark.parametrize("variant", ["declared", "wrong"])
@@ -135,8 +144,8 @@ def test_an_effect_is_sized_to_its_target_ratio_of_the_noise(effect):
 
 
 def _ratio_outcome(effect, ratio, reached, found, mech="kempe"):
-    case = Case(0, mech, "speed_step", {effect: {}}, {}, study={"target_ratio": ratio})
-    case = Case(**{**case.__dict__, "study": {"target_ratio": ratio, "effect_to_noise": reached}})
+    study = {"target_ratio": ratio, "effect_to_noise": reached}
+    case = Case(0, mech, "speed_step", {effect: {}}, {}, study=study)
     return Outcome(case, set(found), {}, False, "", 0.0)
 
 
@@ -176,7 +185,7 @@ def test_a_change_within_a_declarations_tolerance_is_listed_not_taken(tmp_path):
 
     case = draw_cases(360, 2026)[150]
     assert case.mechanism == "kempe" and case.experiment == "speed_step" and not case.effects
-    case = Case(**{**case.__dict__, "options": {**case.options, "torque_noise_Nm": 0.0}})
+    case = replace(case, options={**case.options, "torque_noise_Nm": 0.0}, sensors="omitted")
     js = contract_json(identify_logs([read_log(simulate_case(case, tmp_path / "c.csv"))]))
     assert "inertia" not in {e["effect"] for e in js["effects_added"]}
     within = [w for w in js["weak_evidence"] if f"within the {PRIOR_TOLERANCE:.0%}" in w]
@@ -198,7 +207,7 @@ def test_the_same_log_gets_the_same_answer_whatever_its_sidecar_says_of_the_sens
     )
     answers = []
     for v in SENSOR_VARIANTS:
-        path = simulate_case(Case(**{**base.__dict__, "sensors": v}), tmp_path / f"{v}.csv")
+        path = simulate_case(replace(base, sensors=v), tmp_path / f"{v}.csv")
         js = contract_json(identify_logs([read_log(path)]))
         answers.append({e["effect"]: e["params"] for e in js["effects_added"]})
     assert set(answers[0]) == {"coulomb", "viscous"}

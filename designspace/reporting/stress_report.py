@@ -15,7 +15,8 @@ def figure_name(selection: str = "greedy") -> str:
     return "stress_effect_to_noise" + ("" if selection == "greedy" else f"_{selection}") + ".png"
 
 
-def _pct(v):
+def pct(v) -> str:
+    """A share as a percentage with one decimal, ``-`` for none."""
     return "-" if v is None else f"{v:.1%}"
 
 
@@ -47,9 +48,9 @@ def sensor_lines(s) -> list[str]:
     ]
     for v, r in s.get("by_sensors", {}).items():
         lines.append(
-            f"| {SENSOR_WORDS.get(v, v)} | {r['n']} | {_pct(r['exact'])} | "
-            f"{_pct(r['identifiable_exact'])} of {r['identifiable_n']} | {_pct(r['warned'])} | "
-            f"{_pct(r['highest_false_positive_rate'])} |"
+            f"| {SENSOR_WORDS.get(v, v)} | {r['n']} | {pct(r['exact'])} | "
+            f"{pct(r['identifiable_exact'])} of {r['identifiable_n']} | {pct(r['warned'])} | "
+            f"{pct(r['highest_false_positive_rate'])} |"
         )
     return lines
 
@@ -64,7 +65,7 @@ def delay_lines(s) -> list[str]:
         "|---|---:|---:|",
     ]
     for k, r in s.get("delay_by_samples", {}).items():
-        lines.append(f"| {k} | {r['n']} | {_pct(r['share'])} |")
+        lines.append(f"| {k} | {r['n']} | {pct(r['share'])} |")
     return lines
 
 
@@ -86,7 +87,7 @@ def ratio_lines(t, selection: str = "greedy") -> list[str]:
         f"simulation to the target within 10 %. {t['off_target']} cases could not be brought "
         f"within 25 % of their target and are left out; crashes: {t['errors']}.",
         "",
-        f"- effects at 1.5 times the noise or more found in **{_pct(strong['share'])}** of "
+        f"- effects at 1.5 times the noise or more found in **{pct(strong['share'])}** of "
         f"{strong['n']} cases",
         "",
         "| ratio | cases | found | exact set | with a false positive | ratio reached |",
@@ -96,8 +97,8 @@ def ratio_lines(t, selection: str = "greedy") -> list[str]:
         row, (lo, hi) = t["by_ratio"][r], t["measured_ratio"][r]
         reach = "-" if lo is None else f"{lo:.2f}-{hi:.2f}"
         lines.append(
-            f"| {float(r):g} | {row['n']} | {_pct(row['found'])} | {_pct(row['exact'])} | "
-            f"{_pct(row['with_false_positive'])} | {reach} |"
+            f"| {float(r):g} | {row['n']} | {pct(row['found'])} | {pct(row['exact'])} | "
+            f"{pct(row['with_false_positive'])} | {reach} |"
         )
     for title, key in (("effect", "by_effect"), ("mechanism", "by_mechanism")):
         lines += [
@@ -108,7 +109,7 @@ def ratio_lines(t, selection: str = "greedy") -> list[str]:
             "|---|" + "---:|" * len(ratios),
         ]
         for name, by in t[key].items():
-            cells = [f"{_pct(by[r]['found'])} ({by[r]['n']})" for r in ratios]
+            cells = [f"{pct(by[r]['found'])} ({by[r]['n']})" for r in ratios]
             lines.append(f"| {name} | " + " | ".join(cells) + " |")
     figure = figure_name(selection)
     lines += ["", f"![Share found against the effect-to-noise ratio](figures/{figure})"]

@@ -27,11 +27,11 @@ from typing import Any
 
 import numpy as np
 
-from ...models.mechanisms import KEMPE, LINEAR_AXIS, ROTARY_AXIS, SCOTT_RUSSELL, get_mechanism
+from ...models.mechanisms import KEMPE, LINEAR_AXIS, ROTARY_AXIS, SCOTT_RUSSELL
 from ..model.effects import EFFECTS, log_uniform
 from .rig_physics import SAMPLE_S
-from .stress import RIGS, Case, _draw, pool
-from .virtual_rig import AXIS_RUNS, rig_drive, simulate_experiment
+from .stress import RIGS, Case, draw_effect, pool
+from .virtual_rig import simulate_rig
 
 RATIOS = (0.5, 1.0, 1.5, 2.0, 3.0)  # the effect's trace over the noise, both RMS
 SAMPLES = 10_000  # each log's length
@@ -77,9 +77,10 @@ def draw_ratio_cases(seed: int = 2026, reps: int = 2, start: int = 0) -> list[Ca
                     opts["speed_noise_rad_s"] = float(rng.choice(levels["speed_noise"]))
                     opts["torque_noise_Nm"] = float(rng.choice(levels["torque_noise"]))
                     opts["seed"] = int(rng.integers(0, 2**31))
-                    params = _draw(effect, rng, mech)
-                    params.pop("exponent", None)  # the library's form: the size is the question
-                    params.pop("hold", None)
+                    params = draw_effect(effect, rng, mech)
+                    # the library's form (a Stribeck draw may carry another exponent): the
+                    # question here is the size, not the form
+                    params.pop("exponent", None)
                     cases.append(
                         Case(
                             start + len(cases),
@@ -97,15 +98,11 @@ def logged_torque(case: Case, effects, noise: bool = True) -> np.ndarray:
     """The torque (force) column a case's log would carry with ``effects`` injected, as
     :func:`~.virtual_rig.write_experiment` simulates it; without the sensors' noise when
     ``noise`` is false."""
-    rig = RIGS[case.mechanism]
     opts = dict(case.options)
     if not noise:
         opts.update(speed_noise_rad_s=0.0, torque_noise_Nm=0.0)
-    mech = get_mechanism(rig["mechanism"])
-    if mech.axis_log:
-        opts = {**AXIS_RUNS[mech.name], **opts}
-        rig = rig_drive(rig)
-    return simulate_experiment(rig, effects, experiment=case.experiment, **opts)["torque_ref_Nm"]
+    data, _ = simulate_rig(RIGS[case.mechanism], effects, case.experiment, **opts)
+    return data["torque_ref_Nm"]
 
 
 def _rms(x) -> float:

@@ -112,7 +112,8 @@ def pool(experiment: str, mechanism: str) -> list[str]:
     return out
 
 
-def _draw(name: str, rng, mechanism: str) -> dict:
+def draw_effect(name: str, rng, mechanism: str) -> dict:
+    """Parameters of effect ``name`` drawn for a case on ``mechanism``'s rig."""
     return draw_of(EFFECTS[name].stress, get_mechanism(mechanism))(rng)
 
 
@@ -200,7 +201,7 @@ def _draw_axis_cases(n: int, seed: int, start: int, mechanism: str) -> list[Case
         names = pool(exp, mechanism)
         k = int(rng.choice([0, 1, 2, 3], p=[0.15, 0.4, 0.3, 0.15]))
         chosen = list(rng.choice(names, size=min(k, len(names)), replace=False))
-        effects = {str(e): _draw(str(e), rng, mechanism) for e in chosen}
+        effects = {str(e): draw_effect(str(e), rng, mechanism) for e in chosen}
         opts: dict[str, Any] = dict(AXIS_EXPERIMENTS[exp])
         if exp == "slow_sine":
             opts["frequency_Hz"] = log_uniform(rng, 0.1, 0.5)
@@ -285,7 +286,7 @@ def _draw_seat_cases(n: int, seed: int) -> list[Case]:
             if candidates
             else []
         )
-        effects = {str(e): _draw(str(e), rng, mech) for e in chosen}
+        effects = {str(e): draw_effect(str(e), rng, mech) for e in chosen}
         opts: dict[str, Any] = {}
         for key, v in EXPERIMENTS[exp].items():
             opts[key] = log_uniform(rng, *v) if isinstance(v, tuple) else v

@@ -189,22 +189,7 @@ def _undetectable(prob, truth) -> dict[str, list[str]]:
 def score(outcomes: Sequence[Outcome]) -> dict[str, Any]:
     """Confusion table per effect, exact-set accuracy, parameter errors and the flags."""
     ok = [o for o in outcomes if not o.error]
-    names = sorted({e for o in ok for e in o.case.expected | o.found})
-    table = {}
-    for e in names:
-        tp = sum(1 for o in ok if e in o.case.required and e in o.found)
-        fn = sum(1 for o in ok if e in o.case.required and e not in o.found)
-        fp = sum(1 for o in ok if e not in o.case.allowed and e in o.found)
-        negatives = sum(1 for o in ok if e not in o.case.allowed)
-        table[e] = {
-            "injected": tp + fn,
-            "found": tp,
-            "missed": fn,
-            "false_positives": fp,
-            "recall": tp / (tp + fn) if tp + fn else None,
-            "precision": tp / (tp + fp) if tp + fp else None,
-            "false_positive_rate": fp / negatives if negatives else None,
-        }
+    table = _per_effect(ok)
     exact = [o for o in ok if o.exact]
     # parameters are compared where every injected effect is in the library's form: with one in
     # another form, how correlated terms share the curve is the model's choice, not the truth's
@@ -269,6 +254,28 @@ def score(outcomes: Sequence[Outcome]) -> dict[str, Any]:
     }
 
 
+def _per_effect(ok: Sequence[Outcome]) -> dict[str, dict[str, Any]]:
+    """Per effect: injected, found, missed, false positives, recall, precision and the
+    false-positive rate (over the cases whose right answers do not hold it)."""
+    names = sorted({e for o in ok for e in o.case.expected | o.found})
+    table = {}
+    for e in names:
+        tp = sum(1 for o in ok if e in o.case.required and e in o.found)
+        fn = sum(1 for o in ok if e in o.case.required and e not in o.found)
+        fp = sum(1 for o in ok if e not in o.case.allowed and e in o.found)
+        negatives = sum(1 for o in ok if e not in o.case.allowed)
+        table[e] = {
+            "injected": tp + fn,
+            "found": tp,
+            "missed": fn,
+            "false_positives": fp,
+            "recall": tp / (tp + fn) if tp + fn else None,
+            "precision": tp / (tp + fp) if tp + fp else None,
+            "false_positive_rate": fp / negatives if negatives else None,
+        }
+    return table
+
+
 def _by_sensors(items: Sequence[Outcome]) -> dict[str, Any]:
     identifiable = [o for o in items if not o.truth_ambiguous]
     return {
@@ -282,26 +289,28 @@ def _by_sensors(items: Sequence[Outcome]) -> dict[str, Any]:
 
 
 def _worst_fp(items: Sequence[Outcome]) -> float | None:
-    names = {e for o in items for e in o.found}
-    rates = []
-    for e in names:
-        negatives = [o for o in items if e not in o.case.allowed]
-        if negatives:
-            rates.append(sum(1 for o in negatives if e in o.found) / len(negatives))
+    rates = [r["false_positive_rate"] for r in _per_effect(items).values()]
+    rates = [r for r in rates if r is not None]
     return max(rates) if rates else None
 
 
 def _delay_by_samples(ok: Sequence[Outcome]) -> dict[str, Any]:
-    """The delay's recall by its length in sample periods."""
+    """The dead time's recall by its length in sample periods (the effect that delays the
+    prediction, its first rig parameter a time [s])."""
+    dead = [e for e in EFFECTS.values() if e.delays_prediction]
     out = {}
     for lo, hi in DELAY_BINS:
         items = [
-            o
+            (o, e)
             for o in ok
-            if "delay" in o.case.required
-            and lo <= o.case.effects["delay"]["delay_s"] / SAMPLE_S < hi + 1e-9
+            for e in dead
+            if e.name in o.case.required
+            and lo <= o.case.effects[e.name][e.rig_params[0]] / SAMPLE_S < hi + 1e-9
         ]
-        out[f"{lo:g}-{hi:g}"] = _share(items, lambda o: "delay" in o.found)
+        out[f"{lo:g}-{hi:g}"] = {
+            "n": len(items),
+            "share": (sum(e.name in o.found for o, e in items) / len(items)) if items else None,
+        }
     return out
 
 

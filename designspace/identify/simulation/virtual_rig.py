@@ -319,7 +319,7 @@ def write_experiment(
         return _write_axis_experiment(
             path, declared, effects, experiment, description, sensors, **kw
         )
-    data = simulate_experiment(declared, effects, experiment=experiment, **kw)
+    data, _ = simulate_rig(declared, effects, experiment, **kw)
     excitation = {"kind": "none"}
     if experiment in ("slow_sine", "spring", "presliding", "free"):
         excitation = {"kind": "sine", "frequency_Hz": kw.get("frequency_Hz", 0.05)}
@@ -376,16 +376,24 @@ ROTARY_OPTIONS = {
 AXIS_RUNS = {LINEAR_AXIS.name: AXIS_OPTIONS, ROTARY_AXIS.name: ROTARY_OPTIONS}
 
 
+def simulate_rig(declared: Mapping[str, Any], effects, experiment: str, **kw):
+    """:func:`simulate_experiment` of a rig as its sidecar declares it: a seat rig as it is, an
+    axis as the loop reads it (a ratio-1 drive, 1 m or 1 rad of travel per rad, with its run's
+    defaults, :data:`AXIS_RUNS`). Returns the columns and the options used."""
+    mech = get_mechanism(declared["mechanism"])
+    if mech.axis_log:
+        kw = {**AXIS_RUNS[mech.name], **kw}
+        declared = rig_drive(declared)
+    return simulate_experiment(declared, effects, experiment=experiment, **kw), kw
+
+
 def _write_axis_experiment(path, axis, effects, experiment, description, sensors, **kw) -> Path:
     """An axis log: its mechanism's contract columns (a linear axis's time, position, force and
     position reference; a rotary axis's time, angle, torque and angle reference) and the sidecar
     as a user writes it: the declared quantities and no ``sensors:`` block (the loop measures
     them)."""
     mech = get_mechanism(axis["mechanism"])
-    opts = {**AXIS_RUNS[mech.name], **kw}
-    # the axis as the loop reads it: a ratio-1 drive (1 m or 1 rad of travel per rad)
-    drive = rig_drive(axis)
-    data = simulate_experiment(drive, effects, experiment=experiment, **opts)
+    data, opts = simulate_rig(axis, effects, experiment, **kw)
     cols = {
         name: data[col]
         for name, (col, _) in mech.log_columns.items()
