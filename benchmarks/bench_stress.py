@@ -389,7 +389,6 @@ def main() -> int:
     summary["selection"] = args.selection
     if ratio:
         summary["effect_to_noise"] = effect_to_noise(ratio)
-        write_figure(summary["effect_to_noise"], FIGURES, args.selection)
     out = args.results
     out.parent.mkdir(exist_ok=True)
     res = {
@@ -399,6 +398,8 @@ def main() -> int:
     }
     atomic_write_text(out, json.dumps(json_safe(res), indent=1))
     atomic_write_text(args.doc, markdown(summary, outcomes, args.seed))
+    if ratio:  # after the results: a figure that cannot be drawn loses nothing (--doc-only)
+        write_figure(summary["effect_to_noise"], FIGURES, args.selection)
     print(json.dumps(json_safe({k: v for k, v in summary.items() if k != "per_effect"}), indent=1))
     print(f"wrote {out} and {args.doc} ({wall:.0f} s)")
     return 0

@@ -34,7 +34,9 @@ efficiency:
   bearing: 0.94
   bearings_in_path: 3                    # Eq. 13 as printed
 stiffness:
-  extra_series_N_m: [30.0e+6, 5.0e+6]    # §3.3.1: joint bearings 30 kN/mm, main lever 5 kN/mm
+  # §3.3.1: joint bearings 30 kN/mm; the paper's 5 kN/mm main-lever estimate is not declared here:
+  # the levers' stiffness comes from their sections (design.levers.lever_compliance_m_N)
+  extra_series_N_m: [30.0e+6]
   parallel_paths: 2                      # two Scott-Russell sets (front and back) share the load
   support_bearing_width_m: 0.012         # estimated
   bearing_to_thread_m: 0.010             # estimated journal length

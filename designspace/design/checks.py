@@ -59,7 +59,7 @@ def check_specs(
     specs += _spindle_and_coupling_specs(p, env, req, sym)
     specs += _spring_and_package_specs(p, env, req)
     specs += sizing_specs(p, env, req, duty, sym)
-    specs += lever_specs(p, env, req, sym)
+    specs += lever_specs(p, env, req, sym, duty)
     return specs
 
 

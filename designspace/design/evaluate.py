@@ -23,7 +23,7 @@ from ..models import drive, loads, spindle, spring, stiffness
 from ..models.mechanisms import get_mechanism
 from .checks import check_specs, reduce_value
 from .data_gaps import data_gaps, missing
-from .levers import lever_rows
+from .levers import lever_compliance_m_N, lever_rows
 from .outcome import Check, Evaluation
 from .outcome import check as _check
 
@@ -88,6 +88,7 @@ class DesignParameters:
     # the levers as declared, with their material (design.levers), and the joints' static rating
     levers: tuple[dict[str, Any], ...] = ()
     joint_static_load_N: float = math.nan
+    joint_dynamic_load_N: float = math.nan  # the weakest joint bearing's C (life over the duty)
     # required checks whose catalogue data are missing: (check name, what is missing); such a
     # check is shown as failed for want of data, never dropped (design.checks)
     data_gaps: tuple[tuple[str, str], ...] = ()
@@ -207,6 +208,10 @@ def resolve(design: Design, catalogs: Catalogs | None = None) -> DesignParameter
             (catalogs["bearings"][j.bearing]["static_load_N"] for j in design.joints),
             default=math.nan,
         ),
+        joint_dynamic_load_N=min(
+            (catalogs["bearings"][j.bearing]["dynamic_load_N"] for j in design.joints),
+            default=math.nan,
+        ),
         screw_preload_N=0.0 if missing(screw, "preload_N") else screw["preload_N"],
         backlash_m=loads.backlash_m(
             [catalogs["bearings"][j.bearing]["clearance_max_m"] * j.count for j in design.joints]
@@ -313,9 +318,12 @@ def envelope(
     k_spin = stiffness.drivetrain_stiffness_N_m(
         p["bearing_stiffness_N_m"], p["nut_stiffness_N_m"], k_screw, p["extra_compliance_m_N"]
     )
+    # the levers in series with the spindle's chain, from their sections (at the nut)
+    c_levers = lever_compliance_m_N(p, phi, r)
+    k_chain = 1 / (1 / k_spin + c_levers)
     m2 = drive.reflected_mass_at_seat_kg(r, p["carrier_mass_kg"], j_tot, lead)
     k1 = p["spring_rate_N_m"] * p["spring_count"]
-    f1, f2 = stiffness.two_mass_frequencies_Hz(k1, p["seat_mass_kg"], k_spin * r**2, m2)
+    f1, f2 = stiffness.two_mass_frequencies_Hz(k1, p["seat_mass_kg"], k_chain * r**2, m2)
     return {
         "seat_height_m": y,
         "seat_position_m": y - 0.5 * (y_low + y_high),
@@ -333,6 +341,8 @@ def envelope(
         "nut_accel_required_m_s2": _m.fabs(nut_acc),
         "screw_stiffness_N_m": k_screw,
         "drivetrain_stiffness_N_m": k_spin,
+        "lever_compliance_m_N": c_levers + 0 * y,
+        "chain_stiffness_N_m": k_chain,
         "reflected_mass_kg": m2,
         "motor_side_inertia_kg_m2": drive.motor_side_inertia_kg_m2(
             r, j_tot, lead, p["carrier_mass_kg"], p["seat_mass_kg"]

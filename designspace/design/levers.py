@@ -22,6 +22,8 @@ import numpy as np
 from ..models import _math as m
 from ..models import drive, levers
 from ..models.mechanisms import get_mechanism
+from .drive_checks import duty_points
+from .duty import DutyCycle
 from .schema import Design, Requirements
 from .spec import CheckSpec, want_of_data
 
@@ -63,6 +65,21 @@ def design_members(p: Mapping[str, Any], env: Mapping[str, Any], sym: bool = Fal
     return mech.lever_members(p["lever_length_m"], f_seat, f_act, phi_min)
 
 
+def lever_compliance_m_N(p: Mapping[str, Any], lever_angle_rad, transmission_ratio):
+    """The levers' compliance at the nut [m/N] over the stroke (numbers, batch columns or
+    CasADi): their members under a unit actuator force with the seat held (the seat force is the
+    transmission ratio), from their declared sections (:func:`..models.levers.
+    members_compliance_m_N`); 0 for a mechanism without levers to size."""
+    mech = get_mechanism(p["mechanism"])
+    unit = 1.0 + 0 * transmission_ratio
+    members = mech.lever_members(p["lever_length_m"], transmission_ratio, unit, lever_angle_rad)
+    sections = {
+        lv["name"]: (lv["width_m"], lv["thickness_m"], lv["youngs_modulus_Pa"])
+        for lv in p.get("levers", ())
+    }
+    return levers.members_compliance_m_N(members, sections)
+
+
 def joint_load_N(members: list[dict]):
     """The largest joint load of the members [N] (numbers, batch columns or CasADi)."""
     load = members[0]["joint_load_N"]
@@ -71,8 +88,68 @@ def joint_load_N(members: list[dict]):
     return load
 
 
-def lever_specs(p, env, req: Requirements, sym: bool) -> list[CheckSpec]:
-    """Every lever's stress and buckling check and the joint-bearing check (required)."""
+JOINT_LIFE_CHECK = "joint bearings: L10 life over the duty cycle"
+# two levers that meet at a joint turn against each other by up to twice the lever angle's change
+# (the Kempe's outer levers fold both ways at their middle joint): a conservative count of the
+# angle a joint bearing turns through
+JOINT_TURN_FACTOR = 2.0
+
+
+def joint_duty(p: Mapping[str, Any], duty: DutyCycle) -> tuple[np.ndarray, np.ndarray]:
+    """Per duty sample, the largest joint load of the levers [N] (the mechanism's members under
+    that sample's seat and actuator force, at its lever angle) and the joints' turning rate
+    [rad/s] (the lever angle's rate times :data:`JOINT_TURN_FACTOR`)."""
+    mech = get_mechanism(p["mechanism"])
+    L, y_lo, y_hi = p["lever_length_m"], p["seat_height_low_m"], p["seat_height_high_m"]
+    y = np.clip(0.5 * (y_lo + y_hi) + np.asarray(duty.seat_position_m, float), y_lo, y_hi)
+    h = 1e-6 * L
+    dphi_dy = (mech.angle(y + h, L) - mech.angle(y - h, L)) / (2 * h)
+    rate = JOINT_TURN_FACTOR * np.abs(dphi_dy * np.asarray(duty.seat_speed_m_s, float))
+    axial = np.asarray(duty_points(p, duty)["axial_force_N"], float)
+    members = mech.lever_members(L, np.abs(duty.seat_force_N), axial, mech.angle(y, L))
+    return np.asarray(joint_load_N(members), float) if members else 0 * y, rate
+
+
+def joint_life_h(p: Mapping[str, Any], duty: DutyCycle) -> float:
+    """The weakest joint bearing's L10 life over the duty cycle [h]
+    (:func:`..models.levers.joint_bearing_life_h`)."""
+    load, rate = joint_duty(p, duty)
+    return levers.joint_bearing_life_h(p["joint_dynamic_load_N"], load, rate, duty.weight_s)
+
+
+def joint_dynamic_need_N(p: Mapping[str, Any], duty: DutyCycle, req: Requirements):
+    """The dynamic rating [N] a joint bearing needs for the required life over the duty cycle
+    (the life goes as ``C^3``); 0 without a time series. Numbers or batch columns."""
+    if not duty.time_series:
+        return 0.0
+    unit = levers.joint_bearing_life_h(1.0, *joint_duty(p, duty), duty.weight_s)
+    with np.errstate(divide="ignore"):
+        need = np.where(np.isfinite(unit), (req.joint_life_min_h / unit) ** (1 / 3), 0.0)
+    return float(need) if np.ndim(need) == 0 else need
+
+
+def _joint_life_spec(p, req: Requirements, duty: DutyCycle | None, sym: bool) -> list[CheckSpec]:
+    if sym or duty is None or not duty.time_series:
+        return []  # a life needs a time series; the geometry NLP leaves the joints to the sizing
+    note = (
+        f"ISO 281, cubic mean joint load weighted by the angle turned (x{JOINT_TURN_FACTOR:g} "
+        "the lever angle's change); the weakest joint's C under the largest joint load"
+    )
+    if not math.isfinite(p.get("joint_dynamic_load_N", math.nan)):
+        return [want_of_data(JOINT_LIFE_CHECK, "h", "no data: no joint bearing's dynamic rating")]
+    return [
+        CheckSpec(
+            JOINT_LIFE_CHECK, joint_life_h(p, duty), req.joint_life_min_h, "h", ">=", note=note
+        )
+    ]
+
+
+def lever_specs(
+    p, env, req: Requirements, sym: bool, duty: DutyCycle | None = None
+) -> list[CheckSpec]:
+    """Every lever's stress and buckling check and the joint-bearing checks (required): the
+    static rating against the design load, the dynamic rating over the duty cycle (a ride time
+    series)."""
     members = design_members(p, env, sym)
     if not members:
         return []
@@ -121,7 +198,7 @@ def lever_specs(p, env, req: Requirements, sym: bool) -> list[CheckSpec]:
             note=f"the weakest joint bearing's C0; s0 {req.joint_static_safety_min:g}",
         )
     )
-    return out
+    return out + _joint_life_spec(p, req, duty, sym)
 
 
 def _section_note(lv) -> str:

@@ -327,6 +327,13 @@ class Requirements(_Frozen):
         le=1e6,
         description="spindle L10 life in operating hours (assumed: 300 000 km at 50 km/h) [h]",
     )
+    joint_life_min_h: float = Field(
+        6000.0,
+        gt=0,
+        le=1e6,
+        description="the lever joint bearings' L10 life in operating hours (assumed, as the "
+        "spindle's: 300 000 km at 50 km/h) [h]",
+    )
     duty_cycle: DutyCycleSpec | None = Field(
         None, description="ride simulation that gives the duty cycle (requirements --from-ride)"
     )

@@ -41,6 +41,40 @@ def nominal_stress_Pa(axial_N, moment_Nm, width_m, thickness_m):
     ) / section_modulus_m3(width_m, thickness_m)
 
 
+def inplane_inertia_m4(width_m, thickness_m):
+    """The second moment of area for bending in the mechanism's plane ``t w^3 / 12`` [m^4]."""
+    return thickness_m * width_m**3 / 12
+
+
+def members_compliance_m_N(members: list[dict], sections: dict) -> object:
+    """The levers' compliance [m/N] at the load whose member forces ``members`` give per newton
+    (:meth:`Mechanism.lever_members` under a unit actuator force), by virtual work: twice the
+    strain energy ``sum count (N^2 L / (E A) + M^2 L / (3 E I))``.
+
+    The bending term takes the moment falling linearly from its largest value ``M`` to zero over
+    each half of the member (the Scott-Russell long lever, bent about its middle joint by the
+    force at its seat end). A member without a section (``sections`` has no entry) adds nothing:
+    its stress check already fails for want of data.
+
+    Parameters
+    ----------
+    members : list of dict
+        ``name``, ``length_m``, ``axial_N``, ``moment_Nm`` and ``count`` per member, per newton.
+    sections : dict
+        ``name -> (width_m, thickness_m, youngs_modulus_Pa)``.
+    """
+    c = 0.0
+    for mem in members:
+        if mem["name"] not in sections:
+            continue
+        w, t, E = sections[mem["name"]]
+        L = mem["length_m"]
+        axial = mem["axial_N"] ** 2 * L / (E * section_area_m2(w, t))
+        bending = mem["moment_Nm"] ** 2 * L / (3 * E * inplane_inertia_m4(w, t))
+        c = c + mem["count"] * (axial + bending)
+    return c
+
+
 def euler_load_N(youngs_modulus_Pa, width_m, thickness_m, length_m):
     """Euler buckling load of a pinned-pinned strut ``pi^2 E I_min / L^2`` [N]."""
     return math.pi**2 * youngs_modulus_Pa * weak_axis_inertia_m4(width_m, thickness_m) / length_m**2
@@ -187,3 +221,41 @@ def strut_set_members(lever_length_m, lever_force_N) -> list[dict]:
         _member("outer_upper", L, f, 0.0 * f, f, 2),
         _member("outer_lower", L / 2, f, 0.0 * f, f, 2),
     ]
+
+
+def joint_bearing_life_h(dynamic_load_N, joint_load_N, turn_rate_rad_s, weight_s):
+    """ISO 281 basic rating life of a ball bearing that oscillates, in operating hours [h]:
+    ``L10 = (C / P)^3 10^6`` revolutions, with ``P`` the cubic mean of the joint load weighted by
+    the angle the joint turns through (each sample's ``|turn rate| x weight``), and the
+    revolutions per hour from the total angle turned over the samples' time.
+
+    An oscillating bearing turns through the same angle back and forth: ISO 281 counts it as
+    revolutions by that angle over 2 pi. Below an amplitude of a few degrees (about twice the
+    angle between balls) the formula no longer holds: the balls do not roll over each other's
+    tracks and the raceways wear by false brinelling, which this life does not cover.
+
+    Parameters
+    ----------
+    dynamic_load_N : float or array
+        The bearing's basic dynamic load rating ``C`` [N] (an array of shape (N, 1): a batch).
+    joint_load_N, turn_rate_rad_s : array
+        Per sample (the last axis), the joint's radial load [N] and its turning rate [rad/s].
+    weight_s : array
+        The time each sample stands for [s].
+
+    Returns
+    -------
+    float or array
+        Hours (infinite for a joint that never turns or never carries a load).
+    """
+    w = np.asarray(weight_s, float)
+    turn = np.abs(np.asarray(turn_rate_rad_s, float)) * w
+    load = np.abs(np.asarray(joint_load_N, float))
+    total = np.sum(turn, axis=-1, keepdims=turn.ndim > 1)
+    cubed = np.sum(load**3 * turn, axis=-1, keepdims=turn.ndim > 1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        mean_load = np.where(total > 0, cubed / np.where(total > 0, total, 1.0), 0.0) ** (1 / 3)
+        per_h = total / (2 * math.pi) / float(np.sum(w)) * 3600
+        hours = (np.asarray(dynamic_load_N, float) / mean_load) ** 3 * 1e6 / per_h
+    hours = np.where((total > 0) & (mean_load > 0), hours, math.inf)
+    return float(hours) if np.ndim(hours) == 0 else hours

@@ -20,6 +20,8 @@ from ..models import drive, spring, stiffness
 from ..models.mechanisms import SCOTT_RUSSELL
 from .rows import Row
 
+PAPER_D1_SERIES_N_M = (30.0e6, 5.0e6)  # §3.3.1: a joint bearing 30 kN/mm, the main lever 5 kN/mm
+
 
 def _implied_inertia(f_Hz, k_spin_N_m, lead_m, carrier_mass_kg, ratio, seat_mass_kg, k1_N_m):
     """J_tot that makes Eq. 12's high mode equal ``f_Hz`` (bisection on the model itself)."""
@@ -54,6 +56,31 @@ def inputs(catalogs: Catalogs) -> SimpleNamespace:
         f"the motor inertia is not in the text (Table 2 lost); with {j_text} the drivetrain mode "
         f"is lower; the paper's 89 Hz at 7.9 kN/mm implies J_tot = {j_implied * 1e4:.2f} kg cm^2"
     )
+    # the paper's own drivetrain model (§3.3.1): the spindle's chain with its joint and main-lever
+    # estimates, per load path, and no lever sections; the design file's levers are sized
+    paper_chain = envelope(
+        {
+            **p1.as_dict(),
+            "extra_compliance_m_N": sum(1 / k for k in PAPER_D1_SERIES_N_M) / 2,
+            "levers": (),
+        },
+        req,
+    )
+    lever_k = 1 / np.asarray(e1.envelope["lever_compliance_m_N"])
+    lever_reason = (
+        f"the design's levers in series from their sections (beam theory, the long lever bent "
+        f"about its middle joint): {np.min(lever_k) / 1e6:.1f}-{np.max(lever_k) / 1e6:.1f} kN/mm "
+        "at the nut over the stroke, where the paper assumed 5 kN/mm per path (10 for two), and "
+        "the motor inertia is not in the text"
+    )
+    paper_chain2 = envelope({**resolve(d2, catalogs).as_dict(), "levers": ()}, req)
+    lever_k2 = 1 / np.asarray(e2.envelope["lever_compliance_m_N"])
+    lever_reason2 = (
+        f"the diamond and outer levers in series as struts from their sections: "
+        f"{np.min(lever_k2) / 1e6:.1f}-{np.max(lever_k2) / 1e6:.1f} kN/mm at the nut (softest at "
+        "the lowest position, where each strut carries F_act / (2 sin phi)); §4.3 sums only "
+        "bearing, nut and screw (74-93 kN/mm), and the motor inertia is not in the text"
+    )
     screw = catalogs["ball_screws"][d1.parts.ball_screw]
     sp = d1.spring
     top = math.radians(f1["lever_angle_max_deg"])
@@ -62,7 +89,7 @@ def inputs(catalogs: Catalogs) -> SimpleNamespace:
         screw["bearing_stiffness_N_m"],
         screw["nut_stiffness_N_m"],
         float(np.min(e1.envelope["screw_stiffness_N_m"])),
-        *d1.stiffness.extra_series_N_m,
+        *PAPER_D1_SERIES_N_M,
     )
     eta_sp = screw["efficiency"]
     fric_one = drive.friction_torque_estimate_Nm(
@@ -276,16 +303,25 @@ def springs_and_stiffness(v: SimpleNamespace) -> list[Row]:
         Row(
             "D1 drivetrain mode, lowest",
             89.0,
+            float(np.min(v.paper_chain["frequency_high_Hz"])),
+            "Hz",
+            "§3.3.1 Eq. 12",
+            note=v.jnote + "; the paper's stiffness model (joints 30, main lever 5 kN/mm)",
+            reason=v.jreason,
+        ),
+        Row(
+            "D1 drivetrain mode, lowest, levers from their sections",
+            89.0,
             v.f1["frequency_high_min_Hz"],
             "Hz",
             "§3.3.1 Eq. 12",
             note=v.jnote,
-            reason=v.jreason,
+            reason=v.lever_reason,
         ),
         Row(
             "D1 drivetrain mode, highest",
             98.0,
-            v.f1["frequency_high_max_Hz"],
+            float(np.max(v.paper_chain["frequency_high_Hz"])),
             "Hz",
             "§3.3.1 Eq. 12",
             note=v.jnote,
@@ -294,15 +330,25 @@ def springs_and_stiffness(v: SimpleNamespace) -> list[Row]:
         Row(
             "D1 total spindle stiffness, lowest",
             7.9,
-            v.f1["drivetrain_stiffness_min_N_m"] / 1e6,
+            float(np.min(v.paper_chain["drivetrain_stiffness_N_m"])) / 1e6,
             "kN/mm",
             "§3.3.1",
             note=v.two_paths,
         ),
         Row(
+            "D1 stiffness of the whole chain, lowest, levers from their sections",
+            7.9,
+            float(np.min(v.e1.envelope["chain_stiffness_N_m"])) / 1e6,
+            "kN/mm",
+            "§3.3.1",
+            note="bearing, nut, screw and joints as the paper lists them; the levers from the "
+            "design's sections",
+            reason=v.lever_reason,
+        ),
+        Row(
             "D1 total spindle stiffness, highest",
             8.9,
-            v.f1["drivetrain_stiffness_max_N_m"] / 1e6,
+            float(np.max(v.paper_chain["drivetrain_stiffness_N_m"])) / 1e6,
             "kN/mm",
             "§3.3.1",
             note=v.two_paths,

@@ -22,9 +22,11 @@ def trial_design(study, trial, catalogs: Catalogs, problem=None):
     ``problem`` is the study's problem (:func:`designspace.search.jobs.problem_for`); building it
     may run the ride simulation of the duty cycle, so callers with many trials pass it once.
     """
-    space = (problem or jobs.problem_for(study, catalogs)).space
+    problem = problem or jobs.problem_for(study, catalogs)
     pt = Point(**trial.user_attrs["point"])
-    return space, space.design(pt, name=f"{study.study_name}_trial{trial.number}")
+    name = f"{study.study_name}_trial{trial.number}"
+    # the study's duty cycle: the joint bearings are chosen for their life over it, as the trial was
+    return problem.space, problem.space.design(pt, name=name, duty=problem.duty)
 
 
 def trial_export(study, trial, catalogs: Catalogs, problem=None) -> dict[str, Any]:

@@ -129,7 +129,8 @@ def actuator_of(p: DesignParameters, friction_torque_Nm: float | None = None) ->
         raise ParameterError(f"friction_torque_Nm {friction_torque_Nm!r}: a number >= 0")
     return Actuator(
         mass_kg=float(np.asarray(env["reflected_mass_kg"])[mid]),
-        stiffness_N_m=float(np.asarray(env["drivetrain_stiffness_N_m"])[mid] * r[mid] ** 2),
+        # the whole chain: the spindle's and the levers' (from their sections), at the seat
+        stiffness_N_m=float(np.asarray(env["chain_stiffness_N_m"])[mid] * r[mid] ** 2),
         friction_torque_Nm=fric,
         max_torque_Nm=p.max_torque_Nm,
         rated_torque_Nm=p.rated_torque_Nm,

@@ -105,7 +105,7 @@ def enumerate_designs(
             screw_inertia_kg_m2=_column(j_per_len * total),
         )
         # the levers sized for every grid point's loads, as the scalar path does (space.design)
-        p = space.sized_levers(mech, p, envelope(p, req))
+        p = space.sized_levers(mech, p, envelope(p, req), problem.duty)
         env = envelope(p, req)
         specs = [s for s in check_specs(p, env, req, problem.duty) if s.severity == "required"]
         # a check of the parts alone is one number: broadcast it over the grid

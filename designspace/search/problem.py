@@ -216,7 +216,7 @@ class Problem:
         raise)."""
         self.n_evaluations += 1
         try:
-            design = self.space.design(pt)
+            design = self.space.design(pt, duty=self.duty)
             ev = evaluate(design, self.requirements, self.space.catalogs, duty=self.duty)
         except DesignspaceError as exc:
             return Outcome(pt, {k: float("nan") for k in self.objectives}, {}, None, str(exc))

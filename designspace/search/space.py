@@ -19,8 +19,15 @@ from typing import Any
 import numpy as np
 
 from ..catalogs import DEFAULT_DIR, Catalogs
+from ..design.duty import DutyCycle
 from ..design.evaluate import envelope, resolve
-from ..design.levers import design_members, joint_load_N, lever_mass_kg, sized_levers
+from ..design.levers import (
+    design_members,
+    joint_dynamic_need_N,
+    joint_load_N,
+    lever_mass_kg,
+    sized_levers,
+)
 from ..design.schema import Design, Requirements, design_from_dict, load_design
 from ..errors import DesignError, ParameterError
 from ..files import read_yaml
@@ -143,7 +150,9 @@ class DesignSpace:
         return threaded, threaded + journals
 
     # ------------------------------------------------------------------ point -> design
-    def design_dict(self, pt: Point, name: str | None = None) -> dict[str, Any]:
+    def design_dict(
+        self, pt: Point, name: str | None = None, duty: DutyCycle | None = None
+    ) -> dict[str, Any]:
         """The design file (as a mapping) that a point stands for."""
         tpl = self.templates[pt.mechanism]
         data = tpl.model_dump(mode="json")
@@ -180,7 +189,7 @@ class DesignSpace:
         data["provenance"] = {"search_point": {**pt.as_dict(), "spring_wire": pt.spring_wire}}
         if tpl.levers:  # the lightest sections of the template's lever shapes for this point
             p = resolve(design_from_dict(data, "search point"), self.catalogs).as_dict()
-            p = self.sized_levers(pt.mechanism, p, envelope(p, self.requirements))
+            p = self.sized_levers(pt.mechanism, p, envelope(p, self.requirements), duty)
             data["levers"] = [
                 {k: (float(v) if k.endswith("_m") else v) for k, v in lv.items() if k in LEVER_KEYS}
                 for lv in p["levers"]
@@ -189,7 +198,9 @@ class DesignSpace:
                 seat_mass_kg=float(p["seat_mass_kg"]), carrier_mass_kg=float(p["carrier_mass_kg"])
             )
         if tpl.levers and "_joint_load_N" in p:  # the joint bearings for the joint load
-            idx = self.joint_choice(pt.mechanism, float(p["_joint_load_N"]))[2]
+            idx = self.joint_choice(
+                pt.mechanism, float(p["_joint_load_N"]), float(p["_joint_dynamic_need_N"])
+            )[2]
             data["joints"] = [
                 {"bearing": opts[0][int(i)], "count": j.count}
                 for j, opts, i in zip(tpl.joints, self.joint_options(pt.mechanism), idx)
@@ -198,7 +209,7 @@ class DesignSpace:
 
     def joint_options(self, mechanism: str) -> list[tuple]:
         """Per template joint: the bearings of its type (ids, static ratings [N], radial
-        clearances [m]), lightest first; cached."""
+        clearances [m], dynamic ratings [N]), lightest first; cached."""
         cache = self.__dict__.setdefault("_joint_options", {})
         if mechanism not in cache:
             fam = self.catalogs["bearings"]
@@ -214,29 +225,37 @@ class DesignSpace:
                         [b.id for b in same],
                         np.array([b["static_load_N"] for b in same]),
                         np.array([b["clearance_max_m"] for b in same]),
+                        np.array([b["dynamic_load_N"] for b in same]),
                     )
                 )
             cache[mechanism] = out
         return cache[mechanism]
 
-    def joint_choice(self, mechanism: str, load_N):
+    def joint_choice(self, mechanism: str, load_N, dynamic_need_N=0.0):
         """The joint bearings for a joint load (number or batch column): per template joint the
         lightest bearing of its type whose static rating carries the load with the requirements'
-        s0, the strongest of the type where none does (its check then fails). Returns the
-        weakest chosen rating [N], the joints' clearance sum [m] (backlash) and the chosen
-        indices into :meth:`joint_options`."""
+        s0 and whose dynamic rating reaches ``dynamic_need_N`` (the C that gives the required
+        life over the duty cycle), the strongest of the type where none does (its check then
+        fails). Returns the weakest chosen static rating [N], the joints' clearance sum [m]
+        (backlash), the chosen indices into :meth:`joint_options` and the weakest chosen dynamic
+        rating [N]."""
         need = self.requirements.joint_static_safety_min * np.asarray(load_N, float)
-        c0_min, backlash, chosen = np.inf, 0.0, []
-        for j, (_, c0, clr) in zip(self.templates[mechanism].joints, self.joint_options(mechanism)):
-            ok = c0 >= need[..., None]
+        c_need = np.asarray(dynamic_need_N, float)
+        c0_min, c_min, backlash, chosen = np.inf, np.inf, 0.0, []
+        for j, (_, c0, clr, c) in zip(
+            self.templates[mechanism].joints, self.joint_options(mechanism)
+        ):
+            ok = (c0 >= need[..., None]) & (c >= c_need[..., None])
             idx = np.where(ok.any(axis=-1), np.argmax(ok, axis=-1), int(np.argmax(c0)))
-            c0_min = np.minimum(c0_min, c0[idx])
+            c0_min, c_min = np.minimum(c0_min, c0[idx]), np.minimum(c_min, c[idx])
             backlash = backlash + clr[idx] * j.count
             chosen.append(idx)
-        return c0_min, backlash, chosen
+        return c0_min, backlash, chosen, c_min
 
-    def design(self, pt: Point, name: str | None = None) -> Design:
-        return design_from_dict(self.design_dict(pt, name), "search point")
+    def design(self, pt: Point, name: str | None = None, duty: DutyCycle | None = None) -> Design:
+        """The design of a point; ``duty``: the duty cycle its joint bearings' life is sized
+        for (none: the static rating alone)."""
+        return design_from_dict(self.design_dict(pt, name, duty), "search point")
 
     # ------------------------------------------------------------------ levers that follow
     def template_levers(self, mechanism: str) -> tuple[tuple, float, float, float]:
@@ -251,7 +270,13 @@ class DesignSpace:
             cache[mechanism] = (p["levers"], mass, p["seat_mass_kg"], p["carrier_mass_kg"])
         return cache[mechanism]
 
-    def sized_levers(self, mechanism: str, p: dict[str, Any], env: Mapping[str, Any]):
+    def sized_levers(
+        self,
+        mechanism: str,
+        p: dict[str, Any],
+        env: Mapping[str, Any],
+        duty: DutyCycle | None = None,
+    ):
         """The lightest sections of the template's lever shapes for the loads of ``p`` and the
         masses they give (half the change to the seat, half to the carrier); numbers or batch
         columns. ``p`` is updated in place: its levers and masses."""
@@ -267,8 +292,15 @@ class DesignSpace:
         )
         if self.templates[mechanism].joints and members:  # the joint bearings for its load
             load = joint_load_N(members)
-            c0, backlash, _ = self.joint_choice(mechanism, load)
-            p.update(joint_static_load_N=c0, backlash_m=backlash, _joint_load_N=load)
+            c_need = joint_dynamic_need_N(p, duty, self.requirements) if duty is not None else 0.0
+            c0, backlash, _, c = self.joint_choice(mechanism, load, c_need)
+            p.update(
+                joint_static_load_N=c0,
+                joint_dynamic_load_N=c,
+                backlash_m=backlash,
+                _joint_load_N=load,
+                _joint_dynamic_need_N=c_need,
+            )
         return p
 
     # ------------------------------------------------------------------ cost index

@@ -25,7 +25,11 @@ NOISE_STOP = 1.5  # the convex path stops when the held-out RMS is within 1.5 x 
 # floor (an RMS drop the sensors can vouch for)
 EVIDENCE_P = 0.005  # one-sided significance of the paired segment test
 WEAK_P = 0.05  # evidence below this p that is not taken is listed as weak, never dropped silently
-MATERIAL_FLOOR_SHARE = 0.25  # the held-out RMS must fall by this share of the sensor floor
+# the held-out RMS must fall by this share of the sensor floor: a guard against a model mismatch
+# that a clean log makes significant, not a second significance test (on a rotor whose floor is
+# the encoder's quantum through the acceleration filter, 0.25 refused Coulomb levels at
+# p = 1e-49)
+MATERIAL_FLOOR_SHARE = 0.1
 
 
 @dataclass(frozen=True)
@@ -338,15 +342,22 @@ def applies(eff: Effect, prob: Problem) -> bool:
     return not eff.experiments or any(c.log.experiment in eff.experiments for c in prob.ctxs)
 
 
+# the share of a signature's RMS that must pass the smoothing filter: the log and the columns pass
+# the same filter, so an attenuated signature is still fitted with its own coefficient (a Kempe
+# seat's cogging passes at 0.2-0.5 and was refused at 0.5); below this its columns are leakage
+BAND_SHARE = 0.2
+
+
 def observable(prob: Problem, eff: Effect, nl) -> bool:
     """A nonlinear optimum inside its grid, and a signature inside the measurement bandwidth (at
-    least half its RMS through the smoothing filter) in a training block and in a test block: a
-    chirp carries cogging inside the band at its slow start, though not at its fast end."""
+    least ``BAND_SHARE`` of its RMS through the smoothing filter) in a training block and in a
+    test block: a chirp carries cogging inside the band at its slow start, though not at its fast
+    end."""
     if eff.nonlinear is not None and nl is None:
         return False
     if eff.fixed:
         return True
-    inside = np.flatnonzero(prob.bandwidth_share(eff, nl, prob.columns(eff, nl)) >= 0.5)
+    inside = np.flatnonzero(prob.bandwidth_share(eff, nl, prob.columns(eff, nl)) >= BAND_SHARE)
     return bool(np.any(inside % 2 == 0) and np.any(inside % 2 == 1))
 
 

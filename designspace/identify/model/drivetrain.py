@@ -311,7 +311,9 @@ register_effect(
         "the rate of change of the torque (a lag)",
         _delay_columns,
         _delay_params,
-        nonlinear=tuple(np.arange(0.25e-3, 6.01e-3, 0.25e-3)),
+        # from a twentieth of the 0.5 ms sample (on a speed step's torque jumps a fraction of a
+        # sample leaves a trace well above the noise) to twelve samples, geometric
+        nonlinear=tuple(np.geomspace(0.025e-3, 6e-3, 48)),
         refine=True,
         fixed=True,
         delays_prediction=True,

@@ -197,7 +197,10 @@ class Substeps:
     def __init__(self, plant: Plant, kin, body: Body, substeps: int):
         self.kin, self.body, self.substeps = kin, body, substeps
         self.dt = SAMPLE_S / substeps
-        self.buf = [0.0] * int(round(plant.delay_s / self.dt))  # dead time (empty: no delay)
+        # the dead time in whole substeps and a fraction of one, interpolated between the two
+        # references it falls between (a delay is no multiple of the integration step)
+        whole, self.frac = divmod(plant.delay_s / self.dt, 1.0)
+        self.buf = [0.0] * (int(whole) + 1)
         self.ramped = plant.hold == "ramp"
         self.tau_prev = 0.0  # the last sample's torque reference (for the ramped hold)
         self.friction = Friction(plant)
@@ -213,7 +216,7 @@ class Substeps:
 
     def run(self, t: float, th: float, w: float, tau_ref: float) -> tuple[float, float, float]:
         """The motor angle [rad], speed [rad/s] and acceleration [rad/s^2] after one sample."""
-        buf, dt, n, derivs = self.buf, self.dt, self.substeps, self.kin.derivs
+        buf, dt, n, derivs, frac = self.buf, self.dt, self.substeps, self.kin.derivs, self.frac
         levels, loads, step, accel = self.levels, self.loads, self.friction.step, self.body.accel
         torque_constant, Fc0, b, ramped = self.torque_constant, self.Fc0, self.b, self.ramped
         tau_prev, alpha = self.tau_prev, 0.0
@@ -230,9 +233,13 @@ class Substeps:
             Q = step(w, w * dt, dt, Fc) + b * w
             for load in loads:
                 Q += load(t, th, w)
-            alpha = accel(th, w, y, yp, ypp, torque_constant * buf.pop(0), Q)
+            older, newer = buf.pop(0), buf[0]
+            applied = (1.0 - frac) * newer + frac * older
+            alpha = accel(th, w, y, yp, ypp, torque_constant * applied, Q)
+            # the substep's acceleration held across it, as the drive holds its torque (the
+            # semi-implicit step th += w_new dt would lead the motion by half a substep)
+            th += (w + 0.5 * alpha * dt) * dt
             w += alpha * dt
-            th += w * dt
         self.tau_prev = tau_ref
         return th, w, alpha
 
