@@ -197,3 +197,67 @@ def test_a_line_between_two_bins_is_flagged_a_falling_spectrum_is_not(tmp_path):
     assert not js_clean["unexplained_residual"], js_clean["residual_note"]
     assert js_hum["unexplained_residual"] and "50." in js_hum["residual_note"]
     assert set(found) == {"coulomb"}
+
+
+def _free_rig(delay_s: float = 0.0):
+    """Design 2's kinematics (a constant ratio) with nothing but inertia: no gravity, spring,
+    friction or preload, so a held torque gives a constant acceleration ``K tau / M``."""
+    from designspace.identify.model.plant import declared_plant
+    from designspace.identify.simulation.rig_physics import Body, Kinematics, Substeps
+    from designspace.identify.simulation.stress import RIGS
+    from designspace.models.mechanisms import KEMPE
+
+    declared = RIGS[KEMPE.name]
+    plant = declared_plant(declared, 0.0)
+    plant.gravity_m_s2 = plant.spring_stiffness_N_m = plant.spring_preload_N = 0.0
+    plant.coulomb_Nm, plant.delay_s = 0.0, delay_s
+    kin = Kinematics(declared, plant.lever_length_m)
+    body = Body(plant, kin, locked=False)
+    _, yp, _ = kin.derivs(0.0)
+    mass = plant.drive_inertia_kg_m2 + plant.carrier_mass_kg * kin.k**2 + plant.seat_mass_kg * yp**2
+    return Substeps(plant, kin, body, 8), plant.torque_constant / mass
+
+
+def test_the_rig_integrates_a_held_torque_exactly():
+    """From rest under a held torque the motor angle is ``alpha t^2 / 2`` at every sample (the
+    drive holds its torque across the sample, and the integration holds the acceleration across
+    each substep; the semi-implicit step led by half a substep, ``alpha t dt / 2``). Within
+    1e-6: the kinematics' numerical derivative is good to about 1e-7; the semi-implicit step
+    is 6e-4 off at the last sample."""
+    steps, gain = _free_rig()
+    tau, th, w = 0.05, 0.0, 0.0
+    for n in range(1, 101):
+        th, w, _ = steps.run(n * SAMPLE_S, th, w, tau)
+        t = n * SAMPLE_S
+        assert th == pytest.approx(0.5 * gain * tau * t**2, rel=1e-6)
+        assert w == pytest.approx(gain * tau * t, rel=1e-6)
+
+
+@pytest.mark.parametrize("delay_substeps", [0.3, 2.7, 16.0])
+def test_a_dead_time_between_substeps_delays_the_torque_by_its_own_length(delay_substeps):
+    """A delay that is no multiple of the integration step: the speed a held torque builds is
+    ``alpha (t - d)`` once the torque has arrived, for the delay itself, not the nearest
+    substep's."""
+    d = delay_substeps * SAMPLE_S / 8
+    steps, gain = _free_rig(d)
+    tau, th, w = 0.5, 0.0, 0.0
+    for n in range(1, 41):
+        th, w, _ = steps.run(n * SAMPLE_S, th, w, tau)
+        t = n * SAMPLE_S
+        if t > d + SAMPLE_S / 8:
+            # within 1e-6 (the kinematics' numerical derivative); the nearest whole substep
+            # would be 1e-3 off
+            assert w == pytest.approx(gain * tau * (t - d), rel=1e-6)
+
+
+def test_delays_are_sought_from_half_the_logs_sample_period():
+    """The delay grid is in the log's own sample periods: from half of one (shorter ones fitted
+    the real EMPS log where the model applies and predicted its reversals worse) to 6 ms."""
+    from types import SimpleNamespace
+
+    from designspace.identify.model.effects import EFFECTS
+
+    for dt in (5e-4, 1e-3, 1e-4):
+        grid = EFFECTS["delay"].grid(SimpleNamespace(dt=dt))
+        assert grid[0] == pytest.approx(0.5 * dt) and grid[-1] == pytest.approx(6e-3)
+        assert all(b > a for a, b in zip(grid, grid[1:]))

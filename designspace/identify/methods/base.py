@@ -26,10 +26,11 @@ NOISE_STOP = 1.5  # the convex path stops when the held-out RMS is within 1.5 x 
 EVIDENCE_P = 0.005  # one-sided significance of the paired segment test
 WEAK_P = 0.05  # evidence below this p that is not taken is listed as weak, never dropped silently
 # the held-out RMS must fall by this share of the sensor floor: a guard against a model mismatch
-# that a clean log makes significant, not a second significance test (on a rotor whose floor is
-# the encoder's quantum through the acceleration filter, 0.25 refused Coulomb levels at
-# p = 1e-49)
-MATERIAL_FLOOR_SHARE = 0.1
+# that a clean log makes significant, not a second significance test. At 0.1 a rotor's Coulomb
+# levels at 1.5 times the noise were found (its floor is the encoder's quantum through the
+# acceleration filter; 0.25 refuses them at p = 1e-49), but slow spring tests took a -27 %
+# inertia and the EMPS log a drift: the inertia's false-positive rate rose from 0.7 to 3.1 %
+MATERIAL_FLOOR_SHARE = 0.25
 
 
 @dataclass(frozen=True)

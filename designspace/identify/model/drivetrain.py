@@ -13,12 +13,12 @@ from .effects import (
     StandardCase,
     StressDraw,
     declared_torque_constant,
+    delay_samples,
     log_uniform,
     not_below_declared,
     on_seat_rig,
     register_effect,
     scaled,
-    shift_samples,
     stack,
 )
 from .nominal import Context, reflected_inertia_kg_m2
@@ -113,8 +113,29 @@ def _delay_columns(c, nl):
     # with this column (coefficient 1) the residual compares the logged reference moved back by
     # d, tau_ref(t - d), with the model at t, and the other effects' columns stay linear;
     # ``validation.predict`` moves the whole prediction forward by d instead
+    #
+    # (:func:`.effects.delay_samples`: whole samples exactly, the fraction through the centred
+    # difference, which is uncorrelated with the noise it is added to)
     ref = c.tau_meas_raw if c.tau_meas_raw is not None else c.tau_meas
-    return stack(ref - shift_samples(ref, -nl / c.dt))
+    return stack(ref - delay_samples(ref, -nl / c.dt))
+
+
+DELAY_MIN_SAMPLES = 0.5  # the shortest delay sought, in the log's sample periods
+DELAY_MAX_S = 6e-3
+
+
+def _delay_grid(c):
+    """Half a sample period to 6 ms, in quarter-sample steps up to 2 samples and geometric
+    beyond. Not shorter: on the real EMPS log (1 kHz) a 0.3-sample delay lowered the residual
+    where the model applies and predicted the reversals worse, so that the whole log's error
+    rose from 2.8 to 3.2 %; on a virtual rig's speed steps delays of 0.07 to 0.3 samples are
+    found to 2 % when sought, and are left unsought for that."""
+    lo = DELAY_MIN_SAMPLES * c.dt
+    if lo >= DELAY_MAX_S:
+        return (lo,)
+    fine = np.arange(lo, min(2 * c.dt, DELAY_MAX_S), 0.25 * c.dt)
+    coarse = np.geomspace(max(2 * c.dt, lo), DELAY_MAX_S, 20) if 2 * c.dt < DELAY_MAX_S else ()
+    return tuple(float(v) for v in np.concatenate([fine, coarse]))
 
 
 def _delay_params(p, nl, c):
@@ -311,9 +332,7 @@ register_effect(
         "the rate of change of the torque (a lag)",
         _delay_columns,
         _delay_params,
-        # from a twentieth of the 0.5 ms sample (on a speed step's torque jumps a fraction of a
-        # sample leaves a trace well above the noise) to twelve samples, geometric
-        nonlinear=tuple(np.geomspace(0.025e-3, 6e-3, 48)),
+        nonlinear=_delay_grid,
         refine=True,
         fixed=True,
         delays_prediction=True,

@@ -244,6 +244,34 @@ def shift_samples(x, n):
     return np.interp(idx, np.arange(len(x)), x)
 
 
+DELAY_PAD = 256  # samples of mirrored signal each side of a fractional shift (its edges)
+
+
+def delay_samples(x, n):
+    """``x(t + n dt)`` for a shift of ``n`` samples (either sign, any fraction), by an all-pass
+    phase shift of the signal's spectrum (the edges mirrored so that the transform's wrap-around
+    stays outside the log; the last values held beyond a whole shift).
+
+    An interpolation between two samples is a low-pass, so a fitted "delay" would lower a noisy
+    residual by averaging its noise (on EMPS a 0.3-sample one took 2 % of the squared error, was
+    significant on held-out blocks and predicted worse); a centred-difference step is a high-pass
+    that inflates it. The all-pass shift changes no frequency's amplitude, so the same residual
+    results whether the measured side or the prediction is moved."""
+    x = np.asarray(x, dtype=float)
+    shift = float(n)
+    if shift == 0.0 or len(x) < 2:
+        return x.copy()
+    from scipy import fft
+
+    pad = min(DELAY_PAD + int(np.ceil(abs(shift))), len(x) - 1)
+    size = fft.next_fast_len(len(x) + 2 * pad, real=True)
+    tail = size - len(x) - pad  # the end mirrored as far as the fast length reaches
+    ext = np.concatenate([x[pad:0:-1], x, np.resize(x[-2::-1], tail)])
+    omega = 2 * np.pi * np.fft.rfftfreq(size)  # rad per sample
+    moved = fft.irfft(fft.rfft(ext) * np.exp(1j * omega * shift), size)
+    return moved[pad : pad + len(x)]
+
+
 def not_below_declared(declared):
     """One column whose coefficient may not take the declared total below zero."""
     return lambda c: [(-declared(c), None)]

@@ -22,7 +22,7 @@ from ...errors import LogError
 from ...files import dump_yaml, read_yaml
 from ..data.contract import RigLog
 from ..data.plausibility import model_warnings
-from ..model.effects import EFFECTS, shift_samples
+from ..model.effects import EFFECTS, delay_samples, shift_samples
 from ..model.nominal import noise_floor, nominal_context, valid_mask
 from .diagnosis import Diagnosis
 from .report import contract_names
@@ -227,7 +227,7 @@ def predict(
         else:
             out[key] = out[key] + X @ np.asarray(e["coefficients"], dtype=float)
     for key, delay_s in delays:  # a dead time delays the whole prediction
-        out[key] = shift_samples(out[key], delay_s / ctx.dt)
+        out[key] = delay_samples(out[key], delay_s / ctx.dt)  # as the fit stated it
     if "torque_ref_pred_Nm" in out:
         # the model predicts the torque that acts at each sample, which is the logged reference
         # held over the sample before (the zero-order hold): the logged column is the prediction
