@@ -56,6 +56,11 @@ def test_front_layers_sort_every_trial_once():
     # the figures draw every layer behind the fronts, with the better direction on each axis
     fig = views.front_figure_2d(layers, "cost_index", "accel_margin")
     assert [t.name for t in fig.data][:2] == ["infeasible trials", "dominated feasible trials"]
+    # the faint layers take no hover, so a click on a front design they overlap picks it (a
+    # dominated trial with the same two objectives took the click in the browser test)
+    for t in fig.data[:2]:
+        assert t.hoverinfo == "skip" and t.hovertemplate is None
+    assert all(t.hoverinfo != "skip" for t in fig.data[2:])
     assert fig.layout.xaxis.title.text.endswith("lower is better")
     assert fig.layout.yaxis.title.text.endswith("higher is better")
     fig3 = views.front_figure_3d(layers)

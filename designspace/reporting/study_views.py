@@ -285,9 +285,21 @@ def _layer_traces(layers: FrontLayers, dims: tuple[str, ...]):
         F = np.asarray(F).reshape(-1, len(layers.names))
         return dict(zip("xyz", (F[:, i] for i in ix)))
 
+    # the faint layers are context: no hover, so that a click on a front design that one of
+    # them overlaps (the same two objectives, another third) picks the front design
     out = [
-        {"name": "infeasible trials", "marker": INFEASIBLE, **xyz(layers.infeasible)},
-        {"name": "dominated feasible trials", "marker": FAINT, **xyz(layers.dominated)},
+        {
+            "name": "infeasible trials",
+            "marker": INFEASIBLE,
+            "hoverinfo": "skip",
+            **xyz(layers.infeasible),
+        },
+        {
+            "name": "dominated feasible trials",
+            "marker": FAINT,
+            "hoverinfo": "skip",
+            **xyz(layers.dominated),
+        },
     ]
     for m, F in layers.own.items():
         if len(F):
@@ -335,12 +347,15 @@ def front_figure_2d(layers: FrontLayers, x: str, y: str, marks: dict | None = No
     fig = go.Figure()
     for tr in _layer_traces(layers, (x, y)):
         data = tr.get("customdata")
-        fig.add_scatter(
-            mode="markers",
-            hovertemplate=("trial %{customdata}<br>" if data is not None else "")
-            + "%{x:.4g}, %{y:.4g}<extra>%{fullData.name}</extra>",
-            **tr,
+        hover = (
+            {}
+            if tr.get("hoverinfo") == "skip"  # a hover template would bring the hover back
+            else {
+                "hovertemplate": ("trial %{customdata}<br>" if data is not None else "")
+                + "%{x:.4g}, %{y:.4g}<extra>%{fullData.name}</extra>"
+            }
         )
+        fig.add_scatter(mode="markers", **hover, **tr)
     add_marks(fig, marks, x, y)
     fig.update_layout(title=title, xaxis_title=axis_title(x), yaxis_title=axis_title(y))
     fig.update_layout(height=520, legend={"orientation": "h", "y": -0.2})
