@@ -23,6 +23,12 @@ from .rows import Row
 PAPER_D1_SERIES_N_M = (30.0e6, 5.0e6)  # §3.3.1: a joint bearing 30 kN/mm, the main lever 5 kN/mm
 
 
+def _kn_mm_range(stiffness_N_m) -> str:
+    """A stiffness's range over the stroke in words, ``"7.4-30.0 kN/mm"``."""
+    k = np.asarray(stiffness_N_m, float) / 1e6
+    return f"{np.min(k):.1f}-{np.max(k):.1f} kN/mm"
+
+
 def _implied_inertia(f_Hz, k_spin_N_m, lead_m, carrier_mass_kg, ratio, seat_mass_kg, k1_N_m):
     """J_tot that makes Eq. 12's high mode equal ``f_Hz`` (bisection on the model itself)."""
     lo, hi = 1e-7, 1e-2
@@ -66,20 +72,19 @@ def inputs(catalogs: Catalogs) -> SimpleNamespace:
         },
         req,
     )
-    lever_k = 1 / np.asarray(e1.envelope["lever_compliance_m_N"])
     lever_reason = (
         f"the design's levers in series from their sections (beam theory, the long lever bent "
-        f"about its middle joint): {np.min(lever_k) / 1e6:.1f}-{np.max(lever_k) / 1e6:.1f} kN/mm "
-        "at the nut over the stroke, where the paper assumed 5 kN/mm per path (10 for two), and "
-        "the motor inertia is not in the text"
+        f"about its middle joint): {_kn_mm_range(1 / e1.envelope['lever_compliance_m_N'])} at "
+        f"the nut over the stroke, where the paper assumed {PAPER_D1_SERIES_N_M[1] / 1e6:.0f} "
+        "kN/mm per path, and the motor inertia is not in the text"
     )
     paper_chain2 = envelope({**resolve(d2, catalogs).as_dict(), "levers": ()}, req)
-    lever_k2 = 1 / np.asarray(e2.envelope["lever_compliance_m_N"])
     lever_reason2 = (
         f"the diamond and outer levers in series as struts from their sections: "
-        f"{np.min(lever_k2) / 1e6:.1f}-{np.max(lever_k2) / 1e6:.1f} kN/mm at the nut (softest at "
-        "the lowest position, where each strut carries F_act / (2 sin phi)); §4.3 sums only "
-        "bearing, nut and screw (74-93 kN/mm), and the motor inertia is not in the text"
+        f"{_kn_mm_range(1 / e2.envelope['lever_compliance_m_N'])} at the nut (softest at the "
+        "lowest position, where each strut carries F_act / (2 sin phi)); §4.3 sums only bearing, "
+        f"nut and screw ({_kn_mm_range(e2.envelope['drivetrain_stiffness_N_m'])}), and the motor "
+        "inertia is not in the text"
     )
     screw = catalogs["ball_screws"][d1.parts.ball_screw]
     sp = d1.spring

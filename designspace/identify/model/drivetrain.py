@@ -112,10 +112,8 @@ def _delay_columns(c, nl):
     # delays every other effect's torque with the nominal model's. Stated on the target's side:
     # with this column (coefficient 1) the residual compares the logged reference moved back by
     # d, tau_ref(t - d), with the model at t, and the other effects' columns stay linear;
-    # ``validation.predict`` moves the whole prediction forward by d instead
-    #
-    # (:func:`.effects.delay_samples`: whole samples exactly, the fraction through the centred
-    # difference, which is uncorrelated with the noise it is added to)
+    # ``validation.predict`` moves the whole prediction forward by d instead, by the same
+    # all-pass shift (:func:`.effects.delay_samples`), so the two residuals agree
     ref = c.tau_meas_raw if c.tau_meas_raw is not None else c.tau_meas
     return stack(ref - delay_samples(ref, -nl / c.dt))
 

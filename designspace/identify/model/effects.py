@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+from scipy import fft
 
 from .nominal import Context
 
@@ -250,18 +251,17 @@ DELAY_PAD = 256  # samples of mirrored signal each side of a fractional shift (i
 def delay_samples(x, n):
     """``x(t + n dt)`` for a shift of ``n`` samples (either sign, any fraction), by an all-pass
     phase shift of the signal's spectrum (the edges mirrored so that the transform's wrap-around
-    stays outside the log; the last values held beyond a whole shift).
+    stays outside the log).
 
-    An interpolation between two samples is a low-pass, so a fitted "delay" would lower a noisy
-    residual by averaging its noise (on EMPS a 0.3-sample one took 2 % of the squared error, was
-    significant on held-out blocks and predicted worse); a centred-difference step is a high-pass
-    that inflates it. The all-pass shift changes no frequency's amplitude, so the same residual
-    results whether the measured side or the prediction is moved."""
+    An interpolation between two samples is a low-pass (at half a sample it keeps half of white
+    noise's power), so a fitted "delay" could lower a noisy residual by averaging it; a
+    centred-difference step is a high-pass that inflates it. The all-pass shift changes no
+    frequency's amplitude, so the same residual results whether the measured side or the
+    prediction is moved."""
     x = np.asarray(x, dtype=float)
     shift = float(n)
     if shift == 0.0 or len(x) < 2:
         return x.copy()
-    from scipy import fft
 
     pad = min(DELAY_PAD + int(np.ceil(abs(shift))), len(x) - 1)
     size = fft.next_fast_len(len(x) + 2 * pad, real=True)
