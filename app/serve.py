@@ -32,7 +32,9 @@ def main(argv: list[str]) -> None:
 
     # no usage statistics, whatever the folder it is started from (.streamlit/config.toml says
     # the same for `streamlit run` from the repository)
-    sys.argv = ["streamlit", "run", str(HOME), "--browser.gatherUsageStats", "false", *argv]
+    # static serving: the plotly.js of the charts that update in place (reporting/live_chart.py)
+    sys.argv = ["streamlit", "run", str(HOME), "--browser.gatherUsageStats", "false"]
+    sys.argv += ["--server.enableStaticServing", "true", *argv]
     cli.main()
 
 

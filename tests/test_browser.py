@@ -110,8 +110,10 @@ def test_home_and_explorer_pages(server, browser):
     before = page.locator("[data-testid='stAlert']").first.inner_text()
     page.screenshot(path=str(SHOTS / "design_explorer.png"), full_page=True)
     assert before
-    # one step of the lever slider redraws the envelopes for the new design
+    # one step of the lever slider redraws the envelopes for the new design, in place: the
+    # chart's element is the one drawn before (a chart built anew costs three times as much)
     chart = page.locator(".js-plotly-plot").first.inner_html()
+    page.evaluate("() => { document.querySelector('.js-plotly-plot').dataset.drawnBefore = '1'; }")
     page.locator(
         "[data-testid='stSidebar'] [data-testid='stSlider'] input[type='range']"
     ).first.focus()
@@ -122,6 +124,7 @@ def test_home_and_explorer_pages(server, browser):
         arg=chart,
         timeout=60_000,
     )
+    assert page.evaluate("() => document.querySelector('.js-plotly-plot').dataset.drawnBefore")
     assert not errors, errors
 
 

@@ -23,6 +23,7 @@ from designspace.reporting.figures import (
     envelopes_figure,
     failed_checks,
 )
+from designspace.reporting.live_chart import live_chart
 from designspace.reporting.side_view import side_view_figure
 from designspace.search import jobs
 
@@ -195,14 +196,14 @@ else:
         width="stretch",
     )
 others = None if other is None else {other[0]: other[1].envelope}
-st.plotly_chart(
+# drawn in place on a slider step (a new st.plotly_chart would be built anew each time)
+live_chart(
     envelopes_figure(
         ev.envelope, ev.requirements, name=None if other is None else design.name, others=others
     ),
-    width="stretch",
     key="envelopes",
 )
-st.plotly_chart(side_view_figure(design, ev.requirements), width="stretch", key="side_view")
+live_chart(side_view_figure(design, ev.requirements), key="side_view")
 st.download_button(
     "Download design (YAML, with provenance)",
     _export_yaml(checked.model_dump_json()),
