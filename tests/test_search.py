@@ -411,3 +411,38 @@ def test_pareto_shows_each_mechanisms_own_front(study_dir):
         assert len(set(keys)) == len(keys) and all(r["trial"] in r["trials"] for r in rows)
     res = run("pareto", "--study", "s", "--mechanism", "scissor", cwd=d)
     assert res.returncode == 2 and "searched" in res.stderr
+
+
+@pytest.mark.parametrize("method", ["tpe", "nsga2"])
+def test_population_methods_get_the_subproblems(method):
+    """TPE and NSGA-II (as the benchmark runs them): a trial samples the mechanism, motor, screw,
+    lever length and seat height only; its coupling follows from the motor and its springs are
+    the cheapest feasible set, so a short Kempe study finds feasible designs."""
+    import optuna
+
+    from designspace.search.optuna_search import TrialObjective, directions, make_sampler
+
+    problem = Problem(DesignSpace(load_catalogs(), Requirements(), ("kempe",)))
+    obj = TrialObjective(problem, method)
+    sampler = make_sampler(method, 0)
+    assert isinstance(
+        sampler,
+        optuna.samplers.TPESampler if method == "tpe" else optuna.samplers.NSGAIISampler,
+    )
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    study = optuna.create_study(directions=directions(), sampler=sampler)
+    study.optimize(obj, n_trials=60)
+    spring = obj.cheapest_spring()
+    for t in study.trials:
+        assert set(t.params) == {
+            "mechanism",
+            "motor",
+            "ball_screw",
+            "kempe.lever_length_m",
+            "seat_height_low_m",
+        }
+        pt = t.user_attrs["point"]
+        assert pt["coupling"] == obj.coupling_for(pt["motor"])
+        assert (pt["spring_wire"], pt["spring_count"]) == (spring.wire, spring.count)
+    assert sum(t.user_attrs["feasible"] for t in study.trials) > 0
+    assert obj.n_model_evaluations == 60  # one model evaluation a trial

@@ -152,7 +152,7 @@ def _positive(text: str) -> int:
 def register(sub) -> None:
     import argparse
 
-    from ..search.optuna_search import METHODS
+    from ..search.optuna_search import DEFAULT_METHOD, METHODS
 
     def storage(p):
         p.add_argument(
@@ -180,8 +180,11 @@ def register(sub) -> None:
     p.add_argument(
         "--method",
         choices=METHODS,
-        default="nlp",
-        help="nlp: Optuna + CasADi/IPOPT geometry (default); plain: Optuna alone; random",
+        default=DEFAULT_METHOD,
+        help="nlp: TPE on the parts, CasADi/IPOPT geometry (default; feasible designs in few "
+        "trials); tpe: TPE on the parts and geometry, the coupling and springs solved (better "
+        "fronts over a thousand trials and more); nsga2: the same with NSGA-II; random; plain: "
+        "TPE on every variable (no subproblems)",
     )
     p.add_argument(
         "--objectives",

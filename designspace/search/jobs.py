@@ -25,7 +25,14 @@ from ..catalogs import Catalogs, load_catalogs
 from ..design.duty import DutyCycle
 from ..design.schema import Requirements, requirements_from_dict
 from ..errors import DesignspaceError, SearchError
-from .optuna_search import METHODS, TrialObjective, directions, make_sampler, polish_study
+from .optuna_search import (
+    DEFAULT_METHOD,
+    METHODS,
+    TrialObjective,
+    directions,
+    make_sampler,
+    polish_study,
+)
 from .pareto import hypervolume, nondominated_mask
 from .problem import OBJECTIVES, Problem, reference_vector, to_minimization
 from .space import DesignSpace
@@ -200,7 +207,7 @@ def run(
     name: str,
     total_trials: int,
     *,
-    method: str = "nlp",
+    method: str = DEFAULT_METHOD,
     seed: int = 0,
     workers: int = 1,
     requirements: Requirements | None = None,
@@ -387,7 +394,7 @@ def launch(
     name: str,
     total_trials: int,
     *,
-    method: str = "nlp",
+    method: str = DEFAULT_METHOD,
     seed: int = 0,
     workers: int = 1,
     requirements_path: str | Path | None = None,

@@ -1,11 +1,22 @@
-"""Optuna adapters: the three ways a trial picks a point, all scored by :class:`~.problem.Problem`.
+"""Optuna adapters: the ways a trial picks a point, all scored by :class:`~.problem.Problem`.
 
-- ``nlp`` (the product's search): Optuna chooses the discrete parts (mechanism, motor, screw,
-  coupling, spring wire and count) and a weight ``theta``; the spring geometry is the exact
-  lightest set of that wire and count (:mod:`.springs`, warm-started by the cvxpy bound) and the
-  lever geometry comes from the CasADi/IPOPT NLP (:mod:`.geometry_nlp`) at that weight.
-- ``plain``: Optuna chooses every variable itself (no inner NLP).
-- ``random``: the same variables drawn by Optuna's random sampler.
+Every method but ``plain`` gets the structure the problem has: the coupling follows from the
+motor, and the spring set is separable (its cheapest feasible set, :mod:`.springs`, solved once).
+
+- ``nlp`` (the default): TPE chooses the parts and a weight ``theta``; the lever geometry comes
+  from the CasADi/IPOPT NLP (:mod:`.geometry_nlp`) at that weight. Each trial costs tens of
+  model evaluations, but each one finds a feasible geometry for its parts where there is one: in
+  a few dozen trials it finds designs of a thin feasible region (the Scott-Russell's).
+- ``tpe``: Optuna's TPE sampler chooses the mechanism, motor, screw, lever length and lowest seat
+  height (multivariate, with the constraint), one model evaluation a trial.
+- ``nsga2``: the same variables chosen by Optuna's NSGA-II (with the constraint).
+- ``random``: the same variables as ``tpe``, drawn by Optuna's random sampler.
+- ``plain``: TPE chooses every variable itself, coupling and spring geometry included (no
+  subproblems; what a search that ignores the structure gets).
+
+``benchmarks/bench_search.py`` compares them on equal terms: over budgets of a thousand trials and
+more, ``tpe`` and ``nsga2`` reach better fronts than ``nlp`` at equal evaluations and wall time
+(README).
 
 Trials are multi-objective (the directions of :data:`~.problem.DIRECTIONS`) with one constraint
 value, the worst normalized check (feasible when ``<= 0``), and record the point, the objectives,
@@ -26,7 +37,8 @@ from .problem import DIRECTIONS, OBJECTIVES, REFERENCE_POINT, Outcome, Problem, 
 from .space import ARM_RANGE_M, COILS_RANGE, SPRING_INDEX_RANGE, Point
 from .springs import SpringSolution
 
-METHODS = ("nlp", "plain", "random")
+METHODS = ("tpe", "nsga2", "nlp", "random", "plain")
+DEFAULT_METHOD = "nlp"
 
 
 def constraints_func(trial: optuna.trial.FrozenTrial) -> list[float]:
@@ -36,6 +48,8 @@ def constraints_func(trial: optuna.trial.FrozenTrial) -> list[float]:
 def make_sampler(method: str, seed: int) -> optuna.samplers.BaseSampler:
     if method == "random":
         return optuna.samplers.RandomSampler(seed=seed)
+    if method == "nsga2":
+        return optuna.samplers.NSGAIISampler(seed=seed, constraints_func=constraints_func)
     return optuna.samplers.TPESampler(
         seed=seed, multivariate=True, constraints_func=constraints_func, n_startup_trials=20
     )
@@ -44,14 +58,14 @@ def make_sampler(method: str, seed: int) -> optuna.samplers.BaseSampler:
 class TrialObjective:
     """The Optuna objective of one method; counts the model evaluations it spends."""
 
-    def __init__(self, problem: Problem, method: str, subproblems: bool = False):
-        """``subproblems``: a ``plain`` or ``random`` trial also gets the coupling that follows
-        from its motor and the cheapest feasible spring set, as the ``nlp`` method does, and
-        samples only the mechanism, motor, screw, lever length and seat height (the benchmark
-        compares search methods on the same subproblem solvers)."""
+    def __init__(self, problem: Problem, method: str):
+        """Every method but ``plain`` gets the coupling that follows from its motor and the
+        cheapest feasible spring set, and samples only the mechanism, motor, screw, lever length
+        and seat height (or, ``nlp``, the parts and the NLP's weight)."""
         if method not in METHODS:
             raise ValueError(f"unknown method {method!r} (valid: {', '.join(METHODS)})")
-        self.problem, self.method, self.subproblems = problem, method, subproblems
+        self.problem, self.method = problem, method
+        self.subproblems = method != "plain"
         self.space = problem.space
         self._nlps: dict[str, GeometryNLP] = {}
         self._cheapest: SpringSolution | None = None
