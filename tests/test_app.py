@@ -364,6 +364,9 @@ def test_search_page_follows_a_study_it_starts(tmp_path, monkeypatch):
     assert any("No study in this storage yet" in i.value for i in at.info)
     at.sidebar.text_input(key="new_study_name").set_value("followed").run()
     next(n for n in at.sidebar.number_input if n.label == "Trials").set_value(10).run()
+    method = next(s for s in at.sidebar.selectbox if s.label == "Search method")
+    assert method.value == "nlp"  # the default
+    method.set_value("tpe").run()
     next(b for b in at.sidebar.button if b.label == "Start study").click().run()
     assert not at.exception, at.exception
     seen = set()
@@ -381,6 +384,10 @@ def test_search_page_follows_a_study_it_starts(tmp_path, monkeypatch):
         raise AssertionError(f"the study was not followed to its end: {sorted(seen)}")
     assert next(s for s in at.sidebar.selectbox if s.label == "Open study").value == "followed"
     assert all(v.endswith(" of 10") for v in seen)
+    import optuna  # the study ran the method chosen on the page
+
+    settings = optuna.load_study(study_name="followed", storage=url).user_attrs["settings"]
+    assert settings["method"] == "tpe"
 
 
 def test_explorer_compares_with_a_search_result(small_study, monkeypatch):

@@ -446,3 +446,10 @@ def test_population_methods_get_the_subproblems(method):
         assert (pt["spring_wire"], pt["spring_count"]) == (spring.wire, spring.count)
     assert sum(t.user_attrs["feasible"] for t in study.trials) > 0
     assert obj.n_model_evaluations == 60  # one model evaluation a trial
+
+
+def test_every_method_has_its_label():
+    from designspace.search.optuna_search import DEFAULT_METHOD, METHOD_LABELS, METHODS
+
+    assert list(METHOD_LABELS) == list(METHODS) and DEFAULT_METHOD in METHODS
+    assert all(label.startswith(f"{m}: ") for m, label in METHOD_LABELS.items())

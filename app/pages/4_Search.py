@@ -33,6 +33,7 @@ from designspace.reporting.search_report import (
     trial_export,
 )
 from designspace.search import jobs
+from designspace.search.optuna_search import DEFAULT_METHOD, METHOD_LABELS
 from designspace.search.problem import LABELS, OBJECTIVE_SETS
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -121,6 +122,13 @@ with sb.expander("Start a new study", expanded=not studies):
         help="comfort simulates every design's seat with its actuator on the requirements' road "
         "(about 40 ms more per trial)",
     )
+    method = st.selectbox(
+        "Search method",
+        list(METHOD_LABELS),
+        index=list(METHOD_LABELS).index(DEFAULT_METHOD),
+        format_func=METHOD_LABELS.get,
+        help="benchmarks/bench_search.py compares them on equal terms (README)",
+    )
     trials = st.number_input("Trials", min_value=10, max_value=20000, value=300, step=50)
     seed = st.number_input("Seed", min_value=0, max_value=10**6, value=0)
     up = st.file_uploader("Requirements (YAML; default: the paper's Table 1)", type=["yaml", "yml"])
@@ -154,6 +162,7 @@ with sb.expander("Start a new study", expanded=not studies):
                 url,
                 name,
                 int(trials),
+                method=method,
                 seed=int(seed),
                 mechanism=mech,
                 requirements_path=req_path,

@@ -37,8 +37,15 @@ from .problem import DIRECTIONS, OBJECTIVES, REFERENCE_POINT, Outcome, Problem, 
 from .space import ARM_RANGE_M, COILS_RANGE, SPRING_INDEX_RANGE, Point
 from .springs import SpringSolution
 
-METHODS = ("tpe", "nsga2", "nlp", "random", "plain")
+METHODS = ("nlp", "tpe", "nsga2", "random", "plain")
 DEFAULT_METHOD = "nlp"
+METHOD_LABELS = {  # what each method is, in a person's words (the Search page's choice)
+    "nlp": "nlp: TPE on the parts, CasADi/IPOPT geometry (feasible designs in few trials)",
+    "tpe": "tpe: TPE on parts and geometry (better fronts over a thousand trials and more)",
+    "nsga2": "nsga2: NSGA-II on parts and geometry (as tpe; the Kempe's best in the benchmark)",
+    "random": "random: parts and geometry drawn at random (a baseline)",
+    "plain": "plain: TPE on every variable, springs included (no subproblems; a baseline)",
+}
 
 
 def constraints_func(trial: optuna.trial.FrozenTrial) -> list[float]:
