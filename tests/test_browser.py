@@ -125,6 +125,18 @@ def test_home_and_explorer_pages(server, browser):
         timeout=60_000,
     )
     assert page.evaluate("() => document.querySelector('.js-plotly-plot').dataset.drawnBefore")
+    _wait_idle(page)
+    # the YAML is written when it is asked for: the design as the slider left it
+    lever_mm = float(
+        page.locator(
+            "[data-testid='stSidebar'] [data-testid='stSliderThumbValue']"
+        ).first.inner_text()
+    )
+    with page.expect_download() as dl:
+        page.get_by_text("Download design (YAML, with provenance)").click()
+    saved = yaml.safe_load(Path(dl.value.path()).read_text())
+    assert saved["name"].endswith("_edited")
+    assert saved["geometry"]["lever_length_m"] == pytest.approx(lever_mm / 1e3)
     assert not errors, errors
 
 
