@@ -446,6 +446,10 @@ def test_population_methods_get_the_subproblems(method):
         assert (pt["spring_wire"], pt["spring_count"]) == (spring.wire, spring.count)
     assert sum(t.user_attrs["feasible"] for t in study.trials) > 0
     assert obj.n_model_evaluations == 60  # one model evaluation a trial
+    # each trial's constraint is what the samplers read (Trial.set_constraint): the worst check
+    for t in study.trials:
+        assert t.constraints == {"worst_check": t.user_attrs["constraints"][0]}
+        assert (t.constraints["worst_check"] <= 0) == t.user_attrs["feasible"]
 
 
 def test_every_method_has_its_label():

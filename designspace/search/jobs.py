@@ -26,8 +26,10 @@ from ..design.duty import DutyCycle
 from ..design.schema import Requirements, requirements_from_dict
 from ..errors import DesignspaceError, SearchError
 from .optuna_search import (
+    CONSTRAINT,
     DEFAULT_METHOD,
     METHODS,
+    NOT_RUN,
     TrialObjective,
     directions,
     make_sampler,
@@ -173,6 +175,7 @@ def _until_target(objective: Callable[[optuna.Trial], Any]) -> Callable[[optuna.
             )
             if ahead >= target:
                 trial.study.stop()
+                trial.set_constraint(CONSTRAINT, NOT_RUN)  # no sampler counts it as feasible
                 raise optuna.TrialPruned("the study has its target number of trials")
         return objective(trial)
 

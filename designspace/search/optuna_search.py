@@ -48,18 +48,18 @@ METHOD_LABELS = {  # what each method is, in a person's words (the Search page's
 }
 
 
-def constraints_func(trial: optuna.trial.FrozenTrial) -> list[float]:
-    return list(trial.user_attrs.get("constraints", [1e3]))
+# the trial's one constraint (Optuna's ``Trial.set_constraint``): the worst normalized check,
+# feasible when <= 0; a trial that never ran (pruned) gets NOT_RUN
+CONSTRAINT = "worst_check"
+NOT_RUN = 1e3
 
 
 def make_sampler(method: str, seed: int) -> optuna.samplers.BaseSampler:
     if method == "random":
         return optuna.samplers.RandomSampler(seed=seed)
     if method == "nsga2":
-        return optuna.samplers.NSGAIISampler(seed=seed, constraints_func=constraints_func)
-    return optuna.samplers.TPESampler(
-        seed=seed, multivariate=True, constraints_func=constraints_func, n_startup_trials=20
-    )
+        return optuna.samplers.NSGAIISampler(seed=seed)
+    return optuna.samplers.TPESampler(seed=seed, multivariate=True, n_startup_trials=20)
 
 
 class TrialObjective:
@@ -179,16 +179,21 @@ class TrialObjective:
 
 def record(trial: optuna.Trial, out: Outcome, n_evaluations: int) -> None:
     """Store what a front needs on the trial: point, objectives, feasibility, violation, and the
-    model evaluations the trial spent (inner NLP included)."""
-    for key, value in trial_attrs(out, n_evaluations).items():
+    model evaluations the trial spent (inner NLP included); and its constraint, which the
+    samplers read."""
+    attrs = trial_attrs(out, n_evaluations)
+    for key, value in attrs.items():
         trial.set_user_attr(key, value)
+    trial.set_constraint(CONSTRAINT, attrs["constraints"][0])
 
 
 def trial_attrs(out: Outcome, n_evaluations: int) -> dict[str, Any]:
     """The user attributes :func:`record` stores for an outcome."""
-    worst = max(out.constraints.values()) if out.constraints else 1e3
+    worst = max(out.constraints.values()) if out.constraints else NOT_RUN
+    if out.feasible:  # within the feasibility tolerance: feasible for the samplers too
+        worst = min(worst, 0.0)
     return {
-        "constraints": [float(worst if math.isfinite(worst) else 1e3)],
+        "constraints": [float(worst if math.isfinite(worst) else NOT_RUN)],
         "point": out.point.as_dict(),
         "objectives": {k: _finite(v) for k, v in out.objectives.items()},
         "feasible": bool(out.feasible),
@@ -222,6 +227,7 @@ def add_polish_trial(study: optuna.Study, out: Outcome) -> None:
         optuna.trial.create_trial(
             values=[out.objectives[k] for k in objective_names(out.objectives)],
             user_attrs=attrs,
+            constraints={CONSTRAINT: attrs["constraints"][0]},
             state=optuna.trial.TrialState.COMPLETE,
         )
     )
