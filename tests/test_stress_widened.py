@@ -174,22 +174,49 @@ def test_effect_to_noise_scoring_counts_found_exact_false_positives_and_off_targ
     assert s["delay_by_samples"]["0.5-1"]["n"] == 0
 
 
-def test_a_change_within_a_declarations_tolerance_is_listed_not_taken(tmp_path):
+def test_a_clean_speed_step_with_nothing_injected_shows_no_inertia_change(tmp_path):
     """Stress case 150 (seed 2026): a Kempe speed step with nothing injected and a noise-free
-    torque channel. The loop took an inertia 0.5 % above the declared one (the rig's own
-    round-off, significant on a log this clean); a change within the 2 % a declared inertia is
-    known to is now listed with its evidence and not taken."""
+    torque channel. The loop used to see an inertia 0.5 % above the declared one: the
+    sample-wise friction sign put the Coulomb step up to half a sample off at each reversal,
+    where a speed step's acceleration peaks. With the sign placed between samples
+    (``nominal.reversal_sign``) nothing is found and the inertia change listed is a tenth of a
+    per cent."""
     from designspace.identify.methods.loop import identify_logs
-    from designspace.identify.model.effects import PRIOR_TOLERANCE
     from designspace.identify.results.report import contract_json
 
     case = draw_cases(360, 2026)[150]
     assert case.mechanism == "kempe" and case.experiment == "speed_step" and not case.effects
     case = replace(case, options={**case.options, "torque_noise_Nm": 0.0}, sensors="omitted")
     js = contract_json(identify_logs([read_log(simulate_case(case, tmp_path / "c.csv"))]))
+    assert js["effects_added"] == []
+    assert abs(_listed_inertia_change(js)) < 0.002
+
+
+def _listed_inertia_change(js) -> float:
+    """The relative change to the declared inertia that the weak-evidence list gives."""
+    import re
+
+    text = next(w for w in js["weak_evidence"] if w.startswith("torque: inertia (changes"))
+    return float(re.search(r"by ([+-][0-9.]+)%", text).group(1)) / 100
+
+
+def test_a_change_within_a_declarations_tolerance_is_listed_not_taken(tmp_path):
+    """An inertia 1 % above the declared one on the same clean Kempe speed step: within the
+    2 % a declared inertia is known to, so listed with its evidence and not taken."""
+    from designspace.identify.methods.loop import identify_logs
+    from designspace.identify.model.effects import PRIOR_TOLERANCE
+    from designspace.identify.model.nominal import nominal_context, reflected_inertia_kg_m2
+    from designspace.identify.results.report import contract_json
+
+    case = draw_cases(360, 2026)[150]
+    case = replace(case, options={**case.options, "torque_noise_Nm": 0.0}, sensors="omitted")
+    j = reflected_inertia_kg_m2(nominal_context(read_log(simulate_case(case, tmp_path / "a.csv"))))
+    case = replace(case, effects={"inertia": {"inertia_extra_kg_m2": 0.01 * j}})
+    js = contract_json(identify_logs([read_log(simulate_case(case, tmp_path / "b.csv"))]))
     assert "inertia" not in {e["effect"] for e in js["effects_added"]}
     within = [w for w in js["weak_evidence"] if f"within the {PRIOR_TOLERANCE:.0%}" in w]
-    assert any(w.startswith("torque: inertia (changes the declared value by +0.") for w in within)
+    assert any(w.startswith("torque: inertia (changes the declared value by") for w in within)
+    assert 0.005 < _listed_inertia_change(js) < 0.015
 
 
 def test_the_same_log_gets_the_same_answer_whatever_its_sidecar_says_of_the_sensors(tmp_path):

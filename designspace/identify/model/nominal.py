@@ -141,8 +141,8 @@ def nominal_context(
     tq_aligned = np.concatenate([[tq[0]], 0.5 * (tq[1:] + tq[:-1])])
     counts = log.sensors.get("encoder_counts_per_rev", DEFAULT_ENCODER_COUNTS)
     resolution = log.sensors.get("seat_position_resolution_m", DEFAULT_POSITION_RESOLUTION_M)
-    sgn = np.tanh(
-        w_f / (0.2 * stick_speed_rad_s(dt, counts))
+    sgn = reversal_sign(
+        np.tanh(w_f / (0.2 * stick_speed_rad_s(dt, counts))), w, a, dt, 2 * math.pi / counts
     )  # a sign, saturated wherever the torque channel is used
     spring_up = d.spring_preload_N - d.spring_stiffness_N_m * z
     f_seat = d.seat_mass_kg * (ydd + d.gravity_m_s2) - spring_up
@@ -187,6 +187,34 @@ def nominal_context(
         tq_aligned,
         float(log.sensors.get("torque_noise_rms", 0.0)),
     )
+
+
+REVERSAL_CLEAR = 4.0  # a crossing is placed where the speed's change over a sample is this many
+# times what one encoder count does to the acceleration estimate (a fast, clear reversal)
+
+
+def reversal_sign(sgn, w, a, dt: float, quantum_rad: float) -> np.ndarray:
+    """The friction's sign where the speed crosses zero between samples at a fast reversal: the
+    sign of the local line ``w + a tau`` (the centred-difference speed and acceleration), averaged
+    over ``tau`` in ``[-dt, dt]`` with the triangular weight of the centred second difference the
+    acceleration comes from (the logged torque acts over the same two samples). A sample-wise sign
+    puts the friction's step up to half a sample off, which the data read as inertia (a speed
+    step's reversal is where the acceleration peaks). Where the acceleration is not clearly above
+    what one encoder count does to it, and elsewhere, ``sgn`` as given."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        u0 = -w / (a * dt)  # the crossing, in samples from this one
+    clear = np.abs(a) * dt > REVERSAL_CLEAR * quantum_rad / dt
+    out = np.array(sgn, dtype=float)
+    # within half a filter window of a fast crossing the smoothed speed's zero is not the
+    # speed's: the centred-difference speed's sign instead
+    near = clear & np.isfinite(u0) & (np.abs(u0) < 0.5 * SG_WINDOW)
+    out[near] = np.sign(w[near])
+    cross = near & (np.abs(u0) < 1.0)
+    u = u0[cross]
+    # the triangular weight (1 - |u|) beyond the crossing, and the sign there
+    beyond = np.where(u >= 0, 0.5 * (1 - u) ** 2, 1 - 0.5 * (1 + u) ** 2)
+    out[cross] = np.sign(a[cross]) * (2 * beyond - 1)
+    return out
 
 
 def stick_speed_rad_s(dt: float, encoder_counts: float = DEFAULT_ENCODER_COUNTS) -> float:
