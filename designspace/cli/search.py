@@ -152,7 +152,7 @@ def _positive(text: str) -> int:
 def register(sub) -> None:
     import argparse
 
-    from ..search.optuna_search import DEFAULT_METHOD, METHODS
+    from ..search.optuna_search import DEFAULT_METHOD, METHOD_LABELS, METHODS
 
     def storage(p):
         p.add_argument(
@@ -181,10 +181,8 @@ def register(sub) -> None:
         "--method",
         choices=METHODS,
         default=DEFAULT_METHOD,
-        help="nlp: TPE on the parts, CasADi/IPOPT geometry (default; feasible designs in few "
-        "trials); tpe: TPE on the parts and geometry, the coupling and springs solved (better "
-        "fronts over a thousand trials and more); nsga2: the same with NSGA-II; random; plain: "
-        "TPE on every variable (no subproblems)",
+        # the same words as the Search page's choice (one table, optuna_search.METHOD_LABELS)
+        help="; ".join(METHOD_LABELS.values()).replace("%", "%%") + f" (default: {DEFAULT_METHOD})",
     )
     p.add_argument(
         "--objectives",

@@ -32,6 +32,7 @@ export default function(component) {
   }
   div.style.height = data.height + "px";
   const fig = JSON.parse(data.figure);
+  fig.layout = { ...fig.layout, autosize: true, height: data.height };
   const draw = () => window.Plotly.react(div, fig.data, fig.layout, data.config);
   if (window.Plotly) { draw(); return; }
   if (!window.__dsPlotly) {
@@ -89,7 +90,6 @@ def live_chart(fig, key: str, height: int = 450) -> None:
         )
     import plotly.io as pio
 
-    fig.update_layout(autosize=True, height=height)
     _component(
         data={
             "figure": pio.to_json(fig, validate=False),
