@@ -126,7 +126,7 @@ def test_home_and_explorer_pages(server, browser):
     )
     assert page.evaluate("() => document.querySelector('.js-plotly-plot').dataset.drawnBefore")
     _wait_idle(page)
-    # the YAML is written when it is asked for: the design as the slider left it
+    # the download holds the design as the slider left it
     lever_mm = float(
         page.locator(
             "[data-testid='stSidebar'] [data-testid='stSliderThumbValue']"

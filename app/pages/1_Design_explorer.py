@@ -204,10 +204,9 @@ live_chart(
     key="envelopes",
 )
 live_chart(side_view_figure(design, ev.requirements), key="side_view")
-_design_json = checked.model_dump_json()
 st.download_button(
     "Download design (YAML, with provenance)",
-    lambda: _export_yaml(_design_json),  # written when it is asked for, not on every step
+    _export_yaml(checked.model_dump_json()),
     file_name=f"{design.name}.yaml",
     mime="application/x-yaml",
 )
