@@ -135,6 +135,36 @@ def test_fasr_gradient_optimum_beats_neighbours(model):
     assert checked >= 8
 
 
+def test_fasr_gain_is_the_best_on_a_grid_over_its_box_without_a_warm_start(model):
+    """The cost has several basins (a soft seat at low q; the stiffest, most damped gains the
+    sampling allows at high q): the gain found from no warm start is no worse than the best point
+    of a 24 x 24 grid over the box (from the isolated-seat guess alone it was 61 % worse at
+    q = 1e5)."""
+    from designspace.ride.control import _output_matrix_reduced
+
+    Cy = _output_matrix_reduced()
+    k_ss = model.params.seat_stiffness_N_m
+    (n_lo, n_hi), (c_lo, c_hi) = control.fasr_gain_box(model.params)
+    for q in (1e-2, 1.0, 3e3, 1e5):
+        control.reduced_gain.cache_clear()
+        found = control.design_cost(model, control.reduced_gain(model, q), q)
+        grid = min(
+            control.design_cost(model, np.array([[n - k_ss, c]]) @ Cy, q)
+            for n in np.geomspace(n_lo, n_hi, 24)
+            for c in np.geomspace(c_lo, c_hi, 24)
+        )
+        assert found <= grid * (1 + 1e-6), q
+
+
+def test_fasr_gains_solved_together_equal_each_solved_alone(model):
+    qs = [0.1, 30.0, 5e4]
+    control.reduced_gain.cache_clear()
+    together = control.reduced_gains(model, qs)
+    control.reduced_gain.cache_clear()
+    for q, K in zip(qs, together):
+        np.testing.assert_allclose(control.reduced_gain(model, q), K, rtol=1e-6)
+
+
 def test_passive_transmissibility_tends_to_one(params):
     model = ride.ride_model(params.with_(seat_damping_N_s_m=1e3))
     Acl, C = covariance._closed_loop(model, np.zeros((1, 10)))
@@ -195,7 +225,11 @@ def test_bump_simulation_panels(params):
     lag = t[np.argmax(rr > 1e-4)] - t[np.argmax(fr > 1e-4)]
     assert lag == pytest.approx(params.delay_s, abs=2e-3)
     assert abs(df["stroke_m"].iloc[-1]) < 0.2 * df["stroke_m"].abs().max()  # it settles
-    assert len(figures.scenario_figure({"FAS": df}).data) == 8
+    fig = figures.scenario_figure({"FAS": df})
+    assert len(fig.data) == 8
+    # lengths in mm as everywhere in the app: the stroke panel's peak is the stroke's, times 1e3
+    assert max(abs(v) for v in fig.data[3].y) == pytest.approx(1e3 * df["stroke_m"].abs().max())
+    assert "[mm]" in fig.layout.annotations[3].text
 
 
 def test_comfort_cli_json(capsys):
@@ -307,7 +341,8 @@ def test_modal_lyapunov_pair_matches_bartels_stewart(model):
     A = model.A - model.B @ K
     lam, vec = np.linalg.eig(A)
     V, Q = model.G @ model.G.T, np.eye(10) + np.diag(np.arange(10.0))
-    P, L = control._lyapunov_pair(A, lam, vec, V, Q)
+    P, L = control._lyapunov_pair(A[None], lam[None], vec[None], V, Q[None])  # a stack of one
+    P, L = P[0], L[0]
     np.testing.assert_allclose(P, sla.solve_continuous_lyapunov(A, -V), rtol=1e-7, atol=1e-14)
     np.testing.assert_allclose(L, sla.solve_continuous_lyapunov(A.T, -Q), rtol=1e-7, atol=1e-10)
 

@@ -8,7 +8,14 @@ import numpy as np
 from ..errors import ParameterError
 from ..models.comfort import msdv_m_s15
 from ..models.road import road_velocity_intensity
-from .control import PAPER_Q, fasr_bound_active, lqr_gain, q_from_paper, reduced_gain
+from .control import (
+    PAPER_Q,
+    fasr_bound_active,
+    lqr_gain,
+    q_from_paper,
+    reduced_gain,
+    reduced_gains,
+)
 from .covariance import closed_loop_stable, rms_covariance
 from .model import I_VSEAT, I_ZSS, RideParameters, ride_model
 
@@ -113,11 +120,9 @@ def comfort_tradeoff(
         for q in q_values:
             record("FAS", float(q), None, lqr_gain(model, float(q)), model)
     if "FASr" in controllers:
-        F0 = None
-        for q in np.sort(q_values):  # soft to stiff, warm-started
-            K = reduced_gain(model, float(q), F0)
-            F0 = K[0, [I_ZSS, I_VSEAT]]
-            record("FASr", float(q), None, K, model, fasr_bound_active(params, F0))
+        for q, K in zip(q_values, reduced_gains(model, q_values)):  # solved together
+            F = K[0, [I_ZSS, I_VSEAT]]
+            record("FASr", float(q), None, K, model, fasr_bound_active(params, F))
     return pd.DataFrame(rows)
 
 
