@@ -97,7 +97,7 @@ def _ride_changes(page, base: str) -> dict[str, list[float]]:
         out["road_class_change"].append(
             _chart_change(page, lambda r=road: _choose(page, "ISO 8608 road class", r))
         )
-    slider = page.locator("[data-testid='stSidebar'] [data-testid='stSlider']").filter(
+    slider = page.locator("[data-testid='stMain'] [data-testid='stSlider']").filter(
         has_text="Points in the q sweep"
     )
     for _ in range(5):

@@ -100,7 +100,7 @@ def test_ride_page():
     summary = json.loads(at.json[0].value)
     assert summary["road_class"] == "C"
     # glossary tooltips: what q, FAS, FASr and PAS mean, where the reader meets them
-    q_slider = next(w for w in at.sidebar.slider if w.label == "Points in the q sweep")
+    q_slider = next(w for w in at.slider if w.label == "Points in the q sweep")
     assert "LQR weight" in q_slider.help and "reduced-state" in q_slider.help
     at.sidebar.selectbox[0].set_value("D").run()  # a rougher road: larger RMS responses
     assert not at.exception, at.exception

@@ -59,16 +59,11 @@ MEASURES = {
 sb = st.sidebar
 road = sb.selectbox("ISO 8608 road class", list("ABCDE"), index="ABCDE".index(RIDE["road"]))
 speed = sb.slider("Speed [m/s]", 5.0, 40.0, RIDE["speed_m_s"], 1.0)
-n_q = sb.slider("Points in the q sweep", 6, 60, RIDE["n_q"], help=tip("q", "FAS", "FASr", "PAS"))
 REAR = {
     "delay": "the front profile, delayed by wheelbase / speed (exact)",
     "none": "an independent profile (uncorrelated)",
     "same": "the front profile at the same instant (delay ignored)",
 }
-corr = sb.selectbox(
-    "Rear road input", list(REAR), index=list(REAR).index(RIDE["correlation"]), format_func=REAR.get
-)
-measure = sb.selectbox("Comfort measure", list(MEASURES), format_func=MEASURES.get)
 
 
 @st.cache_data
@@ -78,49 +73,68 @@ def _sweep(road, speed, n_q, corr):
     return precompute.ride_sweep(road, speed, n_q, corr)
 
 
-with st.spinner("Covariance sweep"):
-    df, summary = _sweep(road, speed, n_q, corr)
-fig = tradeoff_figure(df, measure)
-fig.update_layout(yaxis_title=MEASURES[measure])
-if measure == "rms_seat_accel_m_s2":  # the paper's operating points, both readings of q
-    for reading, r in summary["paper_q_readings"].items():
-        for ctrl, key in (("FAS", "FAS_q1e4"), ("FASr", "FASr_q5e4")):
-            fig.add_scatter(
-                x=[r[f"{key}_rms_stroke_m"] * 1e3],
-                y=[r[f"{key}_rms_seat_accel_m_s2"]],
-                mode="markers+text",
-                text=[f"paper {ctrl} ({reading})"],
-                textposition="top right",
-                marker={"symbol": "x", "size": 12, "color": "black"},
-                showlegend=False,
-            )
-st.plotly_chart(fig, width="stretch")
-bp = summary.get("best_passive", {})
-if bp:
-    rows = [
-        {
-            "quantity": "best passive seat: damping",
-            "value": f"{bp['seat_damping_N_s_m']:.0f} N s/m",
-        },
-        {
-            "quantity": "best passive seat: RMS seat acceleration",
-            "value": f"{bp['rms_seat_accel_m_s2']:.3f} m/s^2",
-        },
-        {
-            "quantity": "best passive seat: RMS stroke",
-            "value": f"{bp['rms_stroke_m'] * 1e3:.1f} mm",
-        },
-    ]
-    s90 = summary.get("fas_rms_stroke_for_90pct_reduction_m")
-    rows.append(
-        {
-            "quantity": "RMS stroke at which FAS is 90 % better than the best passive seat",
-            "value": f"{s90 * 1e3:.1f} mm" if s90 else "not reached in the sweep",
-        }
+@st.fragment
+def _tradeoff(road: str, speed: float) -> None:
+    """The comfort-stroke trade-off with the controls only it reads: changing one reruns this
+    section alone, not the time responses and the design's ride below."""
+    st.subheader("Comfort against stroke")
+    t1, t2, t3 = st.columns(3)
+    n_q = t1.slider(
+        "Points in the q sweep", 6, 60, RIDE["n_q"], help=tip("q", "FAS", "FASr", "PAS")
     )
-    st.dataframe(rows, hide_index=True, width="stretch")
-with st.expander("All figures of the sweep (JSON)"):
-    st.json(summary, expanded=False)
+    corr = t2.selectbox(
+        "Rear road input",
+        list(REAR),
+        index=list(REAR).index(RIDE["correlation"]),
+        format_func=REAR.get,
+    )
+    measure = t3.selectbox("Comfort measure", list(MEASURES), format_func=MEASURES.get)
+    with st.spinner("Covariance sweep"):
+        df, summary = _sweep(road, speed, n_q, corr)
+    fig = tradeoff_figure(df, measure)
+    fig.update_layout(yaxis_title=MEASURES[measure])
+    if measure == "rms_seat_accel_m_s2":  # the paper's operating points, both readings of q
+        for reading, r in summary["paper_q_readings"].items():
+            for ctrl, key in (("FAS", "FAS_q1e4"), ("FASr", "FASr_q5e4")):
+                fig.add_scatter(
+                    x=[r[f"{key}_rms_stroke_m"] * 1e3],
+                    y=[r[f"{key}_rms_seat_accel_m_s2"]],
+                    mode="markers+text",
+                    text=[f"paper {ctrl} ({reading})"],
+                    textposition="top right",
+                    marker={"symbol": "x", "size": 12, "color": "black"},
+                    showlegend=False,
+                )
+    st.plotly_chart(fig, width="stretch")
+    bp = summary.get("best_passive", {})
+    if bp:
+        rows = [
+            {
+                "quantity": "best passive seat: damping",
+                "value": f"{bp['seat_damping_N_s_m']:.0f} N s/m",
+            },
+            {
+                "quantity": "best passive seat: RMS seat acceleration",
+                "value": f"{bp['rms_seat_accel_m_s2']:.3f} m/s^2",
+            },
+            {
+                "quantity": "best passive seat: RMS stroke",
+                "value": f"{bp['rms_stroke_m'] * 1e3:.1f} mm",
+            },
+        ]
+        s90 = summary.get("fas_rms_stroke_for_90pct_reduction_m")
+        rows.append(
+            {
+                "quantity": "RMS stroke at which FAS is 90 % better than the best passive seat",
+                "value": f"{s90 * 1e3:.1f} mm" if s90 else "not reached in the sweep",
+            }
+        )
+        st.dataframe(rows, hide_index=True, width="stretch")
+    with st.expander("All figures of the sweep (JSON)"):
+        st.json(summary, expanded=False)
+
+
+_tradeoff(road, speed)
 
 st.subheader("Time responses")
 INPUTS = {

@@ -75,16 +75,18 @@ def scenario_figure(sims: dict):
         ("heave_accel_m_s2", "(a) heave acceleration [m/s^2]"),
         ("pitch_accel_rad_s2", "(b) pitch acceleration [rad/s^2]"),
         ("seat_accel_m_s2", "(c) seat acceleration [m/s^2]"),
-        ("stroke_m", "(d) suspension stroke [m]"),
+        ("stroke_m", "(d) suspension stroke [mm]"),
         ("actuator_force_N", "(e) actuator force [N]"),
         ("stroke_velocity_m_s", "(f) suspension velocity [m/s]"),
         ("ground_velocity_front_m_s", "(g) ground velocity, front [m/s]"),
-        ("road_front_m", "(h) road profile [m]"),
+        ("road_front_m", "(h) road profile [mm]"),
     ]
     fig = make_subplots(rows=4, cols=2, subplot_titles=[p[1] for p in panels])
     for j, (name, df) in enumerate(sims.items()):
         for i, (col, _) in enumerate(panels):
-            xs, ys = display_points(df["time_s"], df[col])
+            # lengths in mm, as everywhere in the app (the glossary's unit)
+            scale = 1e3 if col.endswith("_m") else 1.0
+            xs, ys = display_points(df["time_s"], scale * df[col])
             fig.add_scatter(
                 x=xs,
                 y=ys,

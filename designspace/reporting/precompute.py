@@ -253,8 +253,10 @@ def warm(progress=None) -> None:
             stderr=subprocess.DEVNULL,
             start_new_session=True,
         )
-    say("reading the newest studies in the background")  # (opening a storage takes a second)
-    threading.Thread(target=_warm_quietly, args=(jobs.storage_url(None),), daemon=True).start()
+    # before the server answers, not in a thread beside it: a thread reading a 1 000-trial study
+    # (2.2 s) held the interpreter while the first visit's page ran, 0.45 s later on Home
+    say("reading the newest studies")
+    _warm_quietly(jobs.storage_url(None))
 
 
 def _warm_quietly(url: str) -> None:
