@@ -2,6 +2,7 @@
 cases, delays of 0.5 to 5 sample periods, and the effect-to-noise study's sizing and scoring."""
 
 import math
+import re
 from dataclasses import replace
 
 import numpy as np
@@ -174,37 +175,44 @@ def test_effect_to_noise_scoring_counts_found_exact_false_positives_and_off_targ
     assert s["delay_by_samples"]["0.5-1"]["n"] == 0
 
 
+def _fitted_inertia_change(log) -> float:
+    """The relative change to the declared inertia that a fit of the inertia's column alone
+    makes on a log's torque channel (the samples the loop keeps)."""
+    from designspace.identify.model.effects import EFFECTS
+    from designspace.identify.model.nominal import nominal_context
+    from designspace.identify.model.problem import Problem
+
+    c = nominal_context(log)
+    prob = Problem([c], "torque")
+    eff = EFFECTS["inertia"]
+    coef = prob.fit(prob.columns(eff, None), np.zeros_like(prob.y))
+    return float(eff.prior_change(eff.to_params(coef, None, c), c))
+
+
 def test_a_clean_speed_step_with_nothing_injected_shows_no_inertia_change(tmp_path):
     """Stress case 150 (seed 2026): a Kempe speed step with nothing injected and a noise-free
     torque channel. The loop used to see an inertia 0.5 % above the declared one: the
     sample-wise friction sign put the Coulomb step up to half a sample off at each reversal,
     where a speed step's acceleration peaks. With the sign placed between samples
-    (``nominal.reversal_sign``) nothing is found and the inertia change listed is a tenth of a
-    per cent."""
+    (``nominal.reversal_sign``) nothing is found and the inertia fitted is within a tenth of a
+    per cent of the declared one, with the abrupt reversals kept (``nominal.abrupt_reversals``)."""
     from designspace.identify.methods.loop import identify_logs
     from designspace.identify.results.report import contract_json
 
     case = draw_cases(360, 2026)[150]
     assert case.mechanism == "kempe" and case.experiment == "speed_step" and not case.effects
     case = replace(case, options={**case.options, "torque_noise_Nm": 0.0}, sensors="omitted")
-    js = contract_json(identify_logs([read_log(simulate_case(case, tmp_path / "c.csv"))]))
+    log = read_log(simulate_case(case, tmp_path / "c.csv"))
+    js = contract_json(identify_logs([log]))
     assert js["effects_added"] == []
-    assert abs(_listed_inertia_change(js)) < 0.002
+    assert abs(_fitted_inertia_change(log)) < 0.001
 
 
-def _listed_inertia_change(js) -> float:
-    """The relative change to the declared inertia that the weak-evidence list gives."""
-    import re
-
-    text = next(w for w in js["weak_evidence"] if w.startswith("torque: inertia (changes"))
-    return float(re.search(r"by ([+-][0-9.]+)%", text).group(1)) / 100
-
-
-def test_a_change_within_a_declarations_tolerance_is_listed_not_taken(tmp_path):
-    """An inertia 1 % above the declared one on the same clean Kempe speed step: within the
-    2 % a declared inertia is known to, so listed with its evidence and not taken."""
+def test_an_inertia_one_per_cent_off_the_declared_one_is_corrected_with_its_evidence(tmp_path):
+    """An inertia 1 % above the declared one on the same clean Kempe speed step: the data
+    contradict the declaration (it used to be refused as within a 2 % tolerance, and its
+    signature then went to a Stribeck curve on the Scott-Russell rig), so the loop corrects it."""
     from designspace.identify.methods.loop import identify_logs
-    from designspace.identify.model.effects import PRIOR_TOLERANCE
     from designspace.identify.model.nominal import nominal_context, reflected_inertia_kg_m2
     from designspace.identify.results.report import contract_json
 
@@ -213,10 +221,30 @@ def test_a_change_within_a_declarations_tolerance_is_listed_not_taken(tmp_path):
     j = reflected_inertia_kg_m2(nominal_context(read_log(simulate_case(case, tmp_path / "a.csv"))))
     case = replace(case, effects={"inertia": {"inertia_extra_kg_m2": 0.01 * j}})
     js = contract_json(identify_logs([read_log(simulate_case(case, tmp_path / "b.csv"))]))
-    assert "inertia" not in {e["effect"] for e in js["effects_added"]}
-    within = [w for w in js["weak_evidence"] if f"within the {PRIOR_TOLERANCE:.0%}" in w]
-    assert any(w.startswith("torque: inertia (changes the declared value by") for w in within)
-    assert 0.005 < _listed_inertia_change(js) < 0.015
+    assert [e["effect"] for e in js["effects_added"]] == ["inertia"]
+    extra = js["effects_added"][0]["params"]["inertia_extra_kg_m2"]
+    assert extra == pytest.approx(0.01 * j, rel=0.1)
+    # the correction is stated with the evidence
+    said = re.search(
+        r"corrects the declared value by ([+-][0-9.]+)%", js["effects_added"][0]["evidence"]
+    )
+    assert float(said.group(1)) == pytest.approx(1.0, abs=0.15)
+
+
+def test_a_speed_steps_abrupt_reversals_are_kept_and_a_sines_slow_ones_left_out(tmp_path):
+    """The torque channel leaves standstill out, not a speed step's reversal that passes zero
+    within a sample: there its acceleration (the inertia's signature) peaks."""
+    from designspace.identify.model.nominal import nominal_context, valid_mask
+
+    step = draw_cases(360, 2026)[150]
+    sine = replace(step, experiment="slow_sine", options={"duration_s": 10.0, "seed": 3})
+    for case, kept in ((step, True), (sine, False)):
+        c = nominal_context(read_log(simulate_case(case, tmp_path / f"{case.experiment}.csv")))
+        m = valid_mask(c, "torque")
+        crossings = np.flatnonzero(np.diff(np.sign(c.w_f)) != 0)
+        crossings = crossings[(crossings > 2 * int(1 / c.dt)) & (crossings < len(c.t) - 100)]
+        assert len(crossings) >= 2
+        assert all(m[i] == kept for i in crossings), case.experiment
 
 
 def test_the_same_log_gets_the_same_answer_whatever_its_sidecar_says_of_the_sensors(tmp_path):
@@ -239,3 +267,16 @@ def test_the_same_log_gets_the_same_answer_whatever_its_sidecar_says_of_the_sens
         answers.append({e["effect"]: e["params"] for e in js["effects_added"]})
     assert set(answers[0]) == {"coulomb", "viscous"}
     assert answers[1] == answers[0] and answers[2] == answers[0]
+
+
+def test_the_information_criterion_of_a_column_that_overflows_is_no_evidence():
+    """A candidate whose column overflows on a log (a held-out error of inf) is no evidence and no
+    crash: a rotor's speed-step case raised a math domain error in the criterion's logarithm."""
+    from types import SimpleNamespace
+
+    from designspace.identify.methods.base import _criterion
+
+    prob = SimpleNamespace(n_eval=10_000)
+    assert _criterion(prob, 1.0, math.inf, 1) == 0.0
+    assert _criterion(prob, math.inf, 1.0, 1) == 0.0
+    assert _criterion(prob, 2.0, 1.0, 1) > 0

@@ -139,7 +139,8 @@ def identification_markdown(progress=None) -> str:
         "4. **Mask** what no inverse-dynamics model can explain: filter edges, the first second, "
         "and on the torque channel "
         "the slow zone around reversals where friction flips below the encoder's resolution (kept "
-        "in presliding tests).",
+        "in presliding tests, and where the speed passes zero within a sample, as on a speed "
+        "step, whose acceleration peaks there).",
         "5. **Diagnose**: every effect of the contract is a set of columns linear in its "
         "parameters, with one nonlinear "
         "parameter found by search on training data only (Stribeck speed, Dahl sigma0, cogging "

@@ -75,8 +75,8 @@ def _criterion(prob: Problem, base: float, new: float, n_params: int) -> float:
     ``n_eff`` the valid samples over the smoothing window (the residual's correlation length) and
     ``k`` the effect's parameter count (> 0: the effect earns its parameters on data it was not
     fitted on)."""
-    if base <= 0 or new <= 0:
-        return 0.0
+    if not (0 < base < math.inf and 0 < new < math.inf):
+        return 0.0  # a column that overflows on this log: no evidence (its gain says so too)
     n_eff = max(prob.n_eval / SG_WINDOW, 2.0)
     return n_eff * math.log(base / new) - n_params * math.log(n_eff)
 
@@ -374,6 +374,3 @@ class Selection:
     last_gain: dict[str, float] = field(default_factory=dict)
     last_nl: dict[str, float | None] = field(default_factory=dict)
     last_evidence: dict[str, Evidence] = field(default_factory=dict)  # in the last round tried
-    # effects refused because their change to a declared prior is within its tolerance (the
-    # relative change, in the last round tried)
-    within_prior: dict[str, float] = field(default_factory=dict)

@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 
-from ..model.effects import Effect, within_prior
+from ..model.effects import Effect
 from ..model.problem import Problem, with_columns
 from .base import (
     Selection,
@@ -112,7 +112,6 @@ def select_greedy(prob: Problem, pool: list[Effect]) -> Selection:
     last_gain: dict[str, float] = {}  # held-out gain in the last round a candidate was tried
     last_nl: dict[str, float | None] = {}  # its nonlinear parameter then
     last_evidence: dict = {}  # its evidence then
-    within: dict[str, float] = {}  # its change to a declared prior, when within the tolerance
     while pool:
         trials = []
         for eff in pool:
@@ -128,17 +127,12 @@ def select_greedy(prob: Problem, pool: list[Effect]) -> Selection:
                 if eff.fixed
                 else (with_columns(base_X, col), base_fixed)
             )
-            if (eff.valid is not None or eff.prior_change is not None) and not eff.fixed:
+            if eff.valid is not None and not eff.fixed:
                 coef = prob.fit(X, fixed)
                 params = eff.to_params(coef[-col.shape[1] :], nl, prob.ctxs[0])
-                if eff.valid is not None and not eff.valid(params):
+                if not eff.valid(params):
                     first_round.setdefault(eff.name, 0.0)
                     continue  # the best fit is physically implausible: refuse
-                change = within_prior(eff, params, prob.ctxs[0])
-                if change is None:
-                    within.pop(eff.name, None)
-                else:
-                    within[eff.name] = change  # tried, listed, never taken
             ev, squares = evidence(prob, base_squares, X, fixed, n_params(prob, [(eff, nl)]))
             if not math.isfinite(ev.gain):
                 first_round.setdefault(eff.name, 0.0)
@@ -154,7 +148,6 @@ def select_greedy(prob: Problem, pool: list[Effect]) -> Selection:
             pick = parsimonious(trials, prob)
             if (
                 pick[5].taken(prob.floor)
-                and pick[1].name not in within
                 and not confounded(prob, pick[1], pick[2], base_X, base_fixed)
                 and not subsumes(prob, accepted, (pick[1], pick[2]))
             ):
@@ -172,6 +165,4 @@ def select_greedy(prob: Problem, pool: list[Effect]) -> Selection:
             squares = prob.cv_squares(X, fixed)
         base_X, base_fixed, base_squares = X, fixed, squares
     accepted = backward_eliminate(prob, accepted)
-    return Selection(
-        accepted, first_round, round_gain, last_gain, last_nl, last_evidence, dict(within)
-    )
+    return Selection(accepted, first_round, round_gain, last_gain, last_nl, last_evidence)

@@ -13,7 +13,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from ..data.contract import RigLog
-from ..model.effects import EFFECTS, PRIOR_TOLERANCE
+from ..model.effects import EFFECTS
 from ..model.nominal import nominal_context
 from ..model.problem import Problem, with_columns
 from ..results.diagnosis import Diagnosis, Fitted, clean
@@ -36,15 +36,17 @@ SELECTIONS = {"greedy": select_greedy, "convex": select_convex}
 DEFAULT_SELECTION = "greedy"
 
 
-def _weak_words(name: str, ev, sel, floor: float) -> list[str]:
-    """A candidate not taken, listed with its evidence: one whose change to a declared prior is
-    within the declaration's tolerance, or one with some evidence (none: nothing to list)."""
-    if name in sel.within_prior:
-        return [
-            f"{name} (changes the declared value by {sel.within_prior[name]:+.1%}, "
-            f"within the {PRIOR_TOLERANCE:.0%} a declaration is known to; {ev.words()})"
-        ]
+def _weak_words(name: str, ev, floor: float) -> list[str]:
+    """A candidate not taken, listed with its evidence when it has some (none: nothing to
+    list)."""
     return [f"{name} ({ev.words()})"] if ev.weak(floor) else []
+
+
+def _prior_words(eff, params: dict, ctx) -> str:
+    """What a taken effect does to a declared prior (an inertia, a mass, a gain), if any."""
+    if eff.prior_change is None:
+        return ""
+    return f"; it corrects the declared value by {float(eff.prior_change(params, ctx)):+.1%}"
 
 
 def diagnose_channel(ctxs, channel, names, diag, selection: str = DEFAULT_SELECTION):
@@ -121,7 +123,8 @@ def diagnose_channel(ctxs, channel, names, diag, selection: str = DEFAULT_SELECT
                 clean(unc),
                 f"signature in the {channel_word} residual: {eff.signature}; on held-out blocks it "
                 f"removed {round_gain.get(eff.name, 0):.0%} of the squared error left when it was "
-                f"added ({first_round.get(eff.name, 0):.0%} on its own)",
+                f"added ({first_round.get(eff.name, 0):.0%} on its own)"
+                + _prior_words(eff, params, prob.ctxs[0]),
                 drop,
                 first_round.get(eff.name, 0.0),
                 ambiguity.get(eff.name, []),
@@ -141,7 +144,7 @@ def diagnose_channel(ctxs, channel, names, diag, selection: str = DEFAULT_SELECT
         if ev is not None:
             row.update(evidence_t=ev.t, evidence_p=ev.p, weak_evidence=ev.weak(prob.floor))
             if not taken:
-                weak += _weak_words(name, ev, sel, prob.floor)
+                weak += _weak_words(name, ev, prob.floor)
         diag.candidates.append(row)
     diag.after[key] = rms(resid[prob.mask])
     diag.floor[key] = prob.floor

@@ -35,22 +35,6 @@ class StandardCase:
     expect: tuple[tuple[str, float, float], ...]
 
 
-# how well a declared inertia, mass or torque constant is known at best (catalogue rotor inertias
-# and weighed masses to a few per cent; a judgment, estimated): a fitted change within it is not
-# taken as a correction, and is listed with its evidence
-PRIOR_TOLERANCE = 0.02
-
-
-def within_prior(effect: Effect, params: dict, c: Context) -> float | None:
-    """The relative change an effect's fitted parameters make to a declared prior when it lies
-    within :data:`PRIOR_TOLERANCE` (None: the effect corrects no prior, or the change is
-    larger)."""
-    if effect.prior_change is None:
-        return None
-    change = float(effect.prior_change(params, c))
-    return change if abs(change) < PRIOR_TOLERANCE else None
-
-
 def log_uniform(rng, lo: float, hi: float) -> float:
     """A draw between ``lo`` and ``hi``, uniform in the logarithm."""
     return float(math.exp(rng.uniform(math.log(lo), math.log(hi))))
@@ -135,8 +119,8 @@ class Effect:
     )
     valid: Callable[[dict], bool] | None = None  # physical plausibility of the fitted parameters
     # an effect that corrects a declared prior (an inertia, a mass, a gain): the relative change
-    # its fitted parameters make to what the data measure of that prior; a change within
-    # PRIOR_TOLERANCE is no evidence against the declaration (:func:`within_prior`)
+    # its fitted parameters make to it (stated with the evidence when the effect is taken: the
+    # evidence, not a fixed tolerance, decides whether the data contradict the declaration)
     prior_change: Callable[[dict, Context], float] | None = None
     fixed: bool = (
         False  # the column enters with coefficient 1: the nonlinear parameter carries the size

@@ -193,21 +193,28 @@ REVERSAL_CLEAR = 4.0  # a crossing is placed where the speed's change over a sam
 # times what one encoder count does to the acceleration estimate (a fast, clear reversal)
 
 
-def reversal_sign(sgn, w, a, dt: float, quantum_rad: float) -> np.ndarray:
-    """The friction's sign where the speed crosses zero between samples at a fast reversal: the
-    sign of the local line ``w + a tau`` (the centred-difference speed and acceleration), averaged
-    over ``tau`` in ``[-dt, dt]`` with the triangular weight of the centred second difference the
-    acceleration comes from (the logged torque acts over the same two samples). A sample-wise sign
-    puts the friction's step up to half a sample off, which the data read as inertia (a speed
-    step's reversal is where the acceleration peaks). Where the acceleration is not clearly above
-    what one encoder count does to it, and elsewhere, ``sgn`` as given."""
+def fast_crossing(w, a, dt: float, quantum_rad: float):
+    """Where the speed crosses zero at a fast, clear reversal: the acceleration clearly above what
+    one encoder count does to it, and the crossing of the local line ``w + a tau`` within half a
+    filter window. Returns the mask and the crossing's distance [samples] from each sample."""
     with np.errstate(divide="ignore", invalid="ignore"):
         u0 = -w / (a * dt)  # the crossing, in samples from this one
     clear = np.abs(a) * dt > REVERSAL_CLEAR * quantum_rad / dt
+    return clear & np.isfinite(u0) & (np.abs(u0) < 0.5 * SG_WINDOW), u0
+
+
+def reversal_sign(sgn, w, a, dt: float, quantum_rad: float) -> np.ndarray:
+    """The friction's sign where the speed crosses zero between samples at a fast reversal
+    (:func:`fast_crossing`): the sign of the local line ``w + a tau`` (the centred-difference
+    speed and acceleration), averaged over ``tau`` in ``[-dt, dt]`` with the triangular weight of
+    the centred second difference the acceleration comes from (the logged torque acts over the
+    same two samples). A sample-wise sign puts the friction's step up to half a sample off, which
+    the data read as inertia (a speed step's reversal is where the acceleration peaks). Elsewhere,
+    ``sgn`` as given."""
+    near, u0 = fast_crossing(w, a, dt, quantum_rad)
     out = np.array(sgn, dtype=float)
     # within half a filter window of a fast crossing the smoothed speed's zero is not the
     # speed's: the centred-difference speed's sign instead
-    near = clear & np.isfinite(u0) & (np.abs(u0) < 0.5 * SG_WINDOW)
     out[near] = np.sign(w[near])
     cross = near & (np.abs(u0) < 1.0)
     u = u0[cross]
@@ -242,10 +249,36 @@ def valid_mask(c: Context, channel: str = "position"):
                 REVERSAL_SHARE * float(np.max(np.abs(c.w_f))),
             )
         moving = np.abs(c.w_f) > slow
+        if c.log.experiment != "presliding":
+            moving |= abrupt_reversals(c, ~moving, slow)
         # widen the standstill intervals by half a filter window: the filtered signals smear them
         moving = np.convolve(~moving, np.ones(SG_WINDOW), mode="same") == 0
         m &= moving
     return m
+
+
+ABRUPT_LOW_SAMPLES = 2  # at most this many samples of the raw speed within the stick band
+
+
+def abrupt_reversals(c: Context, still: np.ndarray, slow: float) -> np.ndarray:
+    """The stretches of ``still`` (smoothed speed below ``slow``) that are abrupt reversals, not
+    standstill: the speed crosses zero at a fast, clear reversal (:func:`fast_crossing`) and the
+    centred-difference speed spends at most ``ABRUPT_LOW_SAMPLES`` samples below ``slow``. There
+    the friction's sign is placed between the samples (:func:`reversal_sign`), and a speed step's
+    acceleration, the inertia's whole signature, peaks. A reversal that lingers (a sine's, or a
+    real drive's 7 to 13 samples on the EMPS log, where the friction passes through presliding)
+    stays left out."""
+    if not still.any():
+        return np.zeros_like(still)
+    run = np.cumsum(still & ~np.concatenate([[False], still[:-1]]))  # each stretch's label
+    run[~still] = 0
+    fast = fast_crossing(c.w, c.a, c.dt, 2 * math.pi / c.encoder_counts)[0]
+    n = run.max() + 1
+    has_fast = np.bincount(run, weights=fast & still, minlength=n) > 0
+    low = np.bincount(run, weights=(np.abs(c.w) < slow) & still, minlength=n)
+    keep = has_fast & (low <= ABRUPT_LOW_SAMPLES)
+    keep[0] = False  # label 0: not still
+    return keep[run]
 
 
 def reflected_inertia_kg_m2(c: Context) -> float:
