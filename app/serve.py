@@ -10,6 +10,7 @@ a first visit no longer waits for them. Arguments are Streamlit's own (``--serve
 
 from __future__ import annotations
 
+import inspect
 import sys
 import time
 from pathlib import Path
@@ -29,6 +30,11 @@ def main(argv: list[str]) -> None:
         flush=True,
     )
     from streamlit.web import cli
+
+    # Streamlit asks, on the first element a process draws, whether it runs in a REPL, and
+    # inspect.stack() then resolves every loaded module's file (0.15-0.3 s with the models
+    # loaded, on the first visit): resolved here once, inspect keeps what it found
+    inspect.stack()
 
     # no usage statistics, whatever the folder it is started from (.streamlit/config.toml says
     # the same for `streamlit run` from the repository)

@@ -171,8 +171,13 @@ def atomic_write_text(path: str | Path, text: str | bytes) -> Path:
     return path
 
 
+# libyaml's emitter where PyYAML was built with it (its wheels are): the same text as the pure
+# Python one, five times faster (a design's export is written on every explorer step)
+_DUMPER = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
+
+
 def dump_yaml(data: Any) -> str:
-    return yaml.safe_dump(data, sort_keys=False, allow_unicode=True)
+    return yaml.dump(data, Dumper=_DUMPER, sort_keys=False, allow_unicode=True)
 
 
 _NUMBER = re.compile(r"^\s*[+-]?(\d+(\.\d*)?|\.\d+)([eE][+-]?\d+)?\s*$")

@@ -1,9 +1,11 @@
 """Dashboard: the first page renders the bundled designs, and `make run`'s command serves it."""
 
 import json
+import re
 import urllib.request
 from pathlib import Path
 
+import pandas as pd
 import pytest
 from conftest import make_study, serve_dashboard
 from streamlit.testing.v1 import AppTest
@@ -11,22 +13,40 @@ from streamlit.testing.v1 import AppTest
 ROOT = Path(__file__).resolve().parent.parent
 
 
+def _markdown_tables(at) -> list[pd.DataFrame]:
+    """The Markdown tables a page wrote, read back (cells as text, "\\|" unescaped)."""
+    out = []
+    for md in at.markdown:
+        lines = [ln for ln in md.value.splitlines() if ln.startswith("|")]
+        if len(lines) < 2 or not set(lines[1]) <= set("|-"):
+            continue
+        rows = [
+            [c.strip().replace("\\|", "|") for c in re.split(r"(?<!\\)\|", ln)[1:-1]]
+            for ln in lines
+        ]
+        out.append(pd.DataFrame(rows[2:], columns=rows[0]))
+    return out
+
+
 def test_home_page_lists_designs_and_checks():
     at = AppTest.from_file(str(ROOT / "app" / "Home.py"), default_timeout=60).run()
     assert not at.exception, at.exception
-    table = at.dataframe[0].value
+    table, checks = _markdown_tables(at)
     assert set(table["design file"]) == {p.name for p in (ROOT / "designs").glob("*.yaml")}
-    checks = at.dataframe[1].value
     assert "spindle load factor C_dyn / F_act,req" in set(checks["check"])
     # failed required checks first; stresses in MPa, lengths in mm, ratios without "1"
-    failed = list((~checks["passed"]) & (checks["severity"] == "required"))
+    assert set(checks["passes"]) <= {"yes", "**no**"}
+    failed = list((checks["passes"] == "**no**") & (checks["severity"] == "required"))
     assert failed == sorted(failed, reverse=True)
     assert not {"Pa", "m", "1"} & set(checks["unit"]) and "MPa" in set(checks["unit"])
+    # the failed counts agree with the checks table
+    first = table.set_index("design file").loc[at.selectbox[0].value]
+    assert int(first["failed"]) == sum(failed)
     other = [o for o in at.selectbox[0].options if o != at.selectbox[0].value][0]
     at.selectbox[0].set_value(other).run()  # another design: its own checks
     assert not at.exception, at.exception
     assert at.subheader[1].value.endswith(other)
-    assert not at.dataframe[1].value["value"].equals(checks["value"])
+    assert not _markdown_tables(at)[1]["value"].equals(checks["value"])
 
 
 @pytest.mark.slow

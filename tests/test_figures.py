@@ -3,6 +3,9 @@ here every spec is validated in full, and the traces carry the evaluation's numb
 
 from __future__ import annotations
 
+import math
+import re
+
 import numpy as np
 import plotly.graph_objects as go
 import pytest
@@ -117,3 +120,46 @@ def test_a_linear_axis_residual_is_a_force_in_newtons():
     assert [a.text for a in fig.layout.annotations] == ["force residual"]
     assert fig.layout.yaxis.title.text == "force residual [N]"
     assert {t.name for t in fig.data} == {"force before", "force after"}
+
+
+def test_side_view_is_valid_and_to_scale():
+    """The side view's record validates as plotly, and its drawing is to scale: the installation
+    box is the requirements' length and height, the Scott-Russell long lever spans the lever
+    length from the nut (on the base) to the seat joint at the central seat height [mm]."""
+    from designspace.reporting.side_view import side_view_figure, side_view_spec
+
+    design = load_design(DESIGNS_DIR / "design1_scott_russell.yaml")
+    req = evaluate(design, None, load_catalogs()).requirements
+    spec = side_view_spec(design, req)
+    fig = side_view_figure(design, req)  # validated: raises on any invalid property
+    assert [t.name for t in fig.data] == [t["name"] for t in spec["data"]]
+    by_name = {t.name: t for t in fig.data}
+    box = by_name["installation envelope"]
+    assert np.ptp(box.x) == pytest.approx(req.installation_length_m * 1e3)
+    assert np.ptp(box.y) == pytest.approx(req.installation_height_m * 1e3)
+    g = design.geometry
+    y_c_mm = 0.5e3 * (g.seat_height_low_m + g.seat_height_high_m)
+    bar = by_name["long"]  # a rectangle of the lever's depth: its middle line is the lever
+    mid_x = 0.5 * (np.asarray(bar.x[:2]) + np.asarray(bar.x[2:4][::-1]))
+    mid_y = 0.5 * (np.asarray(bar.y[:2]) + np.asarray(bar.y[2:4][::-1]))
+    assert math.hypot(*np.diff(mid_x), *np.diff(mid_y)) == pytest.approx(g.lever_length_m * 1e3)
+    assert sorted(mid_y) == pytest.approx([0.0, y_c_mm])
+    assert fig.layout.yaxis.scaleanchor == "x"
+
+
+def test_markdown_table_escapes_cells():
+    """A cell's "|" and line break cannot break the table: every row keeps its column count,
+    and the cells read back as written (booleans as yes / **no**, floats to 4 digits)."""
+    from designspace.reporting.format import markdown_table
+
+    rows = [
+        {"name": "a | b", "value": 1.234567, "passes": True},
+        {"name": "two\nlines", "value": None, "passes": False},
+    ]
+    lines = markdown_table(rows).splitlines()
+    assert len(lines) == 4
+    cells = [re.split(r"(?<!\\)\|", ln)[1:-1] for ln in lines]
+    assert {len(c) for c in cells} == {3}
+    assert [c.strip() for c in cells[2]] == ["a \\| b", "1.235", "yes"]
+    assert [c.strip() for c in cells[3]] == ["two lines", "-", "**no**"]
+    assert markdown_table([]) == ""  # nothing to show: no table, no crash

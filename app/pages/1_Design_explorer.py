@@ -8,11 +8,10 @@ from pathlib import Path
 
 import numpy as np
 import streamlit as st
-import yaml
 
 from designspace.catalogs import load_catalogs
 from designspace.design.evaluate import evaluate
-from designspace.design.export import export_dict
+from designspace.design.export import export_dict, export_text
 from designspace.design.schema import design_from_dict, load_design, requirements_from_dict
 from designspace.errors import DesignspaceError
 from designspace.files import parse_yaml_bytes
@@ -20,11 +19,11 @@ from designspace.models.mechanisms import get_mechanism
 from designspace.reporting.figures import (
     checks_frame,
     compare_checks_frame,
-    envelopes_figure,
+    envelopes_spec,
     failed_checks,
 )
 from designspace.reporting.live_chart import live_chart
-from designspace.reporting.side_view import side_view_figure
+from designspace.reporting.side_view import side_view_spec
 from designspace.search import jobs
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -147,27 +146,28 @@ if ride_req:
 def _export_yaml(design_json: str) -> str:
     """The design's YAML with provenance (cached as the evaluation is)."""
     d = design_from_dict(json.loads(design_json), "edited design")
-    return yaml.safe_dump(export_dict(d, None, cats), sort_keys=False)
+    return export_text(export_dict(d, None, cats))
 
 
 try:
     checked = design_from_dict(base, "edited design")
-    with st.spinner("Evaluating"):
-        design, ev = _evaluate(checked.model_dump_json(), req_json)
-        other = None
-        ref = None
-        if compare in search_option:
-            ref = design_from_dict(picked["design"], picked["label"])
-        elif compare == UPLOAD and compare_upload is not None:
-            data = parse_yaml_bytes(compare_upload.getvalue(), compare_upload.name)
-            ref = design_from_dict(data, compare_upload.name)
-        elif compare not in ("nothing", UPLOAD):
-            ref = design_from_dict(
-                _bundled(compare, (ROOT / "designs" / compare).stat().st_mtime_ns), compare
-            )
-        if ref is not None:
-            label = ref.name if ref.name != design.name else f"{ref.name} (compared)"
-            other = (label, _evaluate(ref.model_dump_json(), req_json)[1])
+    # no spinner: an evaluation takes a few milliseconds, and a spinner starts a thread on
+    # every slider step
+    design, ev = _evaluate(checked.model_dump_json(), req_json)
+    other = None
+    ref = None
+    if compare in search_option:
+        ref = design_from_dict(picked["design"], picked["label"])
+    elif compare == UPLOAD and compare_upload is not None:
+        data = parse_yaml_bytes(compare_upload.getvalue(), compare_upload.name)
+        ref = design_from_dict(data, compare_upload.name)
+    elif compare not in ("nothing", UPLOAD):
+        ref = design_from_dict(
+            _bundled(compare, (ROOT / "designs" / compare).stat().st_mtime_ns), compare
+        )
+    if ref is not None:
+        label = ref.name if ref.name != design.name else f"{ref.name} (compared)"
+        other = (label, _evaluate(ref.model_dump_json(), req_json)[1])
 except DesignspaceError as exc:
     st.error(str(exc).splitlines()[0])
     st.stop()
@@ -198,12 +198,12 @@ else:
 others = None if other is None else {other[0]: other[1].envelope}
 # drawn in place on a slider step (a new st.plotly_chart would be built anew each time)
 live_chart(
-    envelopes_figure(
+    envelopes_spec(
         ev.envelope, ev.requirements, name=None if other is None else design.name, others=others
     ),
     key="envelopes",
 )
-live_chart(side_view_figure(design, ev.requirements), key="side_view")
+live_chart(side_view_spec(design, ev.requirements), key="side_view")
 st.download_button(
     "Download design (YAML, with provenance)",
     _export_yaml(checked.model_dump_json()),

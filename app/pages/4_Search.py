@@ -13,6 +13,7 @@ import yaml
 
 from designspace.catalogs import load_catalogs
 from designspace.design.evaluate import evaluate
+from designspace.design.export import export_text
 from designspace.design.schema import requirements_from_dict
 from designspace.errors import DesignspaceError
 from designspace.files import atomic_write_text, parse_yaml_bytes
@@ -394,7 +395,7 @@ if st.button("Compare it in the design explorer"):
     st.success("Open the Design explorer: this design is drawn against the one you edit there.")
 st.download_button(
     "Download this design (YAML, with provenance)",
-    yaml.safe_dump(exported, sort_keys=False),
+    export_text(exported),
     file_name=f"{study_name}_trial{choice}.yaml",
     mime="application/x-yaml",
 )

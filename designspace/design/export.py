@@ -63,7 +63,11 @@ def export_yaml(
 ) -> Path:
     """Write the export atomically (temporary file, then rename)."""
     return atomic_write_text(
-        path,
-        "# designspace design export (SI units)\n"
-        + dump_yaml(export_dict(design, requirements, catalogs, **search_info)),
+        path, export_text(export_dict(design, requirements, catalogs, **search_info))
     )
+
+
+def export_text(exported: dict) -> str:
+    """The text of an export (:func:`export_dict`'s record): what :func:`export_yaml` writes and
+    the dashboard offers for download."""
+    return "# designspace design export (SI units)\n" + dump_yaml(exported)

@@ -270,6 +270,12 @@ def envelope_figure(
 def envelopes_figure(envelope: dict, requirements, name: str | None = None, others=None):
     """The three envelope panels (force, acceleration, drivetrain mode) side by side in one
     figure: one chart to redraw when a slider moves, instead of three."""
+    return _figure(envelopes_spec(envelope, requirements, name, others))
+
+
+def envelopes_spec(envelope: dict, requirements, name: str | None = None, others=None) -> dict:
+    """:func:`envelopes_figure`'s record (``data`` and ``layout``), for a chart drawn in the
+    browser without building a plotly Figure in Python (:func:`.live_chart.live_chart`)."""
     panels = ("force", "accel", "frequency")
     gap = 0.07
     width = (1 - gap * (len(panels) - 1)) / len(panels)
@@ -311,7 +317,7 @@ def envelopes_figure(envelope: dict, requirements, name: str | None = None, othe
         margin={"l": 60, "r": 20, "t": 60, "b": 130},
         legend={"orientation": "h", "y": -0.28, "x": 0},
     )
-    return _figure({"data": data, "layout": layout})
+    return {"data": data, "layout": layout}
 
 
 def compare_checks_frame(evaluations: dict):

@@ -38,3 +38,26 @@ def display_unit(unit: str) -> str:
 def limit_text(limit) -> str:
     """A check's limit (already in its display unit) as text: a range as "lo to hi"."""
     return " to ".join(fmt(x) for x in limit) if isinstance(limit, list) else fmt(limit)
+
+
+def markdown_table(rows, columns: list[str] | None = None) -> str:
+    """``rows`` (a DataFrame, or dicts) as a Markdown table: each cell's text as :func:`fmt` gives
+    it, booleans as "yes" and "**no**", a "|" in a cell escaped and a line break made a space.
+    (The dashboard's overview draws its tables so: a page of Markdown needs none of the table
+    widget's scripts, half a second of a first visit.)"""
+    if hasattr(rows, "to_dict"):
+        columns = list(rows.columns) if columns is None else columns
+        rows = rows.to_dict("records")
+    rows = list(rows)
+    if columns is None:
+        columns = list(rows[0]) if rows else []
+    if not columns:
+        return ""
+
+    def cell(v) -> str:
+        text = ("yes" if v else "**no**") if isinstance(v, bool) else fmt(v)
+        return text.replace("|", "\\|").replace("\r", " ").replace("\n", " ")
+
+    out = ["| " + " | ".join(cell(c) for c in columns) + " |", "|" + "---|" * len(columns)]
+    out += ["| " + " | ".join(cell(r.get(c)) for c in columns) + " |" for r in rows]
+    return "\n".join(out)

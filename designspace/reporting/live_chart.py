@@ -77,10 +77,15 @@ def plotly_js_served() -> bool:
 
 
 def live_chart(fig, key: str, height: int = 450) -> None:
-    """Draw ``fig`` (a plotly Figure) under ``key``, updated in place on later reruns."""
+    """Draw ``fig`` (a plotly Figure, or a figure record of ``data`` and ``layout`` that may
+    hold numpy arrays) under ``key``, updated in place on later reruns."""
     import streamlit as st
 
     if not plotly_js_served():
+        if isinstance(fig, dict):
+            import plotly.graph_objects as go
+
+            fig = go.Figure(fig)
         st.plotly_chart(fig, width="stretch", key=key)
         return
     global _component
@@ -89,10 +94,13 @@ def live_chart(fig, key: str, height: int = 450) -> None:
             "designspace_live_chart", js=_JS, isolate_styles=False
         )
     import plotly.io as pio
+    from plotly.io.json import to_json_plotly
 
+    # a record goes to JSON as it is; a Figure through its dictionary (a deep copy)
+    text = to_json_plotly(fig) if isinstance(fig, dict) else pio.to_json(fig, validate=False)
     _component(
         data={
-            "figure": pio.to_json(fig, validate=False),
+            "figure": text,
             "config": {"responsive": True, "displaylogo": False},
             "height": height,
             "src": STATIC_URL,

@@ -33,8 +33,10 @@ def _lever_lines(design: Design, y: float) -> list[tuple[str, tuple, float]]:
     ]
 
 
-def side_view_figure(design: Design, requirements: Requirements) -> go.Figure:
-    """The side view of ``design`` at its central seat height, to scale [mm].
+def side_view_spec(design: Design, requirements: Requirements) -> dict:
+    """The side view of ``design`` at its central seat height, to scale [mm], as a plotly figure
+    record (``data`` and ``layout``; built without plotly's per-property validation, which costs
+    more than the drawing on an explorer step: :func:`side_view_figure` validates it).
 
     Parameters
     ----------
@@ -45,29 +47,34 @@ def side_view_figure(design: Design, requirements: Requirements) -> go.Figure:
 
     Returns
     -------
-    plotly.graph_objects.Figure
+    dict
         Envelope, levers, spring and seat travel, equal axis scales.
     """
     g, sp, r = design.geometry, design.spring, requirements
     y_c = 0.5 * (g.seat_height_low_m + g.seat_height_high_m)
     mm = 1e3
-    fig = go.Figure()
     box_x = [-0.5 * r.installation_length_m, 0.5 * r.installation_length_m]
-    fig.add_trace(
-        go.Scatter(
-            x=np.array([box_x[0], box_x[1], box_x[1], box_x[0], box_x[0]]) * mm,
-            y=np.array([0, 0, r.installation_height_m, r.installation_height_m, 0]) * mm,
-            mode="lines",
-            line={"dash": "dot", "color": "grey"},
-            name="installation envelope",
-        )
-    )
+    data = [
+        {
+            "type": "scatter",
+            "x": np.array([box_x[0], box_x[1], box_x[1], box_x[0], box_x[0]]) * mm,
+            "y": np.array([0, 0, r.installation_height_m, r.installation_height_m, 0]) * mm,
+            "mode": "lines",
+            "line": {"dash": "dot", "color": "grey"},
+            "name": "installation envelope",
+        }
+    ]
     for name, (x0, y0, x1, y1), depth in _lever_lines(design, y_c):
         xs, ys = _bar(x0, y0, x1, y1, depth)
-        fig.add_trace(
-            go.Scatter(
-                x=np.array(xs) * mm, y=np.array(ys) * mm, fill="toself", mode="lines", name=name
-            )
+        data.append(
+            {
+                "type": "scatter",
+                "x": np.array(xs) * mm,
+                "y": np.array(ys) * mm,
+                "fill": "toself",
+                "mode": "lines",
+                "name": name,
+            }
         )
     # a spring: its coil on the base behind the seat joint, its arm reaching the seat joint
     # (where the arm is shorter than the coil's height to the seat, the coil is drawn at the
@@ -77,38 +84,41 @@ def side_view_figure(design: Design, requirements: Requirements) -> go.Figure:
     cy = R if abs(rise) < sp.arm_length_m else y_c
     cx = -math.sqrt(max(sp.arm_length_m**2 - (y_c - cy) ** 2, 0.0))
     t = np.linspace(0, 2 * math.pi, 73)
-    fig.add_trace(
-        go.Scatter(
-            x=(cx + R * np.cos(t)) * mm,
-            y=(cy + R * np.sin(t)) * mm,
-            mode="lines",
-            name="spring coil (outer diameter)",
-        )
-    )
-    fig.add_trace(
-        go.Scatter(
-            x=np.array([cx, 0.0]) * mm,
-            y=np.array([cy, y_c]) * mm,
-            mode="lines",
-            line={"width": 4},
-            name="spring arm",
-        )
-    )
-    fig.add_trace(
-        go.Scatter(
-            x=[0, 0],
-            y=np.array([g.seat_height_low_m, g.seat_height_high_m]) * mm,
-            mode="lines+markers",
-            line={"width": 6, "color": "black"},
-            name="seat joint travel",
-        )
-    )
-    fig.update_layout(
-        title=f"{design.name}: side view at the central seat height, to scale",
-        xaxis_title="length [mm]",
-        yaxis_title="height [mm]",
-        yaxis={"scaleanchor": "x", "scaleratio": 1},
-        height=420,
-        margin={"t": 50, "b": 40},
-    )
-    return fig
+    data += [
+        {
+            "type": "scatter",
+            "x": (cx + R * np.cos(t)) * mm,
+            "y": (cy + R * np.sin(t)) * mm,
+            "mode": "lines",
+            "name": "spring coil (outer diameter)",
+        },
+        {
+            "type": "scatter",
+            "x": np.array([cx, 0.0]) * mm,
+            "y": np.array([cy, y_c]) * mm,
+            "mode": "lines",
+            "line": {"width": 4},
+            "name": "spring arm",
+        },
+        {
+            "type": "scatter",
+            "x": [0, 0],
+            "y": np.array([g.seat_height_low_m, g.seat_height_high_m]) * mm,
+            "mode": "lines+markers",
+            "line": {"width": 6, "color": "black"},
+            "name": "seat joint travel",
+        },
+    ]
+    layout = {
+        "title": {"text": f"{design.name}: side view at the central seat height, to scale"},
+        "xaxis": {"title": {"text": "length [mm]"}},
+        "yaxis": {"title": {"text": "height [mm]"}, "scaleanchor": "x", "scaleratio": 1},
+        "height": 420,
+        "margin": {"t": 50, "b": 40},
+    }
+    return {"data": data, "layout": layout}
+
+
+def side_view_figure(design: Design, requirements: Requirements) -> go.Figure:
+    """:func:`side_view_spec` as a plotly Figure, every property validated."""
+    return go.Figure(side_view_spec(design, requirements))
