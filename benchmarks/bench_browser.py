@@ -1,6 +1,8 @@
 """Dashboard speed measured in a real browser (headless Chromium through Playwright): each page's
 first load (navigation until its charts are drawn and the app is idle) and the design explorer's
-re-render after one step of the lever slider (key press until the chart shows the new design),
+re-render after one step of the lever slider (key press until both charts show the new design,
+which the browser switches itself from precomputed frames, and until the server's answer, checks
+included, is drawn),
 beside the same step on a page that holds nothing but a slider and its value as text (what
 Streamlit itself costs in this browser: the floor under any page). Prints min and median over
 several runs. First loads are on a new server with the browser's cache filled by an earlier
@@ -46,24 +48,36 @@ def _load(page, url, text, plots):
     return time.perf_counter() - t0
 
 
-def _slider_step(page):
-    """One ArrowRight on the lever slider; time until the envelope chart is redrawn and the app
-    is idle again."""
-    plot_before = page.locator(".js-plotly-plot").first.inner_html()
+CHARTS = "[...document.querySelectorAll('.js-plotly-plot')]"
+
+
+def _slider_step(page) -> tuple[float, float]:
+    """One ArrowRight on the lever slider: the time until every chart is redrawn (the browser
+    switches them itself), and until the server's answer to the new value is drawn (both charts
+    hold the value it drew, the checks above them came first) and the app is idle."""
+    before = page.evaluate(f"() => {CHARTS}.map((c) => c.innerHTML)")
     handle = page.locator(
         "[data-testid='stSidebar'] [data-testid='stSlider'] input[type='range']"
     ).first
     handle.focus()
+    value = float(handle.get_attribute("value"))
     t0 = time.perf_counter()
     page.keyboard.press("ArrowRight")
-    page.wait_for_function(  # the chart may be absent for a moment while it is replaced
-        "(old) => document.querySelector('.js-plotly-plot') && "
-        "document.querySelector('.js-plotly-plot').innerHTML !== old",
-        arg=plot_before,
+    page.wait_for_function(  # a chart may be absent for a moment while it is replaced
+        f"(old) => {CHARTS}.length === old.length && "
+        f"{CHARTS}.every((c, i) => c.innerHTML !== old[i])",
+        arg=before,
+        timeout=60_000,
+    )
+    t_chart = time.perf_counter() - t0
+    page.wait_for_function(
+        "(v) => [...document.querySelectorAll('div.ds-live-chart')].every("
+        "(d) => Math.abs(parseFloat(d.dataset.current) - v) < 1e-6)",
+        arg=value + 1.0,
         timeout=60_000,
     )
     page.wait_for_function(IDLE, timeout=60_000)
-    return time.perf_counter() - t0
+    return t_chart, time.perf_counter() - t0
 
 
 def _chart_change(page, act, timeout_ms: int = 120_000) -> float:
@@ -233,7 +247,7 @@ def main() -> int:
     print(f"making a {args.study_trials}-trial study", file=sys.stderr)
     subprocess.run(cmd, check=True, capture_output=True, timeout=3600)
     env_extra = {"DESIGNSPACE_STORAGE": url}
-    first, cold, warm, slider = {}, {}, {p: [] for p in PAGES}, []
+    first, cold, warm, slider, slider_page = {}, {}, {p: [] for p in PAGES}, [], []
     ride: dict[str, list[float]] = {"road_class_change": [], "sweep_points_step": []}
     examples, study_open = [], []
     floor_script = tmp / "floor_chart.py"
@@ -259,7 +273,9 @@ def main() -> int:
                     warm[path].append(_load(page, base + path, text, plots))
                 _load(page, base + "/Design_explorer", *PAGES["/Design_explorer"])
                 for _ in range(3):
-                    slider.append(_slider_step(page))
+                    chart_s, page_s = _slider_step(page)
+                    slider.append(chart_s)
+                    slider_page.append(page_s)
                 for k, v in _ride_changes(page, base).items():
                     ride[k] += v
                 examples += _identification_examples(page, base)
@@ -291,6 +307,7 @@ def main() -> int:
         "streamlit_floor_first_load_table_and_chart": {k: stats(v) for k, v in floor_first.items()},
         "load_again": {p: stats(v) for p, v in warm.items()},
         "explorer_slider_step": stats(slider),
+        "explorer_slider_step_server_answer_drawn": stats(slider_page),
         "streamlit_floor_slider_step": stats(_floor_steps(chromium, tmp, args.runs)),
         "streamlit_floor_slider_step_with_a_chart": stats(
             _floor_steps(chromium, tmp, args.runs, FLOOR_SLIDER_CHART_PAGE)

@@ -413,3 +413,74 @@ def test_search_follows_a_study_it_starts_to_its_end(server, browser, tmp_path):
         stored.unlink(missing_ok=True)
         (ROOT / ".designspace" / "logs" / "zz-followed.log").unlink(missing_ok=True)
     assert not errors, errors
+
+
+def test_explorer_charts_follow_the_lever_in_the_browser(server, browser):
+    """The lever slider's step is drawn by the browser itself, from the frames the server sent
+    with the charts: with every message to the server held back, both charts still move to
+    the new lever length, and what they show is what the server draws at that length."""
+    import re
+
+    base, _ = server
+    errors = []
+    page = _page(browser, errors)
+    held = {"on": False, "count": 0}
+
+    def route(ws):
+        srv = ws.connect_to_server()
+
+        def to_server(message):
+            if held["on"]:
+                held["count"] += 1  # the slider's new value, never delivered
+            else:
+                srv.send(message)
+
+        ws.on_message(to_server)
+
+    page.route_web_socket(re.compile(r".*/_stcore/stream"), route)
+    page.goto(base + "/Design_explorer")
+    page.wait_for_selector("text=checks,", timeout=120_000)
+    _wait_idle(page, plots=2)
+    charts = "[...document.querySelectorAll('div.ds-live-chart')]"
+    ys = f"() => {charts}.map((d) => d.data.map((t) => Array.from(t.y || [])))"
+    before = page.evaluate(ys)
+    slider = page.locator("[data-testid='stSidebar'] [data-testid='stSlider'] input[type='range']")
+    lever_mm = float(slider.first.get_attribute("value"))
+    held["on"] = True
+    slider.first.focus()
+    page.keyboard.press("ArrowRight")
+    page.wait_for_function(
+        f"(old) => {charts}.every((d, i) => JSON.stringify(d.data.map((t) => "
+        "Array.from(t.y || []))) !== JSON.stringify(old[i]))",
+        arg=before,
+        timeout=10_000,
+    )
+    moved = page.evaluate(ys)
+    assert held["count"] >= 1  # the server was asked, and never heard it
+    # every chart still shows what the server drew last (the old lever length)
+    drawn = page.evaluate(f"() => {charts}.map((d) => parseFloat(d.dataset.current))")
+    assert drawn == [pytest.approx(lever_mm)] * 2
+    # what the server draws at the new length (the page's defaults: the first bundled design,
+    # compared with the second, under the paper's Table 1), by the functions it calls
+    from designspace.catalogs import load_catalogs
+    from designspace.design.evaluate import evaluate
+    from designspace.design.schema import load_design
+    from designspace.reporting.figures import envelopes_spec
+    from designspace.reporting.side_view import side_view_spec
+
+    cats = load_catalogs()
+    first, second = sorted((ROOT / "designs").glob("*.yaml"))[:2]
+    d = load_design(first)
+    geometry = d.geometry.model_copy(update={"lever_length_m": (lever_mm + 1.0) / 1e3})
+    d = d.model_copy(update={"geometry": geometry, "name": d.name + "_edited"})
+    ev, other = evaluate(d, None, cats), evaluate(load_design(second), None, cats)
+    specs = [
+        envelopes_spec(ev.envelope, ev.requirements, d.name, {other.design.name: other.envelope}),
+        side_view_spec(d, ev.requirements),
+    ]
+    server_drawn = [[list(map(float, t["y"])) for t in s["data"]] for s in specs]
+    for got, want in zip(moved, server_drawn):
+        assert len(got) == len(want)
+        for a, b in zip(got, want):
+            assert a == pytest.approx(b, rel=1e-5, abs=1e-9)
+    assert not errors, errors

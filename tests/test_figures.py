@@ -163,3 +163,84 @@ def test_markdown_table_escapes_cells():
     assert [c.strip() for c in cells[2]] == ["a \\| b", "1.235", "yes"]
     assert [c.strip() for c in cells[3]] == ["two lines", "-", "**no**"]
     assert markdown_table([]) == ""  # nothing to show: no table, no crash
+
+
+@pytest.fixture(scope="module")
+def lever_frames():
+    """design1's charts at every 5 mm of lever length from 200 to 400 mm, compared with design2,
+    and the frames made from them."""
+    from designspace.reporting.lever_sweep import lever_sweep
+    from designspace.reporting.live_chart import figure_frames
+
+    cats = load_catalogs()
+    d1 = load_design(DESIGNS_DIR / "design1_scott_russell.yaml")
+    e2 = evaluate(load_design(DESIGNS_DIR / "design2_kempe.yaml"), None, cats)
+    req = evaluate(d1, None, cats).requirements
+    levers_mm = np.arange(200.0, 401.0, 5.0)
+    names = [f"one at {v:g}" for v in levers_mm]
+    envs, sides = lever_sweep(d1, req, cats, levers_mm / 1e3, names, {"two": e2.envelope})
+    return d1, req, levers_mm, envs, sides, figure_frames(envs, list(levers_mm))
+
+
+def test_lever_sweep_draws_what_evaluate_gives(lever_frames):
+    """Each lever length's envelopes (one batched call) are the ones evaluate() gives for that
+    design, drawn by the same record builder."""
+    from designspace.reporting.figures import envelopes_spec
+
+    d1, req, levers_mm, envs, _, _ = lever_frames
+    cats = load_catalogs()
+    for k in (0, len(levers_mm) // 2, len(levers_mm) - 1):
+        geometry = d1.geometry.model_copy(update={"lever_length_m": levers_mm[k] / 1e3})
+        ev = evaluate(d1.model_copy(update={"geometry": geometry}), None, cats)
+        e2 = evaluate(load_design(DESIGNS_DIR / "design2_kempe.yaml"), None, cats)
+        want = envelopes_spec(ev.envelope, req, f"one at {levers_mm[k]:g}", {"two": e2.envelope})
+        for got, exp in zip(envs[k]["data"], want["data"]):
+            assert got["name"] == exp["name"]
+            np.testing.assert_allclose(got["y"], exp["y"], rtol=1e-12)
+
+
+def test_frames_rebuild_every_record(lever_frames):
+    """A frame put back into the reference is the record it was made from (numbers to the
+    frames' six digits); only what differs between lever lengths is carried per frame: the
+    edited design's curves and names, never the compared design's or the axes' titles."""
+    from designspace.reporting.live_chart import FRAME_DIGITS, _plain, frame_record
+
+    _, _, levers_mm, envs, _, fr = lever_frames
+    assert fr["values"] == list(levers_mm)
+    moving = {(j, p) for j, p in fr["data_props"]}
+    names = [t["name"] for t in envs[0]["data"]]
+    assert {names[j] for j, _ in moving} == {n for n in names if n.startswith("one at")}
+    assert {p for _, p in moving} == {"y", "name", "legendgroup"} and fr["layout_props"] == []
+    for k in range(len(levers_mm)):
+        got, want = frame_record(fr, k), _plain(envs[k])
+        for a, b in zip(got["data"], want["data"]):
+            assert a.keys() == b.keys() and a["name"] == b["name"]
+            np.testing.assert_allclose(a["y"], b["y"], rtol=10 ** (1 - FRAME_DIGITS))
+        assert got["layout"] == want["layout"]
+
+
+def test_frames_axis_ranges_hold_every_frame(lever_frames):
+    """One range per axis serves every frame: each frame's curves and each requirement line lie
+    inside it, with room to spare."""
+    _, req, _, envs, sides, fr = lever_frames
+    from designspace.reporting.live_chart import axis_ranges
+
+    for specs, ranges in ((envs, fr["ranges"]), (sides, axis_ranges(sides))):
+        for spec in specs:
+            for t in spec["data"]:
+                for c in ("x", "y"):
+                    lo, hi = ranges[c + "axis" + t.get(c + "axis", c)[1:]]
+                    v = np.asarray(t[c], dtype=float)
+                    assert lo < v.min() and v.max() < hi
+    lo, hi = fr["ranges"]["yaxis"]  # the force panel holds the force requirement
+    assert lo < req.seat_force_N < hi
+
+
+def test_frames_refuse_records_of_another_shape(lever_frames):
+    """Records with a different set of traces cannot be frames of one chart: none are made."""
+    from designspace.reporting.live_chart import figure_frames
+
+    _, _, levers_mm, envs, _, _ = lever_frames
+    fewer = {**envs[1], "data": envs[1]["data"][:-1]}
+    assert figure_frames([envs[0], fewer], [levers_mm[0], levers_mm[1]]) is None
+    assert figure_frames(envs[:2], [levers_mm[0]]) is None

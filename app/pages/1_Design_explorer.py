@@ -22,7 +22,8 @@ from designspace.reporting.figures import (
     envelopes_spec,
     failed_checks,
 )
-from designspace.reporting.live_chart import live_chart
+from designspace.reporting.lever_sweep import lever_sweep
+from designspace.reporting.live_chart import figure_frames, frames_text, live_chart, slider_frames
 from designspace.reporting.side_view import side_view_spec
 from designspace.search import jobs
 
@@ -57,9 +58,10 @@ parts["ball_screw"] = sb.selectbox("Ball screw", screws, index=screws.index(part
 lever_min_mm = float(
     np.ceil(get_mechanism(base["mechanism"]).lever_length_min_m(g["seat_height_high_m"]) * 1e3)
 )
+LEVER_LABEL = "Lever length [mm]"  # the charts follow this slider in the browser (live_chart)
 g["lever_length_m"] = (
     sb.slider(
-        "Lever length [mm]",
+        LEVER_LABEL,
         lever_min_mm,
         400.0,
         max(g["lever_length_m"] * 1e3, lever_min_mm),
@@ -92,9 +94,20 @@ def _same(a, b) -> bool:
 
 
 # "_edited" only when a value differs from the bundled file's
-edited = not _same(base, _bundled(base_name, (ROOT / "designs" / base_name).stat().st_mtime_ns))
-if edited:
-    base["name"] = base["name"] + "_edited"
+bundled = _bundled(base_name, (ROOT / "designs" / base_name).stat().st_mtime_ns)
+bundled_name = bundled["name"]
+# whether anything but the lever differs, and the name at any lever length (the charts' frames)
+edited_apart_from_lever = not _same(
+    {**base, "geometry": {**g, "lever_length_m": bundled["geometry"]["lever_length_m"]}}, bundled
+)
+
+
+def _name_at(lever_m: float) -> str:
+    same = math.isclose(lever_m, bundled["geometry"]["lever_length_m"], rel_tol=1e-9, abs_tol=1e-12)
+    return bundled_name + ("_edited" if edited_apart_from_lever or not same else "")
+
+
+base["name"] = _name_at(g["lever_length_m"])
 UPLOAD = "a design file (upload)"
 picked = st.session_state.get("compare_design")  # a search result sent from the Search page
 search_option = [f"search result: {picked['label']}"] if picked else []
@@ -166,7 +179,8 @@ try:
             _bundled(compare, (ROOT / "designs" / compare).stat().st_mtime_ns), compare
         )
     if ref is not None:
-        label = ref.name if ref.name != design.name else f"{ref.name} (compared)"
+        # (against the bundled name, so that the label stays as the lever moves)
+        label = ref.name if ref.name != bundled_name else f"{ref.name} (compared)"
         other = (label, _evaluate(ref.model_dump_json(), req_json)[1])
 except DesignspaceError as exc:
     st.error(str(exc).splitlines()[0])
@@ -195,15 +209,59 @@ else:
         hide_index=True,
         width="stretch",
     )
+
+
+@st.cache_data(max_entries=16, show_spinner=False)
+def _lever_frames(
+    design_json: str,
+    requirements_json: str | None,
+    lever_min_mm: float,
+    names: tuple[str, ...],
+    other_json: str | None,
+    other_label: str | None,
+) -> tuple[dict, dict]:
+    """Both charts at every lever length of the slider (its grid: from ``lever_min_mm`` in 1 mm
+    steps), as frames the browser switches between when the slider moves; cached on everything
+    but the lever (``design_json`` is the design at any lever length)."""
+    d, e = _evaluate(design_json, requirements_json)
+    others = None
+    if other_json is not None:
+        others = {other_label: _evaluate(other_json, requirements_json)[1].envelope}
+    levers_mm = lever_min_mm + np.arange(len(names))
+    envs, sides = lever_sweep(d, e.requirements, cats, levers_mm / 1e3, names, others)
+    return (
+        frames_text(figure_frames(envs, list(levers_mm))),
+        frames_text(figure_frames(sides, list(levers_mm))),
+    )
+
+
 others = None if other is None else {other[0]: other[1].envelope}
-# drawn in place on a slider step (a new st.plotly_chart would be built anew each time)
+grid_mm = lever_min_mm + np.arange(int(400.0 - lever_min_mm) + 1)
+# the design at the slider's top, under its file's name: the same key at every lever length
+at_any_lever = {**base, "name": bundled_name, "geometry": {**g, "lever_length_m": 0.4}}
+env_frames, side_frames = _lever_frames(
+    design_from_dict(at_any_lever, "edited design").model_dump_json(),
+    req_json,
+    lever_min_mm,
+    tuple(_name_at(v / 1e3) for v in grid_mm),
+    None if ref is None else ref.model_dump_json(),
+    None if other is None else other[0],
+)
+lever_mm = g["lever_length_m"] * 1e3
+# drawn in place on a slider step (a new st.plotly_chart would be built anew each time), and
+# switched in the browser to the frame of the lever slider's new value before the server answers
 live_chart(
     envelopes_spec(
         ev.envelope, ev.requirements, name=None if other is None else design.name, others=others
     ),
     key="envelopes",
+    frames=slider_frames(env_frames, LEVER_LABEL, lever_mm),
 )
-live_chart(side_view_spec(design, ev.requirements), key="side_view")
+live_chart(
+    side_view_spec(design, ev.requirements),
+    key="side_view",
+    frames=slider_frames(side_frames, LEVER_LABEL, lever_mm),
+)
 st.download_button(
     "Download design (YAML, with provenance)",
     _export_yaml(checked.model_dump_json()),

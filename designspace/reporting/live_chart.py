@@ -11,10 +11,13 @@ each new figure to ``Plotly.react``. Where static serving is off (``streamlit ru
 
 from __future__ import annotations
 
+import math
 import os
 import shutil
 import tempfile
 from pathlib import Path
+
+import numpy as np
 
 STATIC_DIR = Path(__file__).resolve().parents[2] / "app" / "static"
 PLOTLY_JS = "plotly.min.js"
@@ -31,9 +34,86 @@ export default function(component) {
     parentElement.appendChild(div);
   }
   div.style.height = data.height + "px";
-  const fig = JSON.parse(data.figure);
-  fig.layout = { ...fig.layout, autosize: true, height: data.height };
-  const draw = () => window.Plotly.react(div, fig.data, fig.layout, data.config);
+  const st = parentElement.__dsChart || (parentElement.__dsChart = {});
+  st.height = data.height;
+  st.config = data.config;
+  const fr = data.frames;
+  if (!fr) { st.frames = null; st.framesId = null; }
+  else if (st.framesId !== fr.id) { st.frames = JSON.parse(fr.text); st.framesId = fr.id; }
+  if (fr) st.follow = fr.follow;
+  const indexOf = (v) => st.frames ? st.frames.values.findIndex((x) => Math.abs(x - v) < 1e-6) : -1;
+  const current = fr ? indexOf(fr.current) : -1;
+  // with frames, every axis keeps one range over all of them (the frames' own), so that a
+  // frame can be switched by moving the traces alone
+  const ranges = (layout) => {
+    if (!st.frames) return layout;
+    const out = { ...layout };
+    for (const [ax, r] of Object.entries(st.frames.ranges)) {
+      out[ax] = { ...(out[ax] || {}), range: r, autorange: false };
+    }
+    return out;
+  };
+  const show = (fig) => window.Plotly.react(
+    div, fig.data, { ...ranges(fig.layout), autosize: true, height: st.height }, st.config);
+  // frame k: the reference figure with the values that differ between frames put in
+  const frame = (k) => {
+    const f = st.frames, vals = f.frames[k];
+    const out = { data: f.ref.data.map((t) => ({ ...t })), layout: { ...f.ref.layout } };
+    f.data_props.forEach(([j, prop], i) => { out.data[j][prop] = vals[i]; });
+    f.layout_props.forEach((prop, i) => { out.layout[prop] = vals[f.data_props.length + i]; });
+    return out;
+  };
+  // to frame k: the traces moved alone where only their points differ from the frame shown
+  // (no axis or legend to redraw), else drawn anew
+  const switchTo = (k) => {
+    const f = st.frames, vals = f.frames[k];
+    const was = st.shown && st.shown.startsWith(st.framesId + "#")
+      ? parseInt(st.shown.split("#")[1], 10) : -1;
+    const n = f.data_props.length;
+    const same = (i) => JSON.stringify(vals[i]) === JSON.stringify(f.frames[was][i]);
+    const pointsOnly = was >= 0 && f.layout_props.every((_, i) => same(n + i))
+      && f.data_props.every(([, prop], i) => prop === "x" || prop === "y" || same(i));
+    st.shown = st.framesId + "#" + k;
+    if (!pointsOnly) { show(frame(k)); return; }
+    const byTrace = new Map();
+    f.data_props.forEach(([j, prop], i) => {
+      if (prop !== "x" && prop !== "y") return;
+      if (!byTrace.has(j)) byTrace.set(j, {});
+      byTrace.get(j)[prop] = vals[i];
+    });
+    window.Plotly.animate(
+      div,
+      { data: [...byTrace.values()], traces: [...byTrace.keys()] },
+      { transition: { duration: 0 }, frame: { duration: 0, redraw: false }, mode: "immediate" });
+  };
+  // the value the server drew last (a test or benchmark waits for it)
+  div.dataset.current = fr ? String(fr.current) : "";
+  const draw = () => {
+    // the browser already shows this frame (it switched when the slider moved): nothing to draw
+    if (current >= 0 && st.shown === st.framesId + "#" + current && div.data) return;
+    show(JSON.parse(data.figure));
+    st.shown = current >= 0 ? st.framesId + "#" + current : null;
+  };
+  if (fr && !st.observer) {
+    // follow the slider: switch to its value's frame at once, before the server answers
+    st.observer = new MutationObserver((records) => {
+      if (!document.contains(div)) { st.observer.disconnect(); st.observer = null; return; }
+      if (!st.frames || !window.Plotly) return;
+      for (const r of records) {
+        const t = r.target;
+        if (t.type !== "range" || t.getAttribute("aria-label") !== st.follow) continue;
+        const k = indexOf(parseFloat(t.getAttribute("value")));
+        if (k < 0 || st.shown === st.framesId + "#" + k) continue;
+        // before the next paint, after the slider's own work (it sends the value to the server)
+        st.pending = k;
+        if (!st.raf) {
+          st.raf = requestAnimationFrame(() => { st.raf = 0; switchTo(st.pending); });
+        }
+      }
+    });
+    const watch = { subtree: true, attributes: true, attributeFilter: ["value"] };
+    st.observer.observe(document.body, watch);
+  }
   if (window.Plotly) { draw(); return; }
   if (!window.__dsPlotly) {
     window.__dsPlotly = new Promise((resolve, reject) => {
@@ -76,9 +156,13 @@ def plotly_js_served() -> bool:
         return False
 
 
-def live_chart(fig, key: str, height: int = 450) -> None:
+def live_chart(fig, key: str, height: int = 450, frames: dict | None = None) -> None:
     """Draw ``fig`` (a plotly Figure, or a figure record of ``data`` and ``layout`` that may
-    hold numpy arrays) under ``key``, updated in place on later reruns."""
+    hold numpy arrays) under ``key``, updated in place on later reruns.
+
+    ``frames`` (:func:`slider_frames`) lets the browser switch the chart itself when the slider
+    it follows moves: the frame of the slider's new value is drawn at once, and the rerun that
+    follows, which sends the same figure, draws nothing."""
     import streamlit as st
 
     if not plotly_js_served():
@@ -104,6 +188,141 @@ def live_chart(fig, key: str, height: int = 450) -> None:
             "config": {"responsive": True, "displaylogo": False},
             "height": height,
             "src": STATIC_URL,
+            "frames": frames,
         },
         key=key,
     )
+
+
+FRAME_DIGITS = 6  # significant digits of a frame's numbers (the chart's, not the model's)
+
+
+def _plain(v, digits: int | None = None):
+    """A property's value as JSON's types (arrays as lists); numbers to ``digits`` significant
+    digits when given (a non-finite number as None, as plotly writes it)."""
+    if isinstance(v, np.ndarray):
+        v = v.tolist()
+    if isinstance(v, float):
+        if not math.isfinite(v):
+            return None
+        return float(f"{v:.{digits}g}") if digits else v
+    if isinstance(v, (list, tuple)):
+        return [_plain(x, digits) for x in v]
+    if isinstance(v, dict):
+        return {k: _plain(x, digits) for k, x in v.items()}
+    return v
+
+
+def _same(a, b) -> bool:
+    if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
+        return np.shape(a) == np.shape(b) and bool(np.array_equal(a, b, equal_nan=True))
+    return a == b
+
+
+def figure_frames(specs: list[dict], values: list[float]) -> dict | None:
+    """The frames of a chart over a slider's ``values``: ``specs[k]`` is the figure record drawn
+    at ``values[k]``. Returns the first record (``ref``) and, per value, only what differs
+    between the records (top-level properties of a trace, and of the layout), numbers to
+    :data:`FRAME_DIGITS` significant digits; None when the records do not share one trace
+    structure (a frame could not be made from the reference)."""
+    if not specs or len(specs) != len(values):
+        return None
+    ref = specs[0]
+    n = len(ref["data"])
+    if any(len(s["data"]) != n or s["layout"].keys() != ref["layout"].keys() for s in specs):
+        return None
+    if any(s["data"][j].keys() != ref["data"][j].keys() for s in specs for j in range(n)):
+        return None
+    data_props = [
+        [j, prop]
+        for j in range(n)
+        for prop in ref["data"][j]
+        if any(not _same(s["data"][j][prop], ref["data"][j][prop]) for s in specs)
+    ]
+    lay = ref["layout"]
+    layout_props = [p for p in lay if any(not _same(s["layout"][p], lay[p]) for s in specs)]
+    d = FRAME_DIGITS
+    return {
+        "values": [float(v) for v in values],
+        "ranges": axis_ranges(specs),
+        "ref": _plain(ref),
+        "data_props": data_props,
+        "layout_props": layout_props,
+        "frames": [
+            [_plain(s["data"][j][prop], d) for j, prop in data_props]
+            + [_plain(s["layout"][prop], d) for prop in layout_props]
+            for s in specs
+        ],
+    }
+
+
+RANGE_PAD = 0.05  # of an axis' span, each side
+
+
+def axis_ranges(specs: list[dict]) -> dict[str, list[float]]:
+    """Each axis' range over every record in ``specs`` (layout key, e.g. ``yaxis2``, to ``[lo,
+    hi]``): the finite points of the traces drawn on it and the shapes referring to it, with
+    :data:`RANGE_PAD` of the span each side. What plotly's autorange would pick for all frames
+    at once, so that one range serves every frame."""
+    lo: dict[str, float] = {}
+    hi: dict[str, float] = {}
+
+    def take(axis: str, values) -> None:
+        v = np.asarray(values, dtype=float).ravel()
+        v = v[np.isfinite(v)]
+        if v.size:
+            lo[axis] = min(lo.get(axis, np.inf), float(v.min()))
+            hi[axis] = max(hi.get(axis, -np.inf), float(v.max()))
+
+    def key(ref: str) -> str:  # "x2" -> "xaxis2"
+        return ref[0] + "axis" + ref[1:]
+
+    for spec in specs:
+        for t in spec["data"]:
+            for c in ("x", "y"):
+                if t.get(c) is not None:
+                    take(key(t.get(c + "axis", c)), [x for x in t[c] if x is not None])
+        for sh in spec["layout"].get("shapes", []):
+            for c in ("x", "y"):
+                ref = sh.get(c + "ref", c).split(" ")[0]
+                if ref != "paper" and not sh.get(c + "ref", "").endswith("domain"):
+                    take(key(ref), [sh.get(c + "0"), sh.get(c + "1")])
+    out = {}
+    for axis in lo:
+        span = hi[axis] - lo[axis] or max(abs(hi[axis]), 1.0)
+        out[axis] = [lo[axis] - RANGE_PAD * span, hi[axis] + RANGE_PAD * span]
+    return out
+
+
+def frame_record(frames: dict, k: int) -> dict:
+    """Frame ``k`` as a figure record, built as the browser builds it (the tests' view)."""
+    out = {
+        "data": [dict(t) for t in frames["ref"]["data"]],
+        "layout": dict(frames["ref"]["layout"]),
+    }
+    vals = frames["frames"][k]
+    for i, (j, prop) in enumerate(frames["data_props"]):
+        out["data"][j][prop] = vals[i]
+    for i, prop in enumerate(frames["layout_props"]):
+        out["layout"][prop] = vals[len(frames["data_props"]) + i]
+    return out
+
+
+def frames_text(frames: dict | None) -> dict | None:
+    """:func:`figure_frames`' record as JSON text with an id (the browser parses it once per id;
+    a page caches this)."""
+    if frames is None:
+        return None
+    import hashlib
+    import json
+
+    text = json.dumps(frames, separators=(",", ":"))  # plain types only (figure_frames)
+    return {"id": hashlib.sha1(text.encode()).hexdigest()[:16], "text": text}
+
+
+def slider_frames(text: dict | None, follow: str, current: float) -> dict | None:
+    """:func:`live_chart`'s ``frames``: :func:`frames_text`' record, the label of the slider to
+    follow and its current value."""
+    if text is None:
+        return None
+    return {**text, "follow": follow, "current": float(current)}
