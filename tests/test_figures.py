@@ -200,9 +200,10 @@ def test_lever_sweep_draws_what_evaluate_gives(lever_frames):
 
 
 def test_frames_rebuild_every_record(lever_frames):
-    """A frame put back into the reference is the record it was made from (numbers to the
-    frames' six digits); only what differs between lever lengths is carried per frame: the
-    edited design's curves and names, never the compared design's or the axes' titles."""
+    """A frame put back into the reference is the record it was made from (each curve to the
+    frames' six digits of its largest value); only what differs between lever lengths is
+    carried per frame: the edited design's curves and names, never the compared design's or
+    the axes' titles."""
     from designspace.reporting.live_chart import FRAME_DIGITS, _plain, frame_record
 
     _, _, levers_mm, envs, _, fr = lever_frames
@@ -213,9 +214,11 @@ def test_frames_rebuild_every_record(lever_frames):
     assert {p for _, p in moving} == {"y", "name", "legendgroup"} and fr["layout_props"] == []
     for k in range(len(levers_mm)):
         got, want = frame_record(fr, k), _plain(envs[k])
-        for a, b in zip(got["data"], want["data"]):
+        for j, (a, b) in enumerate(zip(got["data"], want["data"])):
             assert a.keys() == b.keys() and a["name"] == b["name"]
-            np.testing.assert_allclose(a["y"], b["y"], rtol=10 ** (1 - FRAME_DIGITS))
+            scale = max(abs(np.asarray([e["data"][j]["y"] for e in envs], float)).max(), 1e-300)
+            tol = 0.5 * 10.0 ** (math.floor(math.log10(scale)) + 1 - FRAME_DIGITS)
+            np.testing.assert_allclose(a["y"], b["y"], rtol=0, atol=tol * (1 + 1e-9))
         assert got["layout"] == want["layout"]
 
 

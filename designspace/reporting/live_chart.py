@@ -194,37 +194,58 @@ def live_chart(fig, key: str, height: int = 450, frames: dict | None = None) -> 
     )
 
 
-FRAME_DIGITS = 6  # significant digits of a frame's numbers (the chart's, not the model's)
+FRAME_DIGITS = 6  # a frame's numbers: to this many digits of the largest of its curve
 
 
-def _plain(v, digits: int | None = None):
-    """A property's value as JSON's types (arrays as lists); numbers to ``digits`` significant
-    digits when given (a non-finite number as None, as plotly writes it)."""
+def _plain(v):
+    """A property's value as JSON's types (arrays as lists, a non-finite number as None, as
+    plotly writes it)."""
     if isinstance(v, np.ndarray):
         v = v.tolist()
     if isinstance(v, float):
-        if not math.isfinite(v):
-            return None
-        return float(f"{v:.{digits}g}") if digits else v
+        return v if math.isfinite(v) else None
     if isinstance(v, (list, tuple)):
-        return [_plain(x, digits) for x in v]
+        return [_plain(x) for x in v]
     if isinstance(v, dict):
-        return {k: _plain(x, digits) for k, x in v.items()}
+        return {k: _plain(x) for k, x in v.items()}
     return v
 
 
-def _same(a, b) -> bool:
-    if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
-        return np.shape(a) == np.shape(b) and bool(np.array_equal(a, b, equal_nan=True))
-    return a == b
+def _stacked(values: list) -> np.ndarray | None:
+    """One property's values over the frames as one float array (frames x points) when they
+    are sequences of numbers of one length (None as NaN), else None."""
+    if not isinstance(values[0], (list, tuple, np.ndarray)):
+        return None
+    try:
+        arr = np.array(values, dtype=float)
+    except (TypeError, ValueError):  # text, or sequences of different lengths
+        return None
+    return arr if arr.ndim == 2 else None
+
+
+def _varies(arr: np.ndarray) -> bool:
+    same = (arr == arr[0]) | (np.isnan(arr) & np.isnan(arr[0]))
+    return not bool(np.all(same))
+
+
+def _rounded_rows(arr: np.ndarray) -> list:
+    """Each frame's points to :data:`FRAME_DIGITS` digits of the largest, NaN as None."""
+    finite = np.isfinite(arr)
+    scale = float(np.max(np.abs(arr[finite]))) if finite.any() else 0.0
+    decimals = FRAME_DIGITS - 1 - math.floor(math.log10(scale)) if scale > 0 else 0
+    out = np.round(arr, decimals)
+    if finite.all():
+        return out.tolist()
+    return np.where(finite, out, None).tolist()
 
 
 def figure_frames(specs: list[dict], values: list[float]) -> dict | None:
     """The frames of a chart over a slider's ``values``: ``specs[k]`` is the figure record drawn
-    at ``values[k]``. Returns the first record (``ref``) and, per value, only what differs
-    between the records (top-level properties of a trace, and of the layout), numbers to
-    :data:`FRAME_DIGITS` significant digits; None when the records do not share one trace
-    structure (a frame could not be made from the reference)."""
+    at ``values[k]``. Returns the first record (``ref``), one range per axis over all records
+    (:func:`axis_ranges`) and, per value, only what differs between the records (top-level
+    properties of a trace, and of the layout), curves to :data:`FRAME_DIGITS` digits of their
+    largest value; None when the records do not share one trace structure (a frame could not
+    be made from the reference)."""
     if not specs or len(specs) != len(values):
         return None
     ref = specs[0]
@@ -233,26 +254,32 @@ def figure_frames(specs: list[dict], values: list[float]) -> dict | None:
         return None
     if any(s["data"][j].keys() != ref["data"][j].keys() for s in specs for j in range(n)):
         return None
-    data_props = [
-        [j, prop]
-        for j in range(n)
-        for prop in ref["data"][j]
-        if any(not _same(s["data"][j][prop], ref["data"][j][prop]) for s in specs)
-    ]
-    lay = ref["layout"]
-    layout_props = [p for p in lay if any(not _same(s["layout"][p], lay[p]) for s in specs)]
-    d = FRAME_DIGITS
+    columns: list[list] = []  # per varying property, its value in each frame
+    data_props = []
+    for j in range(n):
+        for prop, first in ref["data"][j].items():
+            vals = [s["data"][j][prop] for s in specs]
+            arr = _stacked(vals)
+            if arr is not None:
+                if _varies(arr):
+                    data_props.append([j, prop])
+                    columns.append(_rounded_rows(arr))
+            elif any(v != first for v in vals):
+                data_props.append([j, prop])
+                columns.append([_plain(v) for v in vals])
+    layout_props = []
+    for prop, first in ref["layout"].items():
+        vals = [s["layout"][prop] for s in specs]
+        if any(v != first for v in vals):
+            layout_props.append(prop)
+            columns.append([_plain(v) for v in vals])
     return {
         "values": [float(v) for v in values],
         "ranges": axis_ranges(specs),
         "ref": _plain(ref),
         "data_props": data_props,
         "layout_props": layout_props,
-        "frames": [
-            [_plain(s["data"][j][prop], d) for j, prop in data_props]
-            + [_plain(s["layout"][prop], d) for prop in layout_props]
-            for s in specs
-        ],
+        "frames": [list(row) for row in zip(*columns)] if columns else [[] for _ in specs],
     }
 
 
@@ -277,11 +304,16 @@ def axis_ranges(specs: list[dict]) -> dict[str, list[float]]:
     def key(ref: str) -> str:  # "x2" -> "xaxis2"
         return ref[0] + "axis" + ref[1:]
 
+    for j, trace in enumerate(specs[0]["data"]):
+        for c in ("x", "y"):
+            if trace.get(c) is None:
+                continue
+            axis = key(trace.get(c + "axis", c))
+            vals = [s["data"][j][c] for s in specs]
+            arr = _stacked(vals)
+            for part in [arr] if arr is not None else vals:
+                take(axis, np.asarray(part, dtype=float) if part is not None else [])
     for spec in specs:
-        for t in spec["data"]:
-            for c in ("x", "y"):
-                if t.get(c) is not None:
-                    take(key(t.get(c + "axis", c)), [x for x in t[c] if x is not None])
         for sh in spec["layout"].get("shapes", []):
             for c in ("x", "y"):
                 ref = sh.get(c + "ref", c).split(" ")[0]
