@@ -481,6 +481,6 @@ def test_explorer_charts_follow_the_lever_in_the_browser(server, browser):
     server_drawn = [[list(map(float, t["y"])) for t in s["data"]] for s in specs]
     for got, want in zip(moved, server_drawn):
         assert len(got) == len(want)
-        for a, b in zip(got, want):
-            assert a == pytest.approx(b, rel=1e-5, abs=1e-9)
+        for a, b in zip(got, want):  # the frames' six digits of each curve's largest value
+            assert a == pytest.approx(b, rel=0, abs=1e-5 * max(map(abs, b), default=1.0))
     assert not errors, errors
