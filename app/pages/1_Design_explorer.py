@@ -219,7 +219,7 @@ def _lever_frames(
     names: tuple[str, ...],
     other_json: str | None,
     other_label: str | None,
-) -> tuple[dict, dict]:
+) -> tuple[dict | None, dict | None]:
     """Both charts at every lever length of the slider (its grid: from ``lever_min_mm`` in 1 mm
     steps), as frames the browser switches between when the slider moves; cached on everything
     but the lever (``design_json`` is the design at any lever length)."""
@@ -228,6 +228,8 @@ def _lever_frames(
     if other_json is not None:
         others = {other_label: _evaluate(other_json, requirements_json)[1].envelope}
     levers_mm = lever_min_mm + np.arange(len(names))
+    if not len(levers_mm):  # no lever length on the slider's grid: no frames
+        return None, None
     envs, sides = lever_sweep(d, e.requirements, cats, levers_mm / 1e3, names, others)
     return (
         frames_text(figure_frames(envs, list(levers_mm))),

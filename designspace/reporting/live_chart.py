@@ -7,6 +7,14 @@ v2, keyed by the caller, so it stays mounted across reruns) that draws the figur
 plotly.js of the installed plotly package, served from the app's ``static`` folder, and hands
 each new figure to ``Plotly.react``. Where static serving is off (``streamlit run`` without
 ``server.enableStaticServing``) it falls back to ``st.plotly_chart``.
+
+A chart that follows a slider can also carry its frames over the slider's values
+(:func:`figure_frames`, :func:`frames_text`, :func:`slider_frames`): the component watches the
+slider (by its label) and, when its value changes, moves the traces to that value's frame at
+once, before the server has answered; the rerun that follows sends the same figure and draws
+nothing. Every axis keeps one range over all frames (:func:`axis_ranges`), so that a frame is
+switched by moving the traces alone (``Plotly.animate`` without a redraw); a frame that changes
+anything but the traces' points (a legend's name) is drawn anew.
 """
 
 from __future__ import annotations
