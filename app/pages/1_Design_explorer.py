@@ -102,12 +102,19 @@ edited_apart_from_lever = not _same(
 )
 
 
-def _name_at(lever_m: float) -> str:
-    same = math.isclose(lever_m, bundled["geometry"]["lever_length_m"], rel_tol=1e-9, abs_tol=1e-12)
-    return bundled_name + ("_edited" if edited_apart_from_lever or not same else "")
+# the lever length at which the design is its file's, unedited (None: edited at any length)
+file_lever_m = None if edited_apart_from_lever else bundled["geometry"]["lever_length_m"]
 
 
-base["name"] = _name_at(g["lever_length_m"])
+def _name_at(name: str, lever_m: float, file_lever_m: float | None) -> str:
+    """The design's name at a lever length: its file's, or with "_edited"."""
+    same = file_lever_m is not None and math.isclose(
+        lever_m, file_lever_m, rel_tol=1e-9, abs_tol=1e-12
+    )
+    return name if same else name + "_edited"
+
+
+base["name"] = _name_at(bundled_name, g["lever_length_m"], file_lever_m)
 UPLOAD = "a design file (upload)"
 picked = st.session_state.get("compare_design")  # a search result sent from the Search page
 search_option = [f"search result: {picked['label']}"] if picked else []
@@ -216,7 +223,7 @@ def _lever_frames(
     design_json: str,
     requirements_json: str | None,
     lever_min_mm: float,
-    names: tuple[str, ...],
+    file_lever_m: float | None,
     other_json: str | None,
     other_label: str | None,
 ) -> tuple[dict | None, dict | None]:
@@ -227,9 +234,11 @@ def _lever_frames(
     others = None
     if other_json is not None:
         others = {other_label: _evaluate(other_json, requirements_json)[1].envelope}
-    levers_mm = lever_min_mm + np.arange(len(names))
+    levers_mm = lever_min_mm + np.arange(int(400.0 - lever_min_mm) + 1)
     if not len(levers_mm):  # no lever length on the slider's grid: no frames
         return None, None
+    # the design's name at each lever length, built once per key rather than on every rerun
+    names = [_name_at(d.name, v / 1e3, file_lever_m) for v in levers_mm]
     envs, sides = lever_sweep(d, e.requirements, cats, levers_mm / 1e3, names, others)
     return (
         frames_text(figure_frames(envs, list(levers_mm))),
@@ -238,14 +247,13 @@ def _lever_frames(
 
 
 others = None if other is None else {other[0]: other[1].envelope}
-grid_mm = lever_min_mm + np.arange(int(400.0 - lever_min_mm) + 1)
 # the design at the slider's top, under its file's name: the same key at every lever length
 at_any_lever = {**base, "name": bundled_name, "geometry": {**g, "lever_length_m": 0.4}}
 env_frames, side_frames = _lever_frames(
     design_from_dict(at_any_lever, "edited design").model_dump_json(),
     req_json,
     lever_min_mm,
-    tuple(_name_at(v / 1e3) for v in grid_mm),
+    file_lever_m,
     None if ref is None else ref.model_dump_json(),
     None if other is None else other[0],
 )
