@@ -27,7 +27,7 @@ from ..ride.own_ride import (
     ideal_comfort,
     ideal_comfort_covariance,
 )
-from .format import fmt
+from .format import markdown_table
 
 RIDE_COLUMNS = (
     ("Wk RMS [m/s^2]", "wk_rms_m_s2", 1.0),
@@ -42,11 +42,8 @@ RIDE_COLUMNS = (
 
 
 def _table(headers, rows) -> list[str]:
-    out = ["| " + " | ".join(headers) + " |", "|" + "---|" * len(headers)]
-    out += [
-        "| " + " | ".join(fmt(x) if not isinstance(x, str) else x for x in r) + " |" for r in rows
-    ]
-    return out
+    """``rows`` (sequences in the order of ``headers``) as the lines of a Markdown table."""
+    return markdown_table([dict(zip(headers, r)) for r in rows], list(headers)).splitlines()
 
 
 def _ride_rows(name, c, extra=()):
