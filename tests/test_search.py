@@ -398,6 +398,37 @@ def test_no_front_design_is_dominated_by_a_one_part_swap(study_dir):
                 assert not (np.all(g <= f) and np.any(g < f)), (point, field, c)
 
 
+def test_the_polish_evaluates_each_exact_neighbour_not_a_trial_within_round_off_of_it():
+    """Two motors alike but for their price (the estimated Siemens 1FT2104 row and the Rexroth
+    MSM041B it was estimated from): a recorded Siemens trial whose lever is 1e-11 longer (the same
+    design to 9 digits, as NLP solves from two starts land) is a hair heavier than the Rexroth
+    design and does not dominate it; the Siemens motor at the Rexroth design's exact geometry
+    does. The polish must evaluate that exact neighbour (it once took the recorded trial for it,
+    which a two-worker study in CI met)."""
+    from designspace.search.optuna_search import TrialObjective
+    from designspace.search.polish import design_key, front_of, polish
+    from designspace.search.problem import to_minimization
+
+    problem = Problem(DesignSpace(load_catalogs(), Requirements(inertia_ratio_max=40), ("kempe",)))
+    tpl = problem.space.templates["kempe"].geometry
+    cheap, dear = "siemens_1ft2104_5af10", "rexroth_msm041b_0300"
+    pt = TrialObjective(problem, "nlp").with_subproblems(
+        "kempe", dear, "hiwin_r16_16k2_fsc", tpl.lever_length_m, tpl.seat_height_low_m
+    )
+    design = problem.evaluate(pt)
+    near = problem.evaluate(pt.with_(motor=cheap, lever_length_m=pt.lever_length_m * (1 + 1e-11)))
+    exact = problem.evaluate(pt.with_(motor=cheap))
+    assert design.feasible and near.feasible and exact.feasible
+    assert design_key(near.point.as_dict()) == design_key(exact.point.as_dict())
+    f, g, h = (to_minimization(o.objectives) for o in (design, near, exact))
+    assert not np.all(g <= f) and np.all(h <= f) and np.any(h < f)  # the premise
+
+    added = polish(problem, [design, near])
+    front = front_of([design, near, *added])
+    assert pt not in [o.point for o in front]
+    assert pt.with_(motor=cheap) in [o.point for o in front]
+
+
 def test_pareto_shows_each_mechanisms_own_front(study_dir):
     d, out = study_dir
     for mech in ("scott_russell", "kempe"):

@@ -54,7 +54,11 @@ def design_key(point: dict[str, Any]) -> tuple:
 
 
 def _key(pt: Point) -> tuple:
-    return design_key(pt.as_dict())
+    """The polish's own key: the exact point. Its claim is about the exact neighbour of each
+    front design; a recorded trial within round-off of that neighbour (the same
+    :func:`design_key`) does not stand in for it, as its objectives may differ in the last digits
+    just enough not to dominate a design the exact neighbour dominates."""
+    return tuple(sorted(pt.as_dict().items()))
 
 
 def neighbours(problem: Problem, pt: Point) -> list[Point]:
