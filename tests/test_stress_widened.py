@@ -34,7 +34,7 @@ from designspace.identify.simulation.virtual_rig import (
     ENCODER_COUNTS,
     LINEAR_RESOLUTION_M,
 )
-from designspace.models.mechanisms import LINEAR_AXIS, ROTARY_AXIS, SCOTT_RUSSELL
+from designspace.models.mechanisms import KEMPE, LINEAR_AXIS, ROTARY_AXIS, SCOTT_RUSSELL
 
 
 def test_the_draw_has_rotary_cases_every_sensor_variant_and_delays_of_half_to_five_samples():
@@ -280,3 +280,60 @@ def test_the_information_criterion_of_a_column_that_overflows_is_no_evidence():
     assert _criterion(prob, 1.0, math.inf, 1) == 0.0
     assert _criterion(prob, math.inf, 1.0, 1) == 0.0
     assert _criterion(prob, 2.0, 1.0, 1) > 0
+
+
+def test_the_torque_channels_smoothing_does_not_cross_a_standstill():
+    """The common filter run within each stretch of motion and each standstill apart equals the
+    filter run on each stretch by itself (at a stretch's ends its polynomial over the stretch's
+    own first or last window); stretches shorter than the window stay raw."""
+    from designspace.identify.model.nominal import SG_WINDOW, _sg, piecewise_sg
+
+    rng = np.random.default_rng(4)
+    n, dt = 6000, 5e-4
+    x = np.cumsum(rng.standard_normal(n))
+    still = np.zeros(n, bool)
+    for a in rng.integers(0, n, 25):
+        still[a : a + rng.integers(3, 150)] = True
+    got = piecewise_sg(x, still, dt)
+    edges = np.flatnonzero(np.diff(still.astype(int))) + 1
+    for lo, hi in zip(np.r_[0, edges], np.r_[edges, n]):
+        want = _sg(x[lo:hi], dt) if hi - lo >= SG_WINDOW else x[lo:hi]
+        assert np.allclose(got[lo:hi], want, rtol=0, atol=1e-9 * np.max(np.abs(x)))
+
+
+def test_a_sines_torque_channel_starts_at_the_stick_band_not_half_a_window_beyond(tmp_path):
+    """Smoothed apart from the standstill, the motion's samples are valid from two samples past
+    the standstill's edge: on a Kempe sine the valid speeds start within a few samples' change of
+    the threshold, not the half window (20 samples, 2 rad/s on this sine) beyond it."""
+    from designspace.identify.model.nominal import REVERSAL_SHARE, nominal_context, valid_mask
+
+    case = Case(0, KEMPE.name, "slow_sine", {}, {"duration_s": 10.0, "frequency_Hz": 0.48})
+    c = nominal_context(read_log(simulate_case(case, tmp_path / "k.csv")))
+    m = valid_mask(c, "torque")
+    slow = REVERSAL_SHARE * float(np.max(np.abs(c.w_f)))
+    lowest = float(np.min(np.abs(c.w_f[m])))
+    rise_per_sample = float(np.max(np.abs(np.diff(c.w_f))))
+    assert slow < lowest <= slow + 3 * rise_per_sample
+
+
+def test_a_stribeck_curve_at_one_and_a_half_times_the_noise_on_a_sine_is_found(tmp_path):
+    """The effect-to-noise study's Scott-Russell case the half-window widening hid (its curve
+    lived in the 2 rad/s the widening left out): a Stribeck curve sized by simulation to 1.5
+    times the noise, on a slow sine, the sidecar silent on its sensors."""
+    from designspace.identify.methods.loop import identify_logs
+    from designspace.identify.simulation.effect_to_noise import calibrate
+
+    opts = {
+        "duration_s": 5.0,
+        "frequency_Hz": 0.66,
+        "speed_noise_rad_s": 0.005,
+        "torque_noise_Nm": 0.005,
+        "seed": 5,
+    }
+    effect = {"stribeck": {"static_extra_Nm": 0.04, "stribeck_speed_rad_s": 2.0}}
+    case = calibrate(
+        Case(0, SCOTT_RUSSELL.name, "slow_sine", effect, opts, study={"target_ratio": 1.5})
+    )
+    assert case.study["effect_to_noise"] == pytest.approx(1.5, rel=0.1)
+    diag = identify_logs([read_log(simulate_case(case, tmp_path / "s.csv"))])
+    assert [f.effect for f in diag.effects_added] == ["stribeck"]

@@ -4,14 +4,16 @@ The torque reference is predicted by inverse dynamics of the declared mechanism 
 from the mechanism object, with its velocity terms; position-dependent reflected inertia; gravity;
 declared springs and Coulomb friction; torque constant), the seat position from the motor angle.
 Every prediction and measured signal passes one identical smoothing filter, so linear model terms
-match whatever the filter does. Sensor resolutions and noise are those the data show
+match whatever the filter does; on the torque channel the filter runs within each stretch of motion
+and each standstill apart (:func:`piecewise_sg`), so that no smoothed sample of a motion holds a
+standstill's indeterminate friction. Sensor resolutions and noise are those the data show
 (:mod:`..data.sensors`).
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from scipy import signal
@@ -78,6 +80,9 @@ class Context:
     )
     tau_meas_raw: np.ndarray | None = None  # logged reference, aligned with the hold (unsmoothed)
     torque_noise_rms: float = 0.0  # the torque channel's white noise the data show [its unit]
+    # the torque channel's standstill (before any widening): its smoothing does not cross it
+    still: np.ndarray | None = None
+    _runs: tuple | None = field(default=None, repr=False, compare=False)  # still_runs(still)
 
     @property
     def r_tau(self):
@@ -89,6 +94,15 @@ class Context:
 
     def smooth(self, x):
         return _sg(x, self.dt)
+
+    def smooth_torque(self, x):
+        """The torque channel's smoothing: the common filter, run within each stretch of motion
+        and each standstill apart, so that no smoothed sample of a motion holds a standstill's."""
+        if self.still is None:
+            return _sg(x, self.dt)
+        if self._runs is None:
+            self._runs = still_runs(self.still)
+        return piecewise_sg(np.asarray(x, float), self.still, self.dt, self._runs)
 
 
 def nominal_context(
@@ -158,7 +172,7 @@ def nominal_context(
     nut_force = (
         d.torque_constant * tq_aligned - d.drive_inertia_kg_m2 * a - d.coulomb_friction_Nm * sgn
     ) / k - d.carrier_mass_kg * k * a
-    return Context(
+    ctx = Context(
         log,
         mech,
         k,
@@ -187,6 +201,75 @@ def nominal_context(
         tq_aligned,
         float(log.sensors.get("torque_noise_rms", 0.0)),
     )
+    if "torque" not in ctx.channels:
+        return ctx
+    still = torque_still(ctx)
+    return replace(
+        ctx,
+        still=still,
+        tau_meas=piecewise_sg(tq_aligned, still, dt),
+        tau_pred=piecewise_sg(tau_pred_raw, still, dt),
+    )
+
+
+def _edge_coefficients() -> tuple[np.ndarray, np.ndarray]:
+    """The filter's rows for the first and the last half window of a run (its polynomial fitted
+    over the run's first or last window, as the filter's own ``interp`` mode does at a log's
+    ends)."""
+    h = SG_WINDOW // 2
+    rows = [signal.savgol_coeffs(SG_WINDOW, SG_ORDER, pos=p, use="dot") for p in range(SG_WINDOW)]
+    return np.array(rows[:h]), np.array(rows[h + 1 :])
+
+
+EDGE_START, EDGE_END = _edge_coefficients()
+
+
+def still_runs(still: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The runs of equal ``still``: the first sample of each long-enough run (not the log's
+    first), the start of the last window of each (not at the log's end), and the samples of the
+    runs shorter than the filter's window."""
+    n, w = len(still), SG_WINDOW
+    edges = np.flatnonzero(np.diff(still.astype(np.int8))) + 1
+    lo = np.concatenate([[0], edges])
+    hi = np.concatenate([edges, [n]])
+    length = hi - lo
+    long = length >= w
+    short = np.flatnonzero(np.repeat(~long, length))
+    return lo[long & (lo > 0)], hi[long & (hi < n)] - w, short
+
+
+def piecewise_sg(x: np.ndarray, still: np.ndarray, dt: float, runs=None) -> np.ndarray:
+    """:func:`_sg` within each run of equal ``still`` (runs shorter than the window stay raw):
+    the common filter everywhere its window stays inside a run, and at each run's ends the
+    polynomial over the run's own first or last window. ``runs``: :func:`still_runs` of
+    ``still``, if already known."""
+    x = np.asarray(x, dtype=float)
+    out = _sg(x, dt)
+    if len(x) < SG_WINDOW:
+        return out
+    starts, ends, short = still_runs(still) if runs is None else runs
+    h, win = SG_WINDOW // 2, np.arange(SG_WINDOW)
+    if short.size:
+        out[short] = x[short]
+    if starts.size:
+        out[starts[:, None] + np.arange(h)] = x[starts[:, None] + win] @ EDGE_START.T
+    if ends.size:
+        out[ends[:, None] + np.arange(h + 1, SG_WINDOW)] = x[ends[:, None] + win] @ EDGE_END.T
+    return out
+
+
+def torque_still(c: Context) -> np.ndarray:
+    """The torque channel's standstill before widening (see :func:`valid_mask`)."""
+    if c.log.experiment == "presliding":
+        slow = stick_speed_rad_s(c.dt, c.encoder_counts)
+        return ~(np.abs(c.w_f) > slow)
+    slow = max(
+        3 * stick_speed_rad_s(c.dt, c.encoder_counts),
+        REVERSAL_SHARE * float(np.max(np.abs(c.w_f))),
+    )
+    moving = np.abs(c.w_f) > slow
+    moving |= abrupt_reversals(c, ~moving, slow)
+    return ~moving
 
 
 REVERSAL_CLEAR = 4.0  # a crossing is placed where the speed's change over a sample is this many
@@ -232,7 +315,9 @@ def stick_speed_rad_s(dt: float, encoder_counts: float = DEFAULT_ENCODER_COUNTS)
 def valid_mask(c: Context, channel: str = "position"):
     """Drop the filter edges and the first second (ramp-in and start-up transients); on the torque
     channel also drop standstill, where friction is indeterminate (stiction) and no inverse-dynamics
-    model applies."""
+    model applies, with two samples on each side (the central differences reach one across) and
+    the stretches of motion too short to smooth. A context whose torque channel was smoothed
+    across its standstills (no ``still``) drops half a filter window on each side instead."""
     m = np.ones(len(c.t), dtype=bool)
     m[: max(SG_WINDOW, int(1.0 / c.dt))] = False
     m[-SG_WINDOW:] = False
@@ -251,10 +336,29 @@ def valid_mask(c: Context, channel: str = "position"):
         moving = np.abs(c.w_f) > slow
         if c.log.experiment != "presliding":
             moving |= abrupt_reversals(c, ~moving, slow)
+        if c.still is not None:
+            # smoothed apart: only the central differences reach across, and runs too short to
+            # smooth stay out
+            runs = np.convolve(~moving, np.ones(SEG_WIDEN), mode="same") == 0
+            m &= runs & _long_runs(moving, SG_WINDOW)
+            return m
         # widen the standstill intervals by half a filter window: the filtered signals smear them
         moving = np.convolve(~moving, np.ones(SG_WINDOW), mode="same") == 0
         m &= moving
     return m
+
+
+SEG_WIDEN = 5  # samples: the standstill's edge widened by two samples each side
+
+
+def _long_runs(moving: np.ndarray, n: int) -> np.ndarray:
+    """The samples of ``moving`` in runs of at least ``n``."""
+    out = np.zeros_like(moving)
+    edges = np.flatnonzero(np.diff(moving.astype(np.int8))) + 1
+    for lo, hi in zip(np.concatenate([[0], edges]), np.concatenate([edges, [len(moving)]])):
+        if moving[lo] and hi - lo >= n:
+            out[lo:hi] = True
+    return out
 
 
 ABRUPT_LOW_SAMPLES = 2  # at most this many samples of the raw speed within the stick band

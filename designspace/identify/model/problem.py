@@ -58,8 +58,12 @@ class Problem:
     def smoothed(self, fn) -> np.ndarray:
         """``fn(context)``'s columns, built log by log (each on its own time and travel), each
         passed through the same smoothing as the measured signals, stacked over the logs."""
+
+        def smooth(c):
+            return c.smooth_torque if self.channel == "torque" else c.smooth
+
         return np.concatenate(
-            [np.column_stack([c.smooth(x) for x in np.asarray(fn(c), float).T]) for c in self.ctxs]
+            [np.column_stack([smooth(c)(x) for x in np.asarray(fn(c), float).T]) for c in self.ctxs]
         )
 
     def _cached(self, key, fn) -> np.ndarray:
