@@ -286,7 +286,7 @@ def test_the_torque_channels_smoothing_does_not_cross_a_standstill():
     """The common filter run within each stretch of motion and each standstill apart equals the
     filter run on each stretch by itself (at a stretch's ends its polynomial over the stretch's
     own first or last window); stretches shorter than the window stay raw."""
-    from designspace.identify.model.nominal import SG_WINDOW, _sg, piecewise_sg
+    from designspace.identify.model.nominal import SG_WINDOW, _sg, piecewise_sg, still_runs
 
     rng = np.random.default_rng(4)
     n, dt = 6000, 5e-4
@@ -294,7 +294,7 @@ def test_the_torque_channels_smoothing_does_not_cross_a_standstill():
     still = np.zeros(n, bool)
     for a in rng.integers(0, n, 25):
         still[a : a + rng.integers(3, 150)] = True
-    got = piecewise_sg(x, still, dt)
+    got = piecewise_sg(x, dt, still_runs(still))
     edges = np.flatnonzero(np.diff(still.astype(int))) + 1
     for lo, hi in zip(np.r_[0, edges], np.r_[edges, n]):
         want = _sg(x[lo:hi], dt) if hi - lo >= SG_WINDOW else x[lo:hi]

@@ -13,7 +13,7 @@ standstill's indeterminate friction. Sensor resolutions and noise are those the 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 from scipy import signal
@@ -80,9 +80,10 @@ class Context:
     )
     tau_meas_raw: np.ndarray | None = None  # logged reference, aligned with the hold (unsmoothed)
     torque_noise_rms: float = 0.0  # the torque channel's white noise the data show [its unit]
-    # the torque channel's standstill (before any widening): its smoothing does not cross it
+    # the torque channel's standstill (before any widening, :func:`torque_still`; None on a log
+    # without a torque channel): its smoothing does not cross it; and its runs (:func:`still_runs`)
     still: np.ndarray | None = None
-    _runs: tuple | None = field(default=None, repr=False, compare=False)  # still_runs(still)
+    still_runs: tuple | None = None
 
     @property
     def r_tau(self):
@@ -100,9 +101,7 @@ class Context:
         and each standstill apart, so that no smoothed sample of a motion holds a standstill's."""
         if self.still is None:
             return _sg(x, self.dt)
-        if self._runs is None:
-            self._runs = still_runs(self.still)
-        return piecewise_sg(np.asarray(x, float), self.still, self.dt, self._runs)
+        return piecewise_sg(x, self.dt, self.still_runs)
 
 
 def nominal_context(
@@ -188,8 +187,8 @@ def nominal_context(
         _sg(log.data["seat_position_m"], dt),
         _sg(z, dt),
         z,
-        _sg(tq_aligned, dt),
-        _sg(tau_pred_raw, dt),
+        tq_aligned,  # smoothed below, once the standstill is known
+        tau_pred_raw,
         tau_pred_raw,
         nut_force,
         sgn,
@@ -201,14 +200,11 @@ def nominal_context(
         tq_aligned,
         float(log.sensors.get("torque_noise_rms", 0.0)),
     )
-    if "torque" not in ctx.channels:
-        return ctx
-    still = torque_still(ctx)
+    if "torque" in ctx.channels:
+        still = torque_still(ctx)
+        ctx = replace(ctx, still=still, still_runs=still_runs(still))
     return replace(
-        ctx,
-        still=still,
-        tau_meas=piecewise_sg(tq_aligned, still, dt),
-        tau_pred=piecewise_sg(tau_pred_raw, still, dt),
+        ctx, tau_meas=ctx.smooth_torque(tq_aligned), tau_pred=ctx.smooth_torque(tau_pred_raw)
     )
 
 
@@ -225,9 +221,9 @@ EDGE_START, EDGE_END = _edge_coefficients()
 
 
 def still_runs(still: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The runs of equal ``still``: the first sample of each long-enough run (not the log's
-    first), the start of the last window of each (not at the log's end), and the samples of the
-    runs shorter than the filter's window."""
+    """The runs of equal ``still``: the first sample of each run at least a filter window long
+    (not the log's first), the start of the last window of each (not at the log's end), and the
+    samples of the runs shorter than the window."""
     n, w = len(still), SG_WINDOW
     edges = np.flatnonzero(np.diff(still.astype(np.int8))) + 1
     lo = np.concatenate([[0], edges])
@@ -238,16 +234,15 @@ def still_runs(still: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return lo[long & (lo > 0)], hi[long & (hi < n)] - w, short
 
 
-def piecewise_sg(x: np.ndarray, still: np.ndarray, dt: float, runs=None) -> np.ndarray:
-    """:func:`_sg` within each run of equal ``still`` (runs shorter than the window stay raw):
-    the common filter everywhere its window stays inside a run, and at each run's ends the
-    polynomial over the run's own first or last window. ``runs``: :func:`still_runs` of
-    ``still``, if already known."""
+def piecewise_sg(x: np.ndarray, dt: float, runs) -> np.ndarray:
+    """:func:`_sg` within each run of a standstill mask, its :func:`still_runs` ``runs`` (runs
+    shorter than the window stay raw): the common filter everywhere its window stays inside a
+    run, and at each run's ends the polynomial over the run's own first or last window."""
     x = np.asarray(x, dtype=float)
     out = _sg(x, dt)
     if len(x) < SG_WINDOW:
         return out
-    starts, ends, short = still_runs(still) if runs is None else runs
+    starts, ends, short = runs
     h, win = SG_WINDOW // 2, np.arange(SG_WINDOW)
     if short.size:
         out[short] = x[short]
@@ -259,7 +254,11 @@ def piecewise_sg(x: np.ndarray, still: np.ndarray, dt: float, runs=None) -> np.n
 
 
 def torque_still(c: Context) -> np.ndarray:
-    """The torque channel's standstill before widening (see :func:`valid_mask`)."""
+    """Where the torque channel's motion stands still: the smoothed speed within the stick band
+    (one encoder count per filter window; on a presliding test only that, the zone the test is
+    for), elsewhere also below ``REVERSAL_SHARE`` of its peak around reversals, where the
+    friction flips below the encoder's resolution (stick-slip), except at abrupt reversals
+    (:func:`abrupt_reversals`)."""
     if c.log.experiment == "presliding":
         slow = stick_speed_rad_s(c.dt, c.encoder_counts)
         return ~(np.abs(c.w_f) > slow)
@@ -312,53 +311,23 @@ def stick_speed_rad_s(dt: float, encoder_counts: float = DEFAULT_ENCODER_COUNTS)
     return 1.2 * (2 * math.pi / encoder_counts) / (SG_WINDOW * dt)
 
 
+STILL_MARGIN = 2  # samples beside a standstill left out: the central differences reach across
+
+
 def valid_mask(c: Context, channel: str = "position"):
     """Drop the filter edges and the first second (ramp-in and start-up transients); on the torque
-    channel also drop standstill, where friction is indeterminate (stiction) and no inverse-dynamics
-    model applies, with two samples on each side (the central differences reach one across) and
-    the stretches of motion too short to smooth. A context whose torque channel was smoothed
-    across its standstills (no ``still``) drops half a filter window on each side instead."""
+    channel also drop standstill (:func:`torque_still`), where friction is indeterminate
+    (stiction) and no inverse-dynamics model applies, ``STILL_MARGIN`` samples on each side of it,
+    and the stretches too short to smooth (the torque channel is smoothed within each stretch,
+    :func:`piecewise_sg`)."""
     m = np.ones(len(c.t), dtype=bool)
     m[: max(SG_WINDOW, int(1.0 / c.dt))] = False
     m[-SG_WINDOW:] = False
-    if channel == "torque":
-        if c.log.experiment == "presliding":
-            slow = stick_speed_rad_s(
-                c.dt, c.encoder_counts
-            )  # keep the presliding zone: that is what the test is for
-        else:
-            # around reversals the friction flips below the encoder's resolution (stick-slip): leave
-            # it out
-            slow = max(
-                3 * stick_speed_rad_s(c.dt, c.encoder_counts),
-                REVERSAL_SHARE * float(np.max(np.abs(c.w_f))),
-            )
-        moving = np.abs(c.w_f) > slow
-        if c.log.experiment != "presliding":
-            moving |= abrupt_reversals(c, ~moving, slow)
-        if c.still is not None:
-            # smoothed apart: only the central differences reach across, and runs too short to
-            # smooth stay out
-            runs = np.convolve(~moving, np.ones(SEG_WIDEN), mode="same") == 0
-            m &= runs & _long_runs(moving, SG_WINDOW)
-            return m
-        # widen the standstill intervals by half a filter window: the filtered signals smear them
-        moving = np.convolve(~moving, np.ones(SG_WINDOW), mode="same") == 0
-        m &= moving
+    if channel == "torque" and c.still is not None:
+        beside = np.convolve(c.still, np.ones(2 * STILL_MARGIN + 1), mode="same") > 0
+        m &= ~beside
+        m[c.still_runs[2]] = False
     return m
-
-
-SEG_WIDEN = 5  # samples: the standstill's edge widened by two samples each side
-
-
-def _long_runs(moving: np.ndarray, n: int) -> np.ndarray:
-    """The samples of ``moving`` in runs of at least ``n``."""
-    out = np.zeros_like(moving)
-    edges = np.flatnonzero(np.diff(moving.astype(np.int8))) + 1
-    for lo, hi in zip(np.concatenate([[0], edges]), np.concatenate([edges, [len(moving)]])):
-        if moving[lo] and hi - lo >= n:
-            out[lo:hi] = True
-    return out
 
 
 ABRUPT_LOW_SAMPLES = 2  # at most this many samples of the raw speed within the stick band
