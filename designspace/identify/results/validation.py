@@ -259,7 +259,7 @@ def _against_floor(ctx, measured, pred, keys) -> dict[str, dict[str, float | Non
             continue
         mask = valid_mask(ctx, channel)
         res = measured[k] - pred[k]
-        res = ctx.smooth(res) if channel == "torque" else res
+        res = ctx.smooth_torque(res) if channel == "torque" else res
         err = float(np.sqrt(np.mean(res[mask] ** 2))) if mask.any() else None
         floor = float(noise_floor(ctx, channel))
         ratio = err / floor if err is not None and floor > 0 else None

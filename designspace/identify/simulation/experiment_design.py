@@ -80,10 +80,12 @@ def _separation(ctx, effect, nl, coef, alternative, others, noise) -> float:
     X = np.asarray(EFFECTS[effect].columns(ctx, nl), float)
     coef = np.ravel(coef)
     sig = X[:, 0] if EFFECTS[effect].fixed or coef.size == 0 else X @ coef
-    sig = ctx.smooth(sig)
+    # the channel's own smoothing, as the identification smooths its columns
+    smooth = ctx.smooth_torque if EFFECTS[effect].channel == "torque" else ctx.smooth
+    sig = smooth(sig)
     A = _columns(ctx, alternative + others)
     if A.shape[1]:
-        A = np.column_stack([ctx.smooth(A[:, j]) for j in range(A.shape[1])])
+        A = np.column_stack([smooth(A[:, j]) for j in range(A.shape[1])])
         beta, *_ = np.linalg.lstsq(A[m], sig[m], rcond=None)
         left = sig[m] - A[m] @ beta
     else:
