@@ -276,7 +276,7 @@ def test_the_information_criterion_of_a_column_that_overflows_is_no_evidence():
 
     from designspace.identify.methods.base import _criterion
 
-    prob = SimpleNamespace(n_eval=10_000)
+    prob = SimpleNamespace(n_eval=10_000, correlation_samples=41.0)
     assert _criterion(prob, 1.0, math.inf, 1) == 0.0
     assert _criterion(prob, math.inf, 1.0, 1) == 0.0
     assert _criterion(prob, 2.0, 1.0, 1) > 0

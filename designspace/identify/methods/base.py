@@ -15,7 +15,6 @@ import numpy as np
 from scipy import optimize, stats
 
 from ..model.effects import Effect
-from ..model.nominal import SG_WINDOW
 from ..model.problem import N_BLOCKS, Problem, normal_solve, with_columns
 
 MIN_GAIN = 0.05  # the convex path's practical minimum: 5 % of the held-out squared error
@@ -77,7 +76,7 @@ def _criterion(prob: Problem, base: float, new: float, n_params: int) -> float:
     fitted on)."""
     if not (0 < base < math.inf and 0 < new < math.inf):
         return 0.0  # a column that overflows on this log: no evidence (its gain says so too)
-    n_eff = max(prob.n_eval / SG_WINDOW, 2.0)
+    n_eff = max(prob.n_eval / prob.correlation_samples, 2.0)
     return n_eff * math.log(base / new) - n_params * math.log(n_eff)
 
 
@@ -230,7 +229,7 @@ def assemble(prob: Problem, accepted):
 
 
 PAIR_POOL = 6  # two-effect alternatives are sought among the six best single ones
-AMBIGUITY_TOL = 0.01  # held-out RMS within 1 % (or half the sensor floor): equally good
+AMBIGUITY_TOL = 0.01  # held-out RMS within 1 % (or half the residual's sensor floor): equally good
 
 
 def ambiguities(prob: Problem, accepted, tried) -> dict[str, list[str]]:
@@ -244,7 +243,7 @@ def ambiguities(prob: Problem, accepted, tried) -> dict[str, list[str]]:
     alts = [t for t in tried if t[0].name not in names and not t[0].nuisance]
     n = prob.n_eval
     rms0 = math.sqrt(prob.cv_sse(*assemble(prob, accepted)) / n)
-    tol = max(AMBIGUITY_TOL * rms0, 0.5 * prob.floor)
+    tol = max(AMBIGUITY_TOL * rms0, 0.5 * prob.residual_floor)
     out: dict[str, list[str]] = {}
     for i, (eff, _nl) in enumerate(accepted):
         if eff.nuisance:

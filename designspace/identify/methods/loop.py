@@ -54,7 +54,8 @@ def diagnose_channel(ctxs, channel, names, diag, selection: str = DEFAULT_SELECT
     if not prob.ctxs:
         return None
     key = "torque_rms_Nm" if channel == "torque" else "position_rms_m"
-    diag.before[key] = rms(prob.y[prob.mask])
+    # RMS errors in the one filter pass's terms, as the floor is (:meth:`Problem.judged`)
+    diag.before[key] = prob.judged(rms(prob.y[prob.mask]))
     mech = prob.ctxs[0].mechanism
     channel_word = mech.channel_names.get(channel, (channel,))[0]
     pool = [EFFECTS[n] for n in names if EFFECTS[n].channel == channel and EFFECTS[n].applies(mech)]
@@ -146,7 +147,7 @@ def diagnose_channel(ctxs, channel, names, diag, selection: str = DEFAULT_SELECT
             if not taken:
                 weak += _weak_words(name, ev, prob.floor)
         diag.candidates.append(row)
-    diag.after[key] = rms(resid[prob.mask])
+    diag.after[key] = prob.judged(rms(resid[prob.mask]))
     diag.floor[key] = prob.floor
     left = diag.after[key] or 0.0
     diag.residuals_after[channel] = (prob, resid)

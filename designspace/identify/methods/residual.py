@@ -96,7 +96,7 @@ def dependence(prob: Problem, resid: np.ndarray, channel: str) -> list[str]:
     if prob.mask.sum() < 200:
         return []
     rms = float(np.sqrt(np.mean(resid[prob.mask] ** 2)))
-    if rms < 2 * prob.floor:
+    if prob.judged(rms) < 2 * prob.floor:
         return []
     notes = []
     for name, gain in dependence_gains(prob, resid).items():

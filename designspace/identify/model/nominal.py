@@ -12,6 +12,7 @@ standstill's indeterminate friction. Sensor resolutions and noise are those the 
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, replace
 
@@ -24,6 +25,8 @@ from ..data.contract import DEFAULT_ENCODER_COUNTS, DEFAULT_POSITION_RESOLUTION_
 
 SG_WINDOW = 41  # Savitzky-Golay window [samples]: 20 ms at 2 kHz
 SG_ORDER = 3
+# the torque channel passes the filter twice where the encoder's quantum, twice differentiated,
+# would otherwise outweigh its own noise (:func:`torque_passes`)
 REVERSAL_SHARE = 0.02  # around reversals, speeds below this share of the peak are left out
 
 
@@ -84,6 +87,7 @@ class Context:
     # without a torque channel): its smoothing does not cross it; and its runs (:func:`still_runs`)
     still: np.ndarray | None = None
     still_runs: tuple | None = None
+    torque_passes: int = 1  # how many times the torque channel passes the filter (1 or 2)
 
     @property
     def r_tau(self):
@@ -99,9 +103,17 @@ class Context:
     def smooth_torque(self, x):
         """The torque channel's smoothing: the common filter, run within each stretch of motion
         and each standstill apart, so that no smoothed sample of a motion holds a standstill's."""
-        if self.still is None:
-            return _sg(x, self.dt)
-        return piecewise_sg(x, self.dt, self.still_runs)
+        for _ in range(self.torque_passes):
+            x = _sg(x, self.dt) if self.still is None else piecewise_sg(x, self.dt, self.still_runs)
+        return x
+
+    def correlation_samples(self, channel: str) -> float:
+        """A smoothed residual's correlation length [samples]: the filter window, stretched on
+        the torque channel by how much a second pass narrows the white noise's band (a log's
+        independent samples are its valid samples over this)."""
+        passes = self.torque_passes if channel == "torque" else 1
+        one = float(np.linalg.norm(_passes_coeffs(1)))
+        return SG_WINDOW * (one / float(np.linalg.norm(_passes_coeffs(passes)))) ** 2
 
 
 def nominal_context(
@@ -153,6 +165,7 @@ def nominal_context(
     tq = log.data["torque_ref_Nm"]
     tq_aligned = np.concatenate([[tq[0]], 0.5 * (tq[1:] + tq[:-1])])
     counts = log.sensors.get("encoder_counts_per_rev", DEFAULT_ENCODER_COUNTS)
+    noise = float(log.sensors.get("torque_noise_rms", 0.0))
     resolution = log.sensors.get("seat_position_resolution_m", DEFAULT_POSITION_RESOLUTION_M)
     sgn = reversal_sign(
         np.tanh(w_f / (0.2 * stick_speed_rad_s(dt, counts))), w, a, dt, 2 * math.pi / counts
@@ -167,6 +180,7 @@ def nominal_context(
         + (d.unbalance_torque_Nm * np.sin(th / d.gear_ratio) if d.unbalance_torque_Nm else 0.0)
     )
     tau_pred_raw = tau_need / d.torque_constant
+    passes = torque_passes(dt, counts, _reflected_inertia(d, k, dydth) / d.torque_constant, noise)
     locked = log.experiment == "locked"
     nut_force = (
         d.torque_constant * tq_aligned - d.drive_inertia_kg_m2 * a - d.coulomb_friction_Nm * sgn
@@ -198,7 +212,8 @@ def nominal_context(
         counts,
         resolution,
         tq_aligned,
-        float(log.sensors.get("torque_noise_rms", 0.0)),
+        noise,
+        torque_passes=passes,
     )
     if "torque" in ctx.channels:
         still = torque_still(ctx)
@@ -322,7 +337,7 @@ def valid_mask(c: Context, channel: str = "position"):
     :func:`piecewise_sg`)."""
     m = np.ones(len(c.t), dtype=bool)
     m[: max(SG_WINDOW, int(1.0 / c.dt))] = False
-    m[-SG_WINDOW:] = False
+    m[-SG_WINDOW * (c.torque_passes if channel == "torque" else 1) :] = False
     if channel == "torque" and c.still is not None:
         beside = np.convolve(c.still, np.ones(2 * STILL_MARGIN + 1), mode="same") > 0
         m &= ~beside
@@ -357,12 +372,73 @@ def abrupt_reversals(c: Context, still: np.ndarray, slow: float) -> np.ndarray:
 def reflected_inertia_kg_m2(c: Context) -> float:
     """The declared inertia the motor feels [kg m^2] (an axis's moving mass [kg]): the drive's,
     the carrier's and the seat's through the median of the squared ratio."""
-    d = c.log.declared
-    k = c.nut_travel_m_per_rad
+    return _reflected_inertia(c.log.declared, c.nut_travel_m_per_rad, c.dydth)
+
+
+def _reflected_inertia(d, k: float, dydth) -> float:
     return (
         d.drive_inertia_kg_m2
         + d.carrier_mass_kg * k**2
-        + d.seat_mass_kg * float(np.median(c.dydth**2))
+        + d.seat_mass_kg * float(np.median(dydth**2))
+    )
+
+
+@functools.lru_cache(maxsize=4)
+def _passes_coeffs(passes: int) -> np.ndarray:
+    """The smoothing filter's coefficients, passed ``passes`` times."""
+    h = np.ones(1)
+    for _ in range(passes):
+        h = np.convolve(h, signal.savgol_coeffs(SG_WINDOW, SG_ORDER))
+    return h
+
+
+def _floor_parts(dt: float, counts: float, j_per_gain: float, noise: float, passes: int):
+    """The torque floor's two parts after ``passes`` of the smoothing filter: the encoder's
+    quantum twice differentiated times the reflected inertia over the torque constant, and the
+    torque channel's own white noise."""
+    h = _passes_coeffs(passes)
+    h2 = np.convolve(np.array([1.0, -2.0, 1.0]) / dt**2, h)
+    q = 2 * math.pi / counts
+    quantised = j_per_gain * q / math.sqrt(12) * float(np.linalg.norm(h2))
+    return quantised, noise * float(np.linalg.norm(h))
+
+
+def torque_passes(dt: float, counts: float, j_per_gain: float, noise: float) -> int:
+    """How many times the torque channel passes the smoothing filter: twice where, after one
+    pass, the encoder's quantum twice differentiated (inverse dynamics carries the measured
+    acceleration) would outweigh the torque channel's own noise, else once. One pass leaves the
+    differentiated quantum in the filter's side lobes, where the second difference is largest; a
+    second pass takes it down 18-fold and the torque's own noise by a tenth, and keeps the band
+    (a light rotor on a 17-bit encoder: the quantum in its residual, 15 times its torque's noise,
+    falls to about that noise). Measured and predicted torques and every torque column pass the
+    same filter, so linear terms still match exactly; the floor the loop judges against stays
+    the one pass's (:func:`noise_floor`)."""
+    quantised, own = _floor_parts(dt, counts, j_per_gain, noise, 1)
+    return 2 if quantised > own else 1
+
+
+def quantum_taken_out(c: Context) -> float:
+    """The RMS of the encoder's differentiated quantum that the torque's second filter pass takes
+    out of the residual (0 where it takes one pass, :func:`torque_passes`): counted back in,
+    in quadrature, wherever a residual is judged or reported against the floor, so that both are
+    in the one pass's terms."""
+    if c.torque_passes == 1:
+        return 0.0
+    j_per_gain = reflected_inertia_kg_m2(c) / c.log.declared.torque_constant
+    one = _floor_parts(c.dt, c.encoder_counts, j_per_gain, 0.0, passes=1)[0]
+    more = _floor_parts(c.dt, c.encoder_counts, j_per_gain, 0.0, passes=c.torque_passes)[0]
+    return math.sqrt(max(one**2 - more**2, 0.0))
+
+
+def residual_floor(c: Context, channel: str) -> float:
+    """The floor the sensors leave in the residual as the identification smooths it (the torque's
+    own passes, :func:`torque_passes`): what tells two explanations apart on this log, where
+    :func:`noise_floor` is what an effect must stand out of."""
+    if channel == "position" or c.torque_passes == 1:
+        return noise_floor(c, channel)
+    j_per_gain = reflected_inertia_kg_m2(c) / c.log.declared.torque_constant
+    return math.hypot(
+        *_floor_parts(c.dt, c.encoder_counts, j_per_gain, c.torque_noise_rms, c.torque_passes)
     )
 
 
@@ -370,18 +446,19 @@ def noise_floor(c: Context, channel: str) -> float:
     """Residual RMS that the sensors alone leave after the filters, from what the data show of
     them (:mod:`..data.sensors`): encoder quantisation through the acceleration filter times the
     reflected inertia, and the torque channel's own noise through the smoothing (torque), or
-    linear-encoder quantisation (position)."""
+    linear-encoder quantisation (position).
+
+    On the torque channel it is the floor one pass of the filter leaves, also where the torque
+    takes two (:func:`torque_passes`): the resolution the loop judges at. The second pass takes
+    the differentiated quantum out of the residual, not the torque's own noise where that is
+    coloured (a speed loop's), which the white level measured above the motion's band cannot
+    show; judged against the second pass's white floor, an exact fit of a rotor's Coulomb level
+    left 4.3 times it."""
     if channel == "position":
         # the quantisation error of a slow motion stays on one level for many samples: the
         # smoothing does not average it down, so the floor is the quantum's own RMS
         return c.position_resolution_m / math.sqrt(12)
-    d = c.log.declared
-    j_eff = reflected_inertia_kg_m2(c)
-    h2 = np.convolve(
-        np.array([1.0, -2.0, 1.0]) / c.dt**2, signal.savgol_coeffs(SG_WINDOW, SG_ORDER)
+    j_per_gain = reflected_inertia_kg_m2(c) / c.log.declared.torque_constant
+    return math.hypot(
+        *_floor_parts(c.dt, c.encoder_counts, j_per_gain, c.torque_noise_rms, passes=1)
     )
-    q = 2 * math.pi / c.encoder_counts
-    quantised = j_eff * q / math.sqrt(12) * float(np.linalg.norm(h2)) / d.torque_constant
-    # and the torque channel's own white noise through the smoothing filter
-    own = c.torque_noise_rms * float(np.linalg.norm(signal.savgol_coeffs(SG_WINDOW, SG_ORDER)))
-    return math.hypot(quantised, own)

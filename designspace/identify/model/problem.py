@@ -3,11 +3,12 @@ effect columns, and the least-squares solves on it (held-out errors on even/odd 
 
 from __future__ import annotations
 
+import math
 from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .nominal import Context, noise_floor, valid_mask
+from .nominal import Context, noise_floor, quantum_taken_out, residual_floor, valid_mask
 
 if TYPE_CHECKING:  # pragma: no cover
     from .effects import Effect
@@ -53,7 +54,23 @@ class Problem:
         self.y = np.concatenate(target) if target else np.zeros(0)
         self.floor = max((noise_floor(c, channel) for c in self.ctxs), default=0.0)
         self.n_eval = max(1, int(self.mask.sum()))
+        # the floor as the residual is smoothed: what tells explanations apart (ambiguity)
+        self.residual_floor = max((residual_floor(c, channel) for c in self.ctxs), default=0.0)
+        # what the torque's second filter pass took out of the residual (:func:`judged`)
+        self.quantum_taken_out = max(
+            (quantum_taken_out(c) for c in self.ctxs if channel == "torque"), default=0.0
+        )
+        # the smoothed residual's correlation length [samples], the longest of the logs'
+        self.correlation_samples = max(
+            (c.correlation_samples(channel) for c in self.ctxs), default=1.0
+        )
         self._cache: dict = {}
+
+    def judged(self, rms: float | None) -> float | None:
+        """A residual's RMS in the one filter pass's terms, as the floor is
+        (:func:`..model.nominal.noise_floor`): with the quantum the second pass took out counted
+        back in (None: no samples)."""
+        return None if rms is None else math.hypot(rms, self.quantum_taken_out)
 
     def smoothed(self, fn) -> np.ndarray:
         """``fn(context)``'s columns, built log by log (each on its own time and travel), each

@@ -181,7 +181,7 @@ def _undetectable(prob, truth) -> dict[str, list[str]]:
         without = prob.cv_sse(*assemble(prob, rest))
         gain = 1 - full / without if without > 0 else 0.0
         drop = math.sqrt(without / n) - math.sqrt(full / n)
-        if gain < MIN_GAIN or drop < 0.5 * prob.floor:
+        if gain < MIN_GAIN or drop < 0.5 * prob.residual_floor:
             out[eff.name] = ["(undetectable on this log)"]
     return out
 
