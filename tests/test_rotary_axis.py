@@ -194,3 +194,46 @@ def test_emps_with_a_wrong_declared_mass_is_corrected_or_flagged(tmp_path, capsy
     before = js["before"]["force_rms_N"]
     # within twice the floor, or explained by the effects added (all but a tenth), or flagged
     assert left <= 2 * floor or left <= 0.1 * before or js["unexplained_residual"] is True
+
+
+def test_the_second_filter_pass_takes_the_differentiated_quantum_down_as_the_floor_says():
+    """The quantum's part of the torque floor after one and two passes of the smoothing filter
+    (``nominal._floor_parts``) against uniform quantisation noise, twice differenced and passed
+    through scipy's own Savitzky-Golay filter once and twice; and a light rotor on a 17-bit
+    encoder takes the second pass unless its torque channel's own noise outweighs the quantum."""
+    from designspace.identify.model.nominal import SG_ORDER, SG_WINDOW, _floor_parts, torque_passes
+
+    dt, counts = 5e-4, 2.0**17
+    q = 2 * math.pi / counts
+    e = np.random.default_rng(3).uniform(-q / 2, q / 2, 200_000)
+    acc = np.diff(e, 2) / dt**2
+    once = signal.savgol_filter(acc, SG_WINDOW, SG_ORDER)
+    twice = signal.savgol_filter(once, SG_WINDOW, SG_ORDER)
+    for got, passes in ((once, 1), (twice, 2)):
+        want = _floor_parts(dt, counts, 1.0, 0.0, passes)[0]
+        assert float(np.sqrt(np.mean(got[1000:-1000] ** 2))) == pytest.approx(want, rel=0.03)
+    assert _floor_parts(dt, counts, 1.0, 0.0, 1)[0] > 15 * _floor_parts(dt, counts, 1.0, 0.0, 2)[0]
+    # the stress test's rotor (0.01 kg m^2, 17 bits, 2 kHz): the quantum's part 0.041 N m after
+    # one pass; 0.01 N m of torque noise (0.0023 N m after it): two passes; 0.5 N m: one
+    assert torque_passes(dt, counts, 0.01, 0.01) == 2
+    assert torque_passes(dt, counts, 0.01, 0.5) == 1
+
+
+def test_a_rotor_coulomb_level_at_one_and_a_half_times_the_noise_is_found(tmp_path):
+    """The effect-to-noise study's rotor case: a Coulomb level sized by simulation to 1.5 times
+    the RMS the sensors' noise puts into the logged torque, a 0.59 Hz sine, a sidecar silent on its
+    sensors. With one pass of the filter the encoder's quantum, twice differentiated, made the
+    floor 15 times the torque's own noise and the level was refused as immaterial."""
+    from designspace.identify.methods.loop import identify_logs
+    from designspace.identify.simulation.effect_to_noise import calibrate, draw_ratio_cases
+    from designspace.identify.simulation.stress import simulate_case
+
+    (case,) = [c for c in draw_ratio_cases(2026, 2, 100000) if c.index == 100255]
+    case = calibrate(case)
+    assert case.mechanism == "rotary_axis" and set(case.effects) == {"coulomb"}
+    assert case.study["effect_to_noise"] == pytest.approx(1.5, rel=0.1)
+    diag = identify_logs([read_log(simulate_case(case, tmp_path / "c.csv"))])
+    found = {f.effect: f.params for f in diag.effects_added}
+    assert set(found) == {"coulomb"}
+    want = case.effects["coulomb"]["coulomb_Nm"]
+    assert found["coulomb"]["coulomb_Nm"] == pytest.approx(want, rel=0.05)
