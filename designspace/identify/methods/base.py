@@ -28,7 +28,10 @@ WEAK_P = 0.05  # evidence below this p that is not taken is listed as weak, neve
 # that a clean log makes significant, not a second significance test. At 0.1 a rotor's Coulomb
 # levels at 1.5 times the noise were found (its floor is the encoder's quantum through the
 # acceleration filter; 0.25 refuses them at p = 1e-49), but slow spring tests took a -27 %
-# inertia and the EMPS log a drift: the inertia's false-positive rate rose from 0.7 to 3.1 %
+# inertia and the EMPS log a drift: the inertia's false-positive rate rose from 0.7 to 3.1 %.
+# The floor is the one filter pass's (:func:`..model.nominal.noise_floor`); where the torque takes
+# a second pass the quantum's noise leaves the residual and the drop shows the whole effect, so
+# those rotor levels are found at this share
 MATERIAL_FLOOR_SHARE = 0.25
 
 
