@@ -424,10 +424,14 @@ def quantum_taken_out(c: Context) -> float:
     in the one pass's terms."""
     if c.torque_passes == 1:
         return 0.0
-    j_per_gain = reflected_inertia_kg_m2(c) / c.log.declared.torque_constant
-    one = _floor_parts(c.dt, c.encoder_counts, j_per_gain, 0.0, passes=1)[0]
-    more = _floor_parts(c.dt, c.encoder_counts, j_per_gain, 0.0, passes=c.torque_passes)[0]
+    one, more = _torque_floor_parts(c, 1)[0], _torque_floor_parts(c, c.torque_passes)[0]
     return math.sqrt(max(one**2 - more**2, 0.0))
+
+
+def _torque_floor_parts(c: Context, passes: int) -> tuple[float, float]:
+    """:func:`_floor_parts` of a log's torque channel."""
+    j_per_gain = reflected_inertia_kg_m2(c) / c.log.declared.torque_constant
+    return _floor_parts(c.dt, c.encoder_counts, j_per_gain, c.torque_noise_rms, passes)
 
 
 def residual_floor(c: Context, channel: str) -> float:
@@ -436,10 +440,7 @@ def residual_floor(c: Context, channel: str) -> float:
     :func:`noise_floor` is what an effect must stand out of."""
     if channel == "position" or c.torque_passes == 1:
         return noise_floor(c, channel)
-    j_per_gain = reflected_inertia_kg_m2(c) / c.log.declared.torque_constant
-    return math.hypot(
-        *_floor_parts(c.dt, c.encoder_counts, j_per_gain, c.torque_noise_rms, c.torque_passes)
-    )
+    return math.hypot(*_torque_floor_parts(c, c.torque_passes))
 
 
 def noise_floor(c: Context, channel: str) -> float:
@@ -458,7 +459,4 @@ def noise_floor(c: Context, channel: str) -> float:
         # the quantisation error of a slow motion stays on one level for many samples: the
         # smoothing does not average it down, so the floor is the quantum's own RMS
         return c.position_resolution_m / math.sqrt(12)
-    j_per_gain = reflected_inertia_kg_m2(c) / c.log.declared.torque_constant
-    return math.hypot(
-        *_floor_parts(c.dt, c.encoder_counts, j_per_gain, c.torque_noise_rms, passes=1)
-    )
+    return math.hypot(*_torque_floor_parts(c, 1))
