@@ -337,3 +337,28 @@ def test_a_stribeck_curve_at_one_and_a_half_times_the_noise_on_a_sine_is_found(t
     assert case.study["effect_to_noise"] == pytest.approx(1.5, rel=0.1)
     diag = identify_logs([read_log(simulate_case(case, tmp_path / "s.csv"))])
     assert [f.effect for f in diag.effects_added] == ["stribeck"]
+
+
+@pytest.mark.parametrize("index", [365, 422])
+def test_a_narrow_stribeck_curve_between_a_speed_steps_samples_is_not_taken(tmp_path, index):
+    """The main draw's linear-axis speed steps with a Coulomb level (and, in the second, a delay)
+    and no Stribeck curve, sidecars silent on their sensors: a curve whose whole fall lies between
+    the two samples of each abrupt reversal had been taken beside the Coulomb level, with a static
+    level 17 to 52 times it. The valid samples must resolve a curve's fall."""
+    from designspace.identify.methods.loop import identify_logs
+    from designspace.identify.model.friction import STRIBECK_BAND, _stribeck_resolved
+    from designspace.identify.model.nominal import nominal_context
+    from designspace.identify.model.problem import Problem
+
+    case = draw_cases(360, 2026)[index]
+    assert case.mechanism == LINEAR_AXIS.name and case.experiment == "speed_step"
+    assert "coulomb" in case.effects and "stribeck" not in case.effects
+    log = read_log(simulate_case(case, tmp_path / "c.csv"))
+    diag = identify_logs([log])
+    assert {f.effect for f in diag.effects_added} == set(case.effects)
+    # the guard is what refuses it: the fall of a 1 mm/s curve has under a window of samples,
+    # while a curve of 20 mm/s (the slow sines' size) is resolved
+    prob = Problem([nominal_context(log)], "torque")
+    w = np.abs(prob.ctxs[0].w_f[prob.mask])
+    assert np.count_nonzero((w > STRIBECK_BAND[0] * 1e-3) & (w < STRIBECK_BAND[1] * 1e-3)) < 20
+    assert not _stribeck_resolved(prob, 1e-3) and _stribeck_resolved(prob, 0.02)

@@ -250,14 +250,43 @@ def test_a_dead_time_between_substeps_delays_the_torque_by_its_own_length(delay_
             assert w == pytest.approx(gain * tau * (t - d), rel=1e-6)
 
 
-def test_delays_are_sought_from_half_the_logs_sample_period():
-    """The delay grid is in the log's own sample periods: from half of one (shorter ones fitted
-    the real EMPS log where the model applies and predicted its reversals worse) to 6 ms."""
+def test_delays_are_sought_from_a_twentieth_of_the_logs_sample_period():
+    """The delay grid is in the log's own sample periods: from a twentieth of one, in steps of
+    at most a third up to two, then to 6 ms; the first point is the grid's edge, so a delay at
+    half a sample has grid points on both sides."""
     from types import SimpleNamespace
 
     from designspace.identify.model.effects import EFFECTS
 
     for dt in (5e-4, 1e-3, 1e-4):
-        grid = EFFECTS["delay"].grid(SimpleNamespace(dt=dt))
-        assert grid[0] == pytest.approx(0.5 * dt) and grid[-1] == pytest.approx(6e-3)
-        assert all(b > a for a, b in zip(grid, grid[1:]))
+        grid = np.array(EFFECTS["delay"].grid(SimpleNamespace(dt=dt)))
+        assert grid[0] == pytest.approx(0.05 * dt) and grid[-1] == pytest.approx(6e-3)
+        assert np.all(np.diff(grid) > 0)
+        fine = grid[grid <= 2 * dt * (1 + 1e-9)]
+        assert fine[-1] == pytest.approx(2 * dt) and np.all(fine[1:] / fine[:-1] < 1.34)
+        assert np.count_nonzero(grid < 0.5 * dt) >= 2
+
+
+@pytest.mark.parametrize(
+    "index, samples",
+    [(100187, 0.19), (100318, 0.53)],
+    ids=["kempe-a-fifth-of-a-sample", "rotor-half-a-sample"],
+)
+def test_a_delay_at_about_twice_the_noise_is_found_from_a_fraction_of_a_sample(
+    tmp_path, index, samples
+):
+    """The effect-to-noise study's speed-step delays, sized by simulation to about twice (Kempe)
+    and three times (the rotor) the RMS the sensors' noise puts into the logged torque, sidecars
+    silent on their sensors. Sought from half a sample, the first lay below the grid and the
+    second had its optimum on the grid's first point, refused as an edge: neither was found."""
+    from designspace.identify.simulation.effect_to_noise import calibrate, draw_ratio_cases
+    from designspace.identify.simulation.stress import simulate_case
+
+    (case,) = [c for c in draw_ratio_cases(2026, 2, 100000) if c.index == index]
+    case = calibrate(case)
+    want = case.effects["delay"]["delay_s"]
+    assert set(case.effects) == {"delay"} and case.study["effect_to_noise"] > 1.5
+    assert want / SAMPLE_S == pytest.approx(samples, abs=0.01)
+    found, _ = _found(simulate_case(case, tmp_path / "c.csv"))
+    assert set(found) == {"delay"}
+    assert found["delay"]["delay_s"] == pytest.approx(want, rel=0.05)

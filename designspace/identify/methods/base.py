@@ -121,6 +121,8 @@ def best_nl(prob: Problem, effect: Effect, base_X, base_fixed):
     tr = prob.train & prob.mask
     if effect.prescreen is not None:
         grid = effect.prescreen(prob, base_X, base_fixed, grid, tr)
+        if not grid:
+            return None
 
     # the training rows once, and their normal equations: each grid value then only adds its own
     # column's products (the base's X'X is not rebuilt 20 to 70 times over 40 000 rows)
@@ -165,6 +167,8 @@ def best_nl(prob: Problem, effect: Effect, base_X, base_fixed):
             )
             if res.fun <= scores[i]:
                 best = float(res.x)
+    if effect.resolved is not None and not effect.resolved(prob, best):
+        return None  # an optimum the logs do not resolve: not identified, refuse
     return best
 
 

@@ -118,21 +118,26 @@ def _delay_columns(c, nl):
     return stack(ref - delay_samples(ref, -nl / c.dt))
 
 
-DELAY_MIN_SAMPLES = 0.5  # the shortest delay sought, in the log's sample periods
+DELAY_MIN_SAMPLES = 0.05  # the grid's shortest delay, in the log's sample periods (its edge)
+DELAY_FINE_SAMPLES = 2.0  # geometric steps of about a quarter up to here, then coarser
 DELAY_MAX_S = 6e-3
 
 
 def _delay_grid(c):
-    """Half a sample period to 6 ms, in quarter-sample steps up to 2 samples and geometric
-    beyond. Not shorter: on the real EMPS log (1 kHz) a 0.3-sample delay lowered the residual
-    where the model applies and predicted the reversals worse, so that the whole log's error
-    rose from 2.8 to 3.2 %; on a virtual rig's speed steps delays of 0.07 to 0.3 samples are
-    found to 2 % when sought, and are left unsought for that."""
+    """A twentieth of a sample period to 6 ms: 14 geometric steps (a ratio of 1.33) up to two
+    samples and 20 beyond. An optimum on the grid's first point is refused as every edge is, so
+    the shortest delay taken is about a fifteenth of a sample. Sought from half a sample before:
+    a virtual rig's speed steps put a delay at 1.5 to 3 times the noise at 0.1 to 0.5 samples,
+    and one at half a sample had its optimum on the grid's edge. On the real EMPS log (1 kHz)
+    no delay is taken when they are sought from a twentieth (an older loop, before the
+    fractional delay was an all-pass shift, took a 0.3-sample one there, which predicted the
+    reversals worse)."""
     lo = DELAY_MIN_SAMPLES * c.dt
     if lo >= DELAY_MAX_S:
         return (lo,)
-    fine = np.arange(lo, min(2 * c.dt, DELAY_MAX_S), 0.25 * c.dt)
-    coarse = np.geomspace(max(2 * c.dt, lo), DELAY_MAX_S, 20) if 2 * c.dt < DELAY_MAX_S else ()
+    top = min(DELAY_FINE_SAMPLES * c.dt, DELAY_MAX_S)
+    fine = np.geomspace(lo, top, 14) if top > lo else np.array([lo])
+    coarse = np.geomspace(top, DELAY_MAX_S, 21)[1:] if top < DELAY_MAX_S else ()
     return tuple(float(v) for v in np.concatenate([fine, coarse]))
 
 

@@ -131,6 +131,9 @@ class Effect:
     prescreen: Callable | None = (
         None  # (problem, base X, base fixed, grid, rows) -> grid values to fit
     )
+    # (problem, nonlinear value) -> whether the logs resolve the value chosen (an optimum they
+    # do not resolve is refused, as one on the grid's edge is)
+    resolved: Callable | None = None
     # a nuisance term with no physics behind it: it may take its share of the fit (so that no
     # physical effect is invented to explain it) but is reported as unexplained residual, never
     # as an effect, and never saved in a model

@@ -23,7 +23,7 @@ from .effects import (
     scaled,
     stack,
 )
-from .nominal import Context
+from .nominal import SG_WINDOW, Context
 from .plant import FRICTION_FORMS
 from .problem import Problem
 
@@ -117,6 +117,22 @@ def _stribeck_grid(c: Context):
     """Stribeck speeds from 0.3 to 30 rad/s on the rig's 10 mm lead, i.e. 0.5 to 48 mm/s at the
     nut; the same nut speeds on another lead or on a linear axis (1 m per rad: 0.5 to 48 mm/s)."""
     return tuple(np.geomspace(0.3, 30, 13) * (_K_RIG / nut_travel(c)))
+
+
+STRIBECK_BAND = (0.325, 1.98)  # the speeds, over the Stribeck speed, where the curve falls from
+# 90 % to 2 % of its static level
+
+
+def _stribeck_resolved(prob: Problem, speed: float) -> bool:
+    """Whether the valid samples resolve a Stribeck curve's fall: at least a smoothing window of
+    them at speeds within :data:`STRIBECK_BAND` of its Stribeck speed. A linear axis's speed
+    steps reverse within a sample or two, so a narrow curve's whole fall lies between two samples
+    at every reversal (8 to 14 such samples in a log), where it stands for anything that happens
+    at the reversal: in the stress test such curves took static levels 17 to 52 times the Coulomb
+    level beside them. Curves found where they were injected had 69 such samples and more."""
+    w = np.abs(np.concatenate([c.w_f for c in prob.ctxs]))[prob.mask]
+    lo, hi = STRIBECK_BAND
+    return np.count_nonzero((w > lo * speed) & (w < hi * speed)) >= SG_WINDOW
 
 
 def _stribeck_valid(q):
@@ -354,6 +370,7 @@ register_effect(
         _stribeck_columns,
         _stribeck_params,
         nonlinear=_stribeck_grid,
+        resolved=_stribeck_resolved,
         refine=True,
         valid=_stribeck_valid,
         bounds=positive,
