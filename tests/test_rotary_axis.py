@@ -237,3 +237,33 @@ def test_a_rotor_coulomb_level_at_one_and_a_half_times_the_noise_is_found(tmp_pa
     assert set(found) == {"coulomb"}
     want = case.effects["coulomb"]["coulomb_Nm"]
     assert found["coulomb"]["coulomb_Nm"] == pytest.approx(want, rel=0.05)
+
+
+def test_a_rotors_stribeck_curve_is_sought_at_a_motors_speeds(tmp_path):
+    """A rotary axis's angle is a motor's: its Stribeck speeds are sought from 0.3 to 30 rad/s, as
+    a seat rig's motor's, where a linear axis's are 0.5 to 48 mm/s. Read as the same ratio-1
+    drive as a linear axis, the rotor had been given the linear axis's grid in rad/s (0.5 to 48
+    mrad/s), below every rotor curve of the stress test (0.5 to 3 rad/s), and none was found.
+    The main draw's rotor chirp with a Stribeck curve of 2.6 rad/s beside viscous friction, its
+    sidecar silent on the sensors: found, each parameter within 5 %."""
+    from dataclasses import replace
+    from types import SimpleNamespace
+
+    from designspace.identify.methods.loop import identify_logs
+    from designspace.identify.model.effects import EFFECTS
+    from designspace.identify.simulation.stress import draw_cases, simulate_case
+    from designspace.models.mechanisms import LINEAR_AXIS, ROTARY_AXIS
+
+    grid = EFFECTS["stribeck"].grid
+    rotor = grid(SimpleNamespace(mechanism=ROTARY_AXIS, nut_travel_m_per_rad=1.0))
+    axis = grid(SimpleNamespace(mechanism=LINEAR_AXIS, nut_travel_m_per_rad=1.0))
+    assert rotor[0] == pytest.approx(0.3) and rotor[-1] == pytest.approx(30.0)
+    assert axis[0] == pytest.approx(4.8e-4, rel=0.01) and axis[-1] == pytest.approx(0.048, rel=0.01)
+
+    case = replace(draw_cases(360, 2026)[461], sensors="omitted")
+    assert case.mechanism == ROTARY_AXIS.name and set(case.effects) == {"stribeck", "viscous"}
+    diag = identify_logs([read_log(simulate_case(case, tmp_path / "r.csv"))])
+    found = {f.effect: f.params for f in diag.effects_added}
+    assert set(found) == {"stribeck", "viscous"}
+    for name, value in case.effects["stribeck"].items():
+        assert found["stribeck"][name] == pytest.approx(value, rel=0.05)

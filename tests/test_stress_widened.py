@@ -316,6 +316,39 @@ def test_a_sines_torque_channel_starts_at_the_stick_band_not_half_a_window_beyon
     assert slow < lowest <= slow + 3 * rise_per_sample
 
 
+def test_each_stroke_is_left_out_around_its_reversals_by_its_own_peak_speed():
+    """Strokes of 1, 10 and 100 rad/s: each sample's peak is its stroke's or a neighbour's,
+    whichever is larger, and noise about zero (below the band) cuts no stroke."""
+    from designspace.identify.model.nominal import stroke_peaks
+
+    rng = np.random.default_rng(3)
+    t = np.linspace(0, 1, 400, endpoint=False)
+    arches = [a * np.sin(np.pi * t) * (-1) ** k for k, a in enumerate([1.0, 10.0, 100.0, 1.0])]
+    w = np.concatenate(arches)
+    zero = np.abs(w) < 0.05
+    w[zero] += 0.01 * rng.standard_normal(np.count_nonzero(zero))  # sign flips about zero
+    got = stroke_peaks(w, 0.05)
+    want = np.repeat([10.0, 100.0, 100.0, 100.0], 400)
+    inside = ~zero  # the band's samples belong to the stroke before them
+    assert np.allclose(got[inside], want[inside], rtol=1e-3)
+    assert set(np.round(np.unique(got[inside]), 1)) == {10.0, 100.0}
+
+
+def test_a_chirps_slow_strokes_keep_the_speeds_a_stribeck_curve_falls_through(tmp_path):
+    """The main draw's Scott-Russell chirp (0.38 Hz up, peak motor speed 271 rad/s at its fast
+    end) with a Stribeck curve of 1.1 rad/s: 2 % of the whole log's peak left out every speed
+    below 5.6 rad/s; by each stroke's own peak the valid speeds reach down to about the curve's
+    speed at the slow strokes."""
+    from designspace.identify.model.nominal import nominal_context, valid_mask
+
+    case = draw_cases(360, 2026)[204]
+    assert case.options["waveform"] == "chirp" and set(case.effects) == {"stribeck"}
+    c = nominal_context(read_log(simulate_case(case, tmp_path / "c.csv")))
+    w = np.abs(c.w_f)
+    assert 0.02 * w.max() > 5.0
+    assert np.min(w[valid_mask(c, "torque")]) < 1.5
+
+
 def test_a_stribeck_curve_at_one_and_a_half_times_the_noise_on_a_sine_is_found(tmp_path):
     """The effect-to-noise study's Scott-Russell case the half-window widening hid (its curve
     lived in the 2 rad/s the widening left out): a Stribeck curve sized by simulation to 1.5

@@ -148,12 +148,12 @@ def identification_markdown(progress=None) -> str:
         "force scale, lever length). Effects are added greedily by the share of the held-out "
         "squared error they remove "
         "(ten time blocks: fit on the even ones and test on the odd ones, and the reverse). An "
-        "effect is refused when it "
-        "removes less than 5 %, when its fitted parameters are unphysical, when its nonlinear "
-        "optimum sits on the edge "
-        "of the search range, when its signature lies mostly beyond the measurement bandwidth, or "
-        "when the residual is "
-        "already within twice the floor set by the sensors' resolution.",
+        "effect is taken on evidence: its held-out gain significant "
+        "(a paired test over segments of the held-out samples, or an information criterion on "
+        "the held-out error with its parameter count) and material against the floor the "
+        "sensors set. It is refused when its fitted parameters are unphysical, when its "
+        "nonlinear optimum sits on the edge of the search range or is not resolved by the "
+        "samples, or when its signature lies mostly beyond the measurement bandwidth.",
         "6. **Report** the parameters with jackknife uncertainties over the ten blocks, the error "
         "before and after, "
         "the candidates' scores, and any narrow spectral line left in the residual "

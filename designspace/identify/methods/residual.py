@@ -109,6 +109,14 @@ def dependence(prob: Problem, resid: np.ndarray, channel: str) -> list[str]:
     return notes
 
 
+def _bridged(x: np.ndarray, keep: np.ndarray) -> np.ndarray:
+    """``x`` with the samples outside ``keep`` interpolated linearly between the kept ones."""
+    if keep.all() or not keep.any():
+        return x
+    i = np.arange(len(x))
+    return np.where(keep, x, np.interp(i, i[keep], x[keep]))
+
+
 def structure(prob: Problem, resid: np.ndarray, channel: str, word: str = "") -> str:
     """Structure that no effect explained: a narrow spectral line far above the residual's median
     level, or a dependence on time, position or speed (:func:`dependence`). ``word`` is the
@@ -117,9 +125,13 @@ def structure(prob: Problem, resid: np.ndarray, channel: str, word: str = "") ->
     notes = []
     start = 0
     for c in prob.ctxs:
-        seg = resid[start : start + len(c.t)][
-            valid_mask(c)
-        ]  # spectra need contiguous samples: keep standstill
+        # spectra need contiguous samples: across the samples the model does not apply to (a
+        # standstill's indeterminate friction) the residual is interpolated, not kept, so that
+        # its spikes at each reversal do not raise the broadband level a line must stand out of
+        # (zeros there instead gated the residual's slow part at the reversals' rate, a comb of
+        # false lines at 2 to 5 Hz)
+        part = slice(start, start + len(c.t))
+        seg = _bridged(resid[part], prob.mask[part])[valid_mask(c)]
         start += len(c.t)
         if len(seg) < 4096:
             continue

@@ -115,8 +115,11 @@ _K_RIG = nut_travel_per_motor_angle_m(0.010)  # the rig's 10 mm lead, where the 
 
 def _stribeck_grid(c: Context):
     """Stribeck speeds from 0.3 to 30 rad/s on the rig's 10 mm lead, i.e. 0.5 to 48 mm/s at the
-    nut; the same nut speeds on another lead or on a linear axis (1 m per rad: 0.5 to 48 mm/s)."""
-    return tuple(np.geomspace(0.3, 30, 13) * (_K_RIG / nut_travel(c)))
+    nut; the same nut speeds on another lead or on a linear axis (1 m per rad: 0.5 to 48 mm/s).
+    A rotary axis has no nut: its angle is a motor's, and the grid is the motor speeds (it had
+    been the linear axis's, 0.5 to 48 mrad/s, below any rotor's curve)."""
+    rotor = c.mechanism.axis_log and c.mechanism.motor_angle_logged
+    return tuple(np.geomspace(0.3, 30, 13) * (1.0 if rotor else _K_RIG / nut_travel(c)))
 
 
 STRIBECK_BAND = (0.325, 1.98)  # the speeds, over the Stribeck speed, where the curve falls from

@@ -27,7 +27,7 @@ SG_WINDOW = 41  # Savitzky-Golay window [samples]: 20 ms at 2 kHz
 SG_ORDER = 3
 # the torque channel passes the filter twice where the encoder's quantum, twice differentiated,
 # would otherwise outweigh its own noise (:func:`torque_passes`)
-REVERSAL_SHARE = 0.02  # around reversals, speeds below this share of the peak are left out
+REVERSAL_SHARE = 0.02  # around reversals, speeds below this share of the stroke's peak are left out
 
 
 def _sg(x, dt, deriv=0, window=SG_WINDOW):
@@ -271,19 +271,37 @@ def piecewise_sg(x: np.ndarray, dt: float, runs) -> np.ndarray:
 def torque_still(c: Context) -> np.ndarray:
     """Where the torque channel's motion stands still: the smoothed speed within the stick band
     (one encoder count per filter window; on a presliding test only that, the zone the test is
-    for), elsewhere also below ``REVERSAL_SHARE`` of its peak around reversals, where the
-    friction flips below the encoder's resolution (stick-slip), except at abrupt reversals
-    (:func:`abrupt_reversals`)."""
+    for), elsewhere also below ``REVERSAL_SHARE`` of its stroke's peak (:func:`stroke_peaks`)
+    around reversals, where the friction flips below the encoder's resolution (stick-slip), except
+    at abrupt reversals (:func:`abrupt_reversals`)."""
     if c.log.experiment == "presliding":
         slow = stick_speed_rad_s(c.dt, c.encoder_counts)
         return ~(np.abs(c.w_f) > slow)
-    slow = max(
-        3 * stick_speed_rad_s(c.dt, c.encoder_counts),
-        REVERSAL_SHARE * float(np.max(np.abs(c.w_f))),
-    )
+    stick = 3 * stick_speed_rad_s(c.dt, c.encoder_counts)
+    slow = np.maximum(stick, REVERSAL_SHARE * stroke_peaks(c.w_f, stick))
     moving = np.abs(c.w_f) > slow
     moving |= abrupt_reversals(c, ~moving, slow)
     return ~moving
+
+
+def stroke_peaks(w: np.ndarray, slow: float) -> np.ndarray:
+    """Each sample's stroke's peak speed, or a neighbouring stroke's where that is larger: a
+    stroke runs from one reversal to the next, its sign held through the band below ``slow`` so
+    that noise about zero cuts no stroke. A chirp's or a multi-sine's strokes differ: a share of
+    the whole log's peak (a chirp's fast end, 270 rad/s on a seat rig) left out all the speeds a
+    Stribeck curve falls through at the slow strokes' reversals."""
+    w = np.asarray(w, dtype=float)
+    sign = np.where(np.abs(w) > slow, np.sign(w), 0.0)
+    last = np.where(sign != 0, np.arange(len(w)), 0)
+    np.maximum.accumulate(last, out=last)
+    held = sign[last]
+    run = np.concatenate([[0], np.cumsum(held[1:] != held[:-1])])
+    peak = np.zeros(int(run[-1]) + 1)
+    np.maximum.at(peak, run, np.abs(w))
+    wide = peak.copy()
+    wide[1:] = np.maximum(wide[1:], peak[:-1])
+    wide[:-1] = np.maximum(wide[:-1], peak[1:])
+    return wide[run]
 
 
 REVERSAL_CLEAR = 4.0  # a crossing is placed where the speed's change over a sample is this many
