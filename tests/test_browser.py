@@ -355,8 +355,12 @@ def test_search_follows_a_study_it_starts_to_its_end(server, browser, tmp_path):
     """A study started on the Search page is opened at once and followed without a reload: its
     count of the target rises while trials run (the panel's timer) until the page says it has
     finished. Screenshots: the running study, both mechanisms' fronts, all objectives at once.
-    (Runs last: it leaves the newest study in the server's storage.)"""
+    (Runs last: it leaves the newest study in the server's storage.) The study is long enough
+    for several of the panel's 2 s refreshes on a fast machine: 30 trials finished between two
+    of them, and only counts of 0 and 20 were seen."""
     import re
+
+    trials = 120
 
     base, _ = server
     relaxed = tmp_path / "relaxed.yaml"  # Scott-Russell designs are feasible at 30:1
@@ -366,7 +370,7 @@ def test_search_follows_a_study_it_starts_to_its_end(server, browser, tmp_path):
     page.goto(base + "/Search")
     page.wait_for_selector("text=Pareto front of", timeout=120_000)
     _wait_idle(page, plots=1)  # the newest study may have no feasible design (one chart)
-    side = _new_study_form(page, "zz-followed", 30, seed=3)
+    side = _new_study_form(page, "zz-followed", trials, seed=3)
     side.locator("input[type='file']").set_input_files(str(relaxed))
     _wait_idle(page)
     side.get_by_role("button", name="Start study").click()
@@ -374,15 +378,15 @@ def test_search_follows_a_study_it_starts_to_its_end(server, browser, tmp_path):
     stored = ROOT / ".designspace" / "requirements" / "zz-followed.yaml"
     try:
         seen, shot = [], False
-        for _ in range(600):
+        for _ in range(2400):
             text = main.inner_text()
-            m = re.search(r"trials done\s+(\d+) of 30", text)
+            m = re.search(rf"trials done\s+(\d+) of {trials}", text)
             if m and "Pareto front of zz-followed" in text:
                 seen.append(int(m.group(1)))
-                if not shot and 0 < seen[-1] < 30 and "Running:" in text:
+                if not shot and 0 < seen[-1] < trials and "Running:" in text:
                     page.screenshot(path=str(SHOTS / "search_running.png"), full_page=True)
                     shot = True
-            if "Finished: 30 of 30 trials done" in text:
+            if f"Finished: {trials} of {trials} trials done" in text:
                 break
             page.wait_for_timeout(250)
         else:
