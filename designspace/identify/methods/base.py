@@ -121,8 +121,6 @@ def best_nl(prob: Problem, effect: Effect, base_X, base_fixed):
     tr = prob.train & prob.mask
     if effect.prescreen is not None:
         grid = effect.prescreen(prob, base_X, base_fixed, grid, tr)
-        if not grid:
-            return None
 
     # the training rows once, and their normal equations: each grid value then only adds its own
     # column's products (the base's X'X is not rebuilt 20 to 70 times over 40 000 rows)

@@ -119,7 +119,7 @@ def _delay_columns(c, nl):
 
 
 DELAY_MIN_SAMPLES = 0.05  # the grid's shortest delay, in the log's sample periods (its edge)
-DELAY_FINE_SAMPLES = 2.0  # geometric steps of about a quarter up to here, then coarser
+DELAY_FINE_SAMPLES = 2.0  # 14 geometric steps (a ratio of 1.33) up to here, then coarser
 DELAY_MAX_S = 6e-3
 
 
@@ -136,7 +136,7 @@ def _delay_grid(c):
     if lo >= DELAY_MAX_S:
         return (lo,)
     top = min(DELAY_FINE_SAMPLES * c.dt, DELAY_MAX_S)
-    fine = np.geomspace(lo, top, 14) if top > lo else np.array([lo])
+    fine = np.geomspace(lo, top, 14)  # top > lo: lo is a twentieth of a sample, under 6 ms
     coarse = np.geomspace(top, DELAY_MAX_S, 21)[1:] if top < DELAY_MAX_S else ()
     return tuple(float(v) for v in np.concatenate([fine, coarse]))
 

@@ -295,9 +295,10 @@ def stroke_peaks(w: np.ndarray, slow: float) -> np.ndarray:
     last = np.where(sign != 0, np.arange(len(w)), 0)
     np.maximum.accumulate(last, out=last)
     held = sign[last]
-    run = np.concatenate([[0], np.cumsum(held[1:] != held[:-1])])
-    peak = np.zeros(int(run[-1]) + 1)
-    np.maximum.at(peak, run, np.abs(w))
+    change = held[1:] != held[:-1]
+    run = np.concatenate([[0], np.cumsum(change)])
+    # each stroke's peak: the strokes are contiguous runs
+    peak = np.maximum.reduceat(np.abs(w), np.concatenate([[0], np.flatnonzero(change) + 1]))
     wide = peak.copy()
     wide[1:] = np.maximum(wide[1:], peak[:-1])
     wide[:-1] = np.maximum(wide[:-1], peak[1:])
