@@ -379,7 +379,7 @@ def test_a_narrow_stribeck_curve_between_a_speed_steps_samples_is_not_taken(tmp_
     the two samples of each abrupt reversal had been taken beside the Coulomb level, with a static
     level 17 to 52 times it. The valid samples must resolve a curve's fall."""
     from designspace.identify.methods.loop import identify_logs
-    from designspace.identify.model.friction import STRIBECK_BAND, _stribeck_resolved
+    from designspace.identify.model.stribeck import STRIBECK_BAND, stribeck_resolved
     from designspace.identify.model.nominal import nominal_context
     from designspace.identify.model.problem import Problem
 
@@ -394,4 +394,4 @@ def test_a_narrow_stribeck_curve_between_a_speed_steps_samples_is_not_taken(tmp_
     prob = Problem([nominal_context(log)], "torque")
     w = np.abs(prob.ctxs[0].w_f[prob.mask])
     assert np.count_nonzero((w > STRIBECK_BAND[0] * 1e-3) & (w < STRIBECK_BAND[1] * 1e-3)) < 20
-    assert not _stribeck_resolved(prob, 1e-3) and _stribeck_resolved(prob, 0.02)
+    assert not stribeck_resolved(prob, (1e-3, 2.0)) and stribeck_resolved(prob, (0.02, 2.0))

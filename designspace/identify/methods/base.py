@@ -149,25 +149,75 @@ def best_nl(prob: Problem, effect: Effect, base_X, base_fixed):
         b = np.concatenate([b0, col.T @ yb])
         return ols_sse(G, b, yy, lambda: (np.column_stack([Xb, col]), yb))
 
-    scores = [train_sse(v) for v in grid]
-    i = int(np.argmin(scores))
-    if not effect.edge_ok and len(grid) > 2 and i in (0, len(grid) - 1):
-        return None  # optimum on the edge of the search range: not identified, refuse
-    best = grid[i]
-    if effect.refine:
-        lo, hi = grid[max(i - 1, 0)], grid[min(i + 1, len(grid) - 1)]
-        if lo < hi:
-            res = optimize.minimize_scalar(
-                train_sse,
-                bounds=(lo, hi),
-                method="bounded",
-                options={"xatol": 1e-7 * abs(best) + 1e-12},
-            )
-            if res.fun <= scores[i]:
-                best = float(res.x)
+    if effect.shapes is None:
+        scores = [train_sse(v) for v in grid]
+        i = int(np.argmin(scores))
+        if not effect.edge_ok and len(grid) > 2 and i in (0, len(grid) - 1):
+            return None  # optimum on the edge of the search range: not identified, refuse
+        best = grid[i]
+        if effect.refine:
+            best, _ = _refine(train_sse, grid, i, best, scores[i])
+    else:
+        best = _best_shaped(prob, effect, grid, train_sse, base_X, base_fixed)
+        if best is None:
+            return None
     if effect.resolved is not None and not effect.resolved(prob, best):
         return None  # an optimum the logs do not resolve: not identified, refuse
     return best
+
+
+SHAPE_XATOL = 1e-3  # a shape (an exponent) is refined to this, absolute
+
+
+def _best_shaped(prob: Problem, effect: Effect, grid, train_sse, base_X, base_fixed):
+    """The best (value, shape) of an effect with ``shapes``: on the training blocks, each shape
+    at its best value, refined (value, then shape, then value); the default shape unless the best
+    other beats it on the held-out blocks by the information criterion, with one parameter more.
+    A sine whose reversals fall two blocks apart puts nearly all its low speeds in one fold;
+    fitted on the other, a free exponent followed its noise, and the curve failed on the held-out
+    blocks where the Gaussian had been found. None: the value's optimum on its range's edge (the
+    shape's edge is physical)."""
+    shapes = tuple(effect.shapes)
+    table = np.array([[train_sse((v, s)) for v in grid] for s in shapes])
+    rows = [int(np.argmin(np.min(table, axis=1)))]
+    if effect.shape_default is not None and shapes[rows[0]] != effect.shape_default:
+        rows.append(shapes.index(effect.shape_default))
+    found = []
+    for j in rows:
+        i = int(np.argmin(table[j]))
+        if not effect.edge_ok and len(grid) > 2 and i in (0, len(grid) - 1):
+            found.append(None)
+            continue
+        v, s, f = float(grid[i]), float(shapes[j]), float(table[j, i])
+        if effect.refine:
+            v, f = _refine(lambda x, s=s: train_sse((x, s)), grid, i, v, f)
+        if shapes[j] != effect.shape_default:  # the default shape is held
+            s, f = _refine(lambda x, v=v: train_sse((v, x)), shapes, j, s, f, SHAPE_XATOL)
+            if effect.refine:
+                v, f = _refine(lambda x, s=s: train_sse((x, s)), grid, i, v, f)
+        found.append((v, s))
+    if len(found) == 1 or found[1] is None:
+        return found[0]
+    if found[0] is None:
+        return found[1]
+
+    def heldout(nl):
+        return prob.cv_sse(with_columns(base_X, prob.columns(effect, nl)), base_fixed)
+
+    other, default = found
+    return other if _criterion(prob, heldout(default), heldout(other), 1) > 0 else default
+
+
+def _refine(f, grid, i, best, f_best, xatol=None):
+    """The minimum of ``f`` between ``grid[i]``'s neighbours (bounded scalar search, to
+    ``xatol``; by default a ten-millionth of the value), kept only where it improves on ``f_best``
+    at ``best``: ``(value, f at it)``."""
+    lo, hi = grid[max(i - 1, 0)], grid[min(i + 1, len(grid) - 1)]
+    if not lo < hi:
+        return best, f_best
+    tol = 1e-7 * abs(best) + 1e-12 if xatol is None else xatol
+    res = optimize.minimize_scalar(f, bounds=(lo, hi), method="bounded", options={"xatol": tol})
+    return (float(res.x), float(res.fun)) if res.fun <= f_best else (best, f_best)
 
 
 def leave_one_block_out(prob: Problem):
@@ -216,6 +266,34 @@ def nl_jackknife(prob: Problem, effect: Effect, nl: float, others) -> float | No
         for keep in leave_one_block_out(prob)
     ]
     return jack_spread(est)
+
+
+def nl_derivatives(prob: Problem, eff: Effect, nl, coef) -> np.ndarray:
+    """The model's derivatives in an effect's nonlinear parameter (and in its shape, unless it is
+    the default held), by central differences: each column's derivative times the effect's
+    coefficients ``coef``, one column per parameter. Beside the accepted effects' columns, a
+    least-squares fit's coefficients on them are the (Gauss-Newton) steps in the parameters."""
+    vals = list(nl) if isinstance(nl, tuple) else [float(nl)]
+    steps = []
+    for k in range(1 + eff.shape_fitted(nl)):
+        h = 1e-4 * abs(vals[k]) or 1e-6
+        up, down = list(vals), list(vals)
+        up[k], down[k] = vals[k] + h, vals[k] - h
+        d = (prob.columns(eff, _as_nl(up, nl)) - prob.columns(eff, _as_nl(down, nl))) / (2 * h)
+        steps.append(d @ np.ravel(coef))
+    return np.column_stack(steps)
+
+
+def stepped_nl(nl, step):
+    """``nl`` moved by the steps in its free parameters (:func:`nl_derivatives`)."""
+    vals = list(nl) if isinstance(nl, tuple) else [float(nl)]
+    for k, d in enumerate(step):
+        vals[k] += float(d)
+    return _as_nl(vals, nl)
+
+
+def _as_nl(values, like):
+    return tuple(values) if isinstance(like, tuple) else values[0]
 
 
 def rms(x):
@@ -337,7 +415,7 @@ def train_sse(prob: Problem, accepted) -> float:
 def n_params(prob: Problem, accepted) -> int:
     """Parameters of a set of effects: their columns' coefficients and nonlinear parameters."""
     return sum(
-        (0 if eff.fixed else prob.columns(eff, nl).shape[1]) + (eff.nonlinear is not None)
+        (0 if eff.fixed else prob.columns(eff, nl).shape[1]) + eff.fitted_nonlinear(nl)
         for eff, nl in accepted
     )
 

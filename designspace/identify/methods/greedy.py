@@ -1,8 +1,9 @@
 """Greedy selection: effects added one at a time by how much of the held-out residual they remove
 (ties to the simpler effect), each taken only on evidence (a held-out gain that is significant and
 material against the measured sensor floor: :class:`.base.Evidence`), with
-backfitting of the nonlinear parameters after each acceptance and backward elimination at the
-end."""
+backfitting of the nonlinear parameters after each acceptance, a candidate that re-expresses an
+accepted effect in its place where the log says so, simpler effects swapped in where an accepted
+one's extra parameters do not earn their place, and backward elimination at the end."""
 
 from __future__ import annotations
 
@@ -18,6 +19,7 @@ from .base import (
     assemble,
     best_nl,
     confounded,
+    drop_unphysical,
     evidence,
     first_unphysical,
     n_params,
@@ -90,6 +92,79 @@ def subsumes(prob: Problem, accepted, candidate) -> bool:
     return False
 
 
+def swap(prob: Problem, accepted, candidate, base_squares):
+    """A candidate that re-expresses an effect already taken (:func:`subsumes`) in its place,
+    where the log says so: the accepted set with one effect replaced by the candidate, whose
+    held-out error beats the accepted set's with the evidence to take it, where every effect kept
+    has its evidence beside the candidate and none leaves its physical range. A Coulomb level
+    taken before a Stribeck curve of exponent 0.5 stands for the curve's long tail; beside the
+    curve it has nothing left to explain. Of several such sets, the one with the largest gain;
+    None if there is none."""
+    best = None
+    for i in range(len(accepted)):
+        trial = accepted[:i] + accepted[i + 1 :] + [candidate]
+        if subsumes(prob, trial[:-1], candidate):
+            continue
+        X, fixed = assemble(prob, trial)
+        ev, squares = evidence(prob, base_squares, X, fixed, n_params(prob, [candidate]))
+        if ev.taken(prob.floor) and (best is None or ev.gain > best[0].gain):
+            best = (ev, i, trial, X, fixed, squares)
+    return best
+
+
+def simpler_swaps(prob: Problem, accepted, pool):
+    """Replace, one at a time, an accepted effect by a candidate with fewer parameters wherever
+    the accepted effect's extra parameters do not earn their place: the accepted set does not beat
+    the set with the simpler candidate in its place with the evidence to take it, and the
+    candidate has that evidence beside the rest (an effect that leaves its physical range beside
+    it goes). An effect chosen while others were still unexplained is otherwise kept: on a speed
+    step a Stribeck curve, taken before the delay and the inertia, stood for the Coulomb level,
+    and a viscous term then for its tail. Of the swaps a round allows, the one with the least
+    held-out error; each lowers the parameter count, so the rounds end. A nuisance term (a drift)
+    is neither replaced nor put in: it is no physical effect's place. Returns the accepted effects
+    and the pool, with what was replaced back in it."""
+    accepted, pool = list(accepted), list(pool)
+    while True:
+        X, fixed = assemble(prob, accepted)
+        best = None
+        for i, (old, old_nl) in enumerate(accepted):
+            k_old = n_params(prob, [(old, old_nl)])
+            if k_old <= 1 or old.nuisance:
+                continue  # none has fewer parameters than one; a drift is no effect's place
+            rest = accepted[:i] + accepted[i + 1 :]
+            rest_X, rest_fixed = assemble(prob, rest)
+            for new in pool:
+                if not applies(new, prob) or new.nuisance:
+                    continue
+                nl = best_nl(prob, new, rest_X, rest_fixed) if new.nonlinear is not None else None
+                if not observable(prob, new, nl) or n_params(prob, [(new, nl)]) >= k_old:
+                    continue
+                # beside it, an effect that leaves its physical range goes (a viscous term that
+                # stood for a curve's tail)
+                trial = drop_unphysical(prob, rest + [(new, nl)])
+                if not trial or trial[-1][0] is not new:
+                    continue
+                trial_X, trial_fixed = assemble(prob, trial)
+                squares = prob.cv_squares(trial_X, trial_fixed)
+                k = n_params(prob, accepted) - n_params(prob, trial)
+                if evidence(prob, squares, X, fixed, k)[0].taken(prob.floor):
+                    continue  # the accepted effect's extra parameters earn their place
+                kept_squares = prob.cv_squares(*assemble(prob, trial[:-1]))
+                k_new = n_params(prob, [(new, nl)])
+                if not evidence(prob, kept_squares, trial_X, trial_fixed, k_new)[0].taken(
+                    prob.floor
+                ):
+                    continue
+                if best is None or squares.sum() < best[0]:
+                    best = (float(squares.sum()), trial, new, old)
+        if best is None:
+            return accepted, pool
+        _, trial, new, old = best
+        dropped = [e for e, _ in accepted if all(e is not t for t, _ in trial)]
+        accepted = refit_nonlinear(prob, trial) if len(trial) > 1 else trial
+        pool = [e for e in pool if e is not new] + dropped
+
+
 TIE_SHARE = 0.9  # candidates within this share of the best held-out gain count as ties
 
 
@@ -112,6 +187,7 @@ def select_greedy(prob: Problem, pool: list[Effect]) -> Selection:
     last_gain: dict[str, float] = {}  # held-out gain in the last round a candidate was tried
     last_nl: dict[str, float | None] = {}  # its nonlinear parameter then
     last_evidence: dict = {}  # its evidence then
+    seen: set[frozenset] = set()  # the accepted sets met so far
     while pool:
         trials = []
         for eff in pool:
@@ -143,26 +219,45 @@ def select_greedy(prob: Problem, pool: list[Effect]) -> Selection:
             last_gain[eff.name] = ev.gain
             last_evidence[eff.name] = ev
         # the round's choice, unless what it explains could as well be another quantity's doing
-        # or the evidence is not enough
+        # or the evidence is not enough; one that re-expresses an accepted effect may replace it
+        swapped = None
         while trials:
             pick = parsimonious(trials, prob)
-            if (
-                pick[5].taken(prob.floor)
-                and not confounded(prob, pick[1], pick[2], base_X, base_fixed)
-                and not subsumes(prob, accepted, (pick[1], pick[2]))
+            if pick[5].taken(prob.floor) and not confounded(
+                prob, pick[1], pick[2], base_X, base_fixed
             ):
-                break
+                if not subsumes(prob, accepted, (pick[1], pick[2])):
+                    break
+                swapped = swap(prob, accepted, (pick[1], pick[2]), base_squares)
+                if swapped is not None:
+                    break
             trials = [t for t in trials if t[1] is not pick[1]]
         if not trials:
             break  # no candidate with the evidence to be taken
         gain, eff, nl, X, fixed, ev, squares = pick
-        accepted.append((eff, nl))
+        if swapped is None:
+            accepted.append((eff, nl))
+        else:  # the replaced effect goes back to the pool, to be tried again beside the rest
+            ev, i, trial, X, fixed, squares = swapped
+            replaced = accepted[i][0]
+            accepted, gain = trial, ev.gain
+            round_gain.pop(replaced.name, None)
+            pool.append(replaced)
         round_gain[eff.name] = gain
         pool = [e for e in pool if e.name != eff.name]
         if len(accepted) > 1 and any(e.nonlinear is not None for e, _ in accepted[:-1]):
             accepted = refit_nonlinear(prob, accepted)
             X, fixed = assemble(prob, accepted)
             squares = prob.cv_squares(X, fixed)
+        swapped_in, pool = simpler_swaps(prob, accepted, pool)
+        if swapped_in != accepted:
+            accepted = swapped_in
+            X, fixed = assemble(prob, accepted)
+            squares = prob.cv_squares(X, fixed)
+        state = frozenset(e.name for e, _ in accepted)
+        if state in seen:
+            break  # a set met before: the swaps and additions go round
+        seen.add(state)
         base_X, base_fixed, base_squares = X, fixed, squares
     accepted = backward_eliminate(prob, accepted)
     return Selection(accepted, first_round, round_gain, last_gain, last_nl, last_evidence)

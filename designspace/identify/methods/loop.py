@@ -22,8 +22,10 @@ from .base import (
     assemble,
     drop_unphysical,
     jackknife,
+    nl_derivatives,
     nl_jackknife,
     rms,
+    stepped_nl,
 )
 from .convex import select_convex
 from .greedy import select_greedy
@@ -93,13 +95,13 @@ def diagnose_channel(ctxs, channel, names, diag, selection: str = DEFAULT_SELECT
     for (eff, nl), (lo, w) in zip(accepted, spans):
         params = params_of(eff, nl, coef, lo, w)
 
-        def refit(keep, lo=lo, w=w, eff=eff, nl=nl):
-            return params_of(eff, nl, prob.solve(base_X, prob.y - base_fixed, keep), lo, w)
+        def params_at(nl_v, cf, lo=lo, w=w, eff=eff):
+            return params_of(eff, nl_v, cf, lo, w)
 
-        def at_nl(v, lo=lo, w=w, eff=eff):
-            return params_of(eff, v, coef, lo, w)
-
-        unc = _uncertainty(prob, accepted, eff, nl, params, refit if w else None, at_nl)
+        refit = _refit(prob, base_X, base_fixed, eff, nl, coef[lo : lo + w], params_at)
+        unc = _uncertainty(
+            prob, accepted, eff, nl, params, refit if w else None, lambda v: params_at(v, coef)
+        )
         colv = prob.columns(eff, nl)
         if eff.fixed:
             fixed_so_far = fixed_so_far + colv[:, 0]
@@ -171,12 +173,32 @@ def diagnose_channel(ctxs, channel, names, diag, selection: str = DEFAULT_SELECT
     return accepted
 
 
+def _refit(prob, base_X, base_fixed, eff, nl, coef, params_at):
+    """The jackknife's refit of an accepted effect's parameters on the samples ``keep``: its
+    coefficients refitted with every accepted effect's, its nonlinear parameter held; a refined
+    nonlinear parameter of an effect with coefficients (a Stribeck speed, its exponent) is refitted
+    too, the model linearised about its value (held, it would have no spread, and the
+    coefficients' spreads would miss its share). ``params_at(nl, coefficients)`` reports."""
+    if not (eff.refine and not eff.fixed and nl is not None):
+        return lambda keep: params_at(nl, prob.solve(base_X, prob.y - base_fixed, keep))
+    J = nl_derivatives(prob, eff, nl, coef)
+    XJ, k = with_columns(base_X, J), J.shape[1]
+
+    def refit(keep):
+        sol = prob.solve(XJ, prob.y - base_fixed, keep)
+        return params_at(stepped_nl(nl, sol[-k:]), sol[:-k])
+
+    return refit
+
+
 def _uncertainty(prob, accepted, eff, nl, params, refit, at_nl) -> dict:
     """Jackknife uncertainties of an accepted effect's parameters: of its coefficients'
     parameters by refitting with each time block left out (``refit``), of a fixed effect's
     nonlinear parameter by re-optimising it, with every parameter that follows it (the same
-    quantity in other units, ``at_nl``)."""
+    quantity in other units, ``at_nl``); a default shape held has none."""
     unc = jackknife(prob, refit) if refit is not None else {}
+    if eff.shapes is not None and not eff.shape_fitted(nl):
+        unc = {k: v for k, v in unc.items() if params.get(k) != nl[1]}  # held: no spread
     if eff.fixed and nl is not None:
         others = [a for a in accepted if a[0].name != eff.name]
         spread = nl_jackknife(prob, eff, float(nl), others)

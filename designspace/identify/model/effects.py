@@ -2,7 +2,9 @@
 
 An effect contributes columns that are linear in its parameters (``columns(context, nl)``), with at
 most one nonlinear parameter ``nl`` found by search on a grid (Stribeck speed, Dahl sigma0, cogging
-order, delay, backlash force scale, lever length). ``params(coef, nl, context)`` turns the fitted
+order, delay, backlash force scale, lever length), and at most one shape beside it on a grid of its
+own (a Stribeck curve's exponent): ``nl`` is then the pair ``(value, shape)``.
+``params(coef, nl, context)`` turns the fitted
 coefficients into the parameters under the contract's names. Effects are registered in
 :data:`EFFECTS` by the library's modules (:mod:`.friction`, :mod:`.drivetrain`, :mod:`.position`) or
 by anyone's code through :func:`register_effect`; the methods (:mod:`..methods`) know nothing of any
@@ -111,6 +113,13 @@ class Effect:
     to_params: Callable[[np.ndarray, float | None, Context], dict]
     # grid of the nonlinear parameter
     nonlinear: Sequence[float] | Callable[[Context], Sequence[float]] | None = None
+    # grid of a shape searched jointly with it (a Stribeck curve's exponent): ``nl`` is then the
+    # pair (value, shape). The shape's range is physical, so an optimum on its edge is accepted;
+    # it is refined between its neighbours, as the value is with ``refine``
+    shapes: Sequence[float] | None = None
+    # the shape taken unless another earns its parameter on the training blocks (the Gaussian's
+    # exponent of 2); None: the best shape on the grid
+    shape_default: float | None = None
     refine: bool = (
         False  # refine the best grid value between its neighbours (bounded scalar search)
     )
@@ -176,6 +185,21 @@ class Effect:
     def grid(self, c: Context) -> Sequence[float]:
         return tuple(self.nonlinear(c)) if callable(self.nonlinear) else tuple(self.nonlinear or ())
 
+    @property
+    def n_nonlinear(self) -> int:
+        """How many nonlinear parameters the effect has: none, its value, or the value and a
+        shape."""
+        return 0 if self.nonlinear is None else 1 + (self.shapes is not None)
+
+    def shape_fitted(self, nl) -> bool:
+        """Whether ``nl`` carries a shape the data chose (not the default shape, held)."""
+        return self.shapes is not None and nl is not None and nl[1] != self.shape_default
+
+    def fitted_nonlinear(self, nl) -> int:
+        """How many nonlinear parameters the data chose at ``nl``: a default shape held is not
+        one."""
+        return 0 if self.nonlinear is None else 1 + self.shape_fitted(nl)
+
     def applies(self, mechanism) -> bool:
         """Whether the effect can apply to ``mechanism`` (a :class:`Mechanism`)."""
         return self.applies_to is None or bool(self.applies_to(mechanism))
@@ -204,7 +228,17 @@ def register_effect(effect: Effect) -> Effect:
     -------
     Effect
         The same effect (so that a definition can register itself) [no unit].
+
+    Raises
+    ------
+    ValueError
+        A shape without a nonlinear parameter beside it, or on a fixed effect.
     """
+    if effect.shapes is not None and (effect.nonlinear is None or effect.fixed):
+        raise ValueError(
+            f"effect {effect.name}: a shape is searched beside a nonlinear parameter of an "
+            "effect with coefficients (give nonlinear, not fixed)"
+        )
     EFFECTS[effect.name] = effect
     return effect
 

@@ -8,7 +8,6 @@ import math
 import numba
 import numpy as np
 
-from ...models.drive import nut_travel_per_motor_angle_m
 from .effects import (
     Effect,
     StandardCase,
@@ -17,15 +16,24 @@ from .effects import (
     declared_torque_constant,
     log_uniform,
     not_below_declared,
-    nut_travel,
     positive,
     register_effect,
     scaled,
     stack,
 )
-from .nominal import SG_WINDOW, Context
 from .plant import FRICTION_FORMS
 from .problem import Problem
+from .stribeck import (
+    STRIBECK_EXPONENTS,
+    stribeck_below_coulomb,
+    stribeck_columns,
+    stribeck_draw,
+    stribeck_grid,
+    stribeck_params,
+    stribeck_resolved,
+    stribeck_rig,
+    stribeck_valid,
+)
 
 
 @numba.njit(cache=True)
@@ -102,46 +110,6 @@ def _coulomb_valid(q):
     return q["total_coulomb_Nm"] >= 0
 
 
-def _stribeck_columns(c, nl):
-    return stack(c.sgn * np.exp(-((c.w_f / nl) ** 2)) / declared_torque_constant(c))
-
-
-def _stribeck_params(p, nl, c):
-    return {"static_extra_Nm": p[0], "stribeck_speed_rad_s": nl}
-
-
-_K_RIG = nut_travel_per_motor_angle_m(0.010)  # the rig's 10 mm lead, where the grid was set
-
-
-def _stribeck_grid(c: Context):
-    """Stribeck speeds from 0.3 to 30 rad/s on the rig's 10 mm lead, i.e. 0.5 to 48 mm/s at the
-    nut; the same nut speeds on another lead or on a linear axis (1 m per rad: 0.5 to 48 mm/s).
-    A rotary axis has no nut: its angle is a motor's, and the grid is the motor speeds (it had
-    been the linear axis's, 0.5 to 48 mrad/s, below any rotor's curve)."""
-    rotor = c.mechanism.axis_log and c.mechanism.motor_angle_logged
-    return tuple(np.geomspace(0.3, 30, 13) * (1.0 if rotor else _K_RIG / nut_travel(c)))
-
-
-STRIBECK_BAND = (0.325, 1.98)  # the speeds, over the Stribeck speed, where the curve falls from
-# 90 % to 2 % of its static level
-
-
-def _stribeck_resolved(prob: Problem, speed: float) -> bool:
-    """Whether the valid samples resolve a Stribeck curve's fall: at least a smoothing window of
-    them at speeds within :data:`STRIBECK_BAND` of its Stribeck speed. A linear axis's speed
-    steps reverse within a sample or two, so a narrow curve's whole fall lies between two samples
-    at every reversal (8 to 14 such samples in a log), where it stands for anything that happens
-    at the reversal: in the stress test such curves took static levels 17 to 52 times the Coulomb
-    level beside them. Curves found where they were injected had 69 such samples and more."""
-    w = np.abs(np.concatenate([c.w_f for c in prob.ctxs]))[prob.mask]
-    lo, hi = STRIBECK_BAND
-    return np.count_nonzero((w > lo * speed) & (w < hi * speed)) >= SG_WINDOW
-
-
-def _stribeck_valid(q):
-    return q["static_extra_Nm"] > 0
-
-
 def _presliding_columns(c, nl):
     fc = max(declared_coulomb(c), 1e-6)
     return stack(fc * (dahl_unit(c.th, c.w_f, nl / fc) - c.sgn) / declared_torque_constant(c))
@@ -190,16 +158,6 @@ def _viscous_rig(p, plant):
     plant.viscous_Nm_s_rad += float(p.get("viscous_Nm_s_rad", 0.0))
 
 
-def _stribeck_rig(p, plant):
-    # the library's form is a Gaussian (exponent 2); the rig also takes other exponents
-    fs = float(p.get("static_extra_Nm", 0.0))
-    ws = float(p.get("stribeck_speed_rad_s", 1.0))
-    delta = float(p.get("exponent", 2.0))
-    plant.friction_terms.append(
-        lambda kin: lambda th, w, yp: fs * math.exp(-(abs(w / ws) ** delta))
-    )
-
-
 def _presliding_rig(p, plant):
     # the library's form is Dahl's; the rig also simulates LuGre (bristle damping sigma1) and four
     # Maxwell-slip elements
@@ -245,25 +203,7 @@ def _cogging_draw(rng, lo_Nm, hi_Nm):
     }
 
 
-def _stribeck_draw(rng, static, speed):
-    p = {
-        "static_extra_Nm": log_uniform(rng, *static),
-        "stribeck_speed_rad_s": log_uniform(rng, *speed),
-    }
-    if rng.random() < 0.5:
-        p["exponent"] = float(rng.choice([0.5, 1.0, 1.5]))  # not the library's form
-    return p
-
-
-def _stribeck_below_coulomb(p, rng, plant):
-    """A third of the curves, where there is a Coulomb level to lie below, start from a static
-    level 30 to 70 % below it: the friction rises to the Coulomb level as the speed grows."""
-    level = plant.coulomb_Nm
-    if rng.random() < 1 / 3 and level > 0:
-        p["static_extra_Nm"] = -float(rng.uniform(0.3, 0.7)) * level
-
-
-def _stribeck_answers(p):
+def stribeck_answers(p):
     """A static level below the Coulomb level: the library's Stribeck term only falls with speed,
     so the right answer is the rest, with or without the library's terms for a friction that
     rises with speed (a viscous term, a Coulomb level changed from the declared one)."""
@@ -370,32 +310,39 @@ register_effect(
         "stribeck",
         "torque",
         "a speed-sign step that decays as the speed rises",
-        _stribeck_columns,
-        _stribeck_params,
-        nonlinear=_stribeck_grid,
-        resolved=_stribeck_resolved,
+        stribeck_columns,
+        stribeck_params,
+        nonlinear=stribeck_grid,
+        shapes=STRIBECK_EXPONENTS,
+        shape_default=2.0,
+        resolved=stribeck_resolved,
         refine=True,
-        valid=_stribeck_valid,
+        valid=stribeck_valid,
         bounds=positive,
-        units={"static_extra_Nm": "N m", "stribeck_speed_rad_s": "rad/s"},
-        rig=_stribeck_rig,
+        units={"static_extra_Nm": "N m", "stribeck_speed_rad_s": "rad/s", "exponent": "1"},
+        rig=stribeck_rig,
         rig_params=("static_extra_Nm", "stribeck_speed_rad_s", "exponent"),
         case=StandardCase(
             {"stribeck": {"static_extra_Nm": 0.1, "stribeck_speed_rad_s": 2.0}},
             "slow_sine",
             {"frequency_Hz": 0.1, "duration_s": 20.0},
-            (("static_extra_Nm", 0.1, 0.10), ("stribeck_speed_rad_s", 2.0, 0.10)),
+            (
+                ("static_extra_Nm", 0.1, 0.10),
+                ("stribeck_speed_rad_s", 2.0, 0.10),
+                ("exponent", 2.0, 0.10),
+            ),
         ),
         stress=StressDraw(
-            seat=lambda rng: _stribeck_draw(rng, (0.06, 0.15), (1.0, 4.0)),
-            axis=lambda rng: _stribeck_draw(rng, (6.0, 20.0), (0.004, 0.02)),
-            rotor=lambda rng: _stribeck_draw(rng, (0.05, 0.2), (0.5, 3.0)),
+            seat=lambda rng: stribeck_draw(rng, (0.06, 0.15), (1.0, 4.0)),
+            axis=lambda rng: stribeck_draw(rng, (6.0, 20.0), (0.004, 0.02)),
+            rotor=lambda rng: stribeck_draw(rng, (0.05, 0.2), (0.5, 3.0)),
             size=scaled("static_extra_Nm"),
             seat_experiments=("slow_sine",),
             axis_experiments=("slow_sine",),
-            other_form=_stribeck_below_coulomb,
-            in_other_form=lambda p: p.get("exponent", 2.0) != 2.0 or p["static_extra_Nm"] < 0,
-            answers=_stribeck_answers,
+            other_form=stribeck_below_coulomb,
+            in_other_form=lambda p: p["static_extra_Nm"] < 0,
+            compare=lambda p, rig: {"exponent": 2.0, **p},
+            answers=stribeck_answers,
         ),
     )
 )

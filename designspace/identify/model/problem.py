@@ -16,6 +16,16 @@ if TYPE_CHECKING:  # pragma: no cover
 N_BLOCKS = 10  # time blocks; even blocks train, odd blocks test, and the reverse
 
 
+def nl_key(nl):
+    """A nonlinear parameter as a hashable value: None, a float, or a (value, shape) tuple of
+    floats (from a tuple, or from the list a saved model holds)."""
+    if nl is None:
+        return None
+    if isinstance(nl, (tuple, list, np.ndarray)):
+        return tuple(float(v) for v in nl)
+    return float(nl)
+
+
 def block_index(n: int) -> np.ndarray:
     """Each of ``n`` samples' time block, 0 to ``N_BLOCKS - 1``."""
     edges = np.linspace(0, n, N_BLOCKS + 1).astype(int)
@@ -93,7 +103,7 @@ class Problem:
     def columns(self, effect: Effect, nl):
         """Effect columns, each passed through the same smoothing as the measured signals
         (cached)."""
-        key = (effect.name, None if nl is None else float(nl))
+        key = (effect.name, nl_key(nl))
         return self._cached(key, lambda c: effect.columns(c, nl))
 
     def confounders(self, effect: Effect) -> np.ndarray:

@@ -14,7 +14,7 @@ from ..model.nominal import Context
 @dataclass
 class Fitted:
     effect: str
-    nl: float | None
+    nl: float | tuple[float, float] | None  # the value, or the value and a shape
     coef: np.ndarray
     params: dict
     uncertainty: dict

@@ -24,6 +24,7 @@ from ..data.contract import RigLog
 from ..data.plausibility import model_warnings
 from ..model.effects import EFFECTS, delay_samples, shift_samples
 from ..model.nominal import noise_floor, nominal_context, valid_mask
+from ..model.problem import nl_key
 from .diagnosis import Diagnosis
 from .report import contract_names
 
@@ -65,7 +66,7 @@ def model_dict(diag: Diagnosis) -> dict[str, Any]:
             {
                 "effect": e.effect,
                 "params": params(e.params),
-                "nonlinear": None if e.nl is None else float(e.nl),
+                "nonlinear": _nl_json(e.nl),
                 "coefficients": [float(v) for v in np.ravel(e.coef)],
             }
             for e in diag.effects_added
@@ -73,6 +74,12 @@ def model_dict(diag: Diagnosis) -> dict[str, Any]:
     }
     model["acceleration_filter_passes"] = acceleration_passes(logs, model)
     return model
+
+
+def _nl_json(nl):
+    """A nonlinear parameter as a model file holds it: null, a number, or ``[value, shape]``."""
+    key = nl_key(nl)
+    return list(key) if isinstance(key, tuple) else key
 
 
 def acceleration_passes(logs: list[RigLog], model: dict[str, Any]) -> dict[str, int]:
@@ -160,10 +167,17 @@ def load_model(path: str | Path) -> dict[str, Any]:
                 f"{where}: field effects[{i}].coefficients: not a list of finite numbers"
             )
         nl = e.get("nonlinear")
-        if EFFECTS[name].nonlinear is not None and not (
-            isinstance(nl, (int, float)) and math.isfinite(nl)
+        values = nl if EFFECTS[name].shapes is not None and isinstance(nl, list) else [nl]
+        want = EFFECTS[name].n_nonlinear
+        if want and not (
+            len(values) == want
+            and all(
+                isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+                for v in values
+            )
         ):
-            raise LogError(f"{where}: field effects[{i}].nonlinear: {nl!r} is not a finite number")
+            what = "a finite number" if want == 1 else f"a list of {want} finite numbers"
+            raise LogError(f"{where}: field effects[{i}].nonlinear: {nl!r} is not {what}")
     if not isinstance(data.get("mechanism"), str):
         raise LogError(f"{where}: field mechanism is missing")
     passes = data.get("acceleration_filter_passes", UNFILTERED)  # older files: unfiltered
@@ -221,7 +235,7 @@ def predict(
         if eff.delays_prediction:
             delays.append((key, float(e["nonlinear"])))
             continue
-        X = np.asarray(eff.columns(ctx, e["nonlinear"]), dtype=float)
+        X = np.asarray(eff.columns(ctx, nl_key(e["nonlinear"])), dtype=float)
         if eff.fixed:
             out[key] = out[key] + X[:, 0]
         else:

@@ -78,8 +78,8 @@ def draw_ratio_cases(seed: int = 2026, reps: int = 2, start: int = 0) -> list[Ca
                     opts["torque_noise_Nm"] = float(rng.choice(levels["torque_noise"]))
                     opts["seed"] = int(rng.integers(0, 2**31))
                     params = draw_effect(effect, rng, mech)
-                    # the library's form (a Stribeck draw may carry another exponent): the
-                    # question here is the size, not the form
+                    # the Gaussian (a Stribeck draw may carry another exponent): the question
+                    # here is the size, not the shape
                     params.pop("exponent", None)
                     cases.append(
                         Case(

@@ -159,11 +159,14 @@ def suggest(
 
 
 def _nl_of(name: str, diag: Diagnosis):
-    """The nonlinear parameter of an alternative: its grid's middle value (the separation barely
-    depends on it)."""
+    """The nonlinear parameter of an alternative: its grid's middle value, and its shapes' (the
+    separation barely depends on them)."""
     eff = EFFECTS[name]
     grid = eff.grid(diag.contexts[0])
-    return grid[len(grid) // 2] if grid else None
+    if not grid:
+        return None
+    middle = grid[len(grid) // 2]
+    return middle if eff.shapes is None else (middle, eff.shapes[len(eff.shapes) // 2])
 
 
 def rig_command(name: str, log: RigLog, output: str = "NEW.csv") -> str:

@@ -11,9 +11,9 @@ time. Sensors: rotary encoder 131 072 counts/rev, linear encoder 2 um, noisy dri
 
 The ``effects`` mapping names effects and their parameters as the log contract reports them; each
 effect is injected by its own rig term (``Effect.rig``, in :mod:`designspace.identify.model`),
-which also takes the forms other than the library's that the effect defines (a Stribeck exponent,
-a presliding ``form``, a joint friction's ``shape_exponent``, a delay's ``hold``). Outside the
-library the rig adds the :data:`DISTURBANCES`: ``pickup`` {frequency_Hz, amplitude_Nm} (added to
+which also takes the forms other than the library's that the effect defines (a presliding
+``form``, a joint friction's ``shape_exponent``, a delay's ``hold``). Outside the library the rig
+adds the :data:`DISTURBANCES`: ``pickup`` {frequency_Hz, amplitude_Nm} (added to
 the logged torque only) and ``drift`` {torque_Nm_per_s} (a load torque that grows with time, as a
 warming drive's friction or a creeping offset does).
 """
