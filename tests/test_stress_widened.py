@@ -379,9 +379,9 @@ def test_a_narrow_stribeck_curve_between_a_speed_steps_samples_is_not_taken(tmp_
     the two samples of each abrupt reversal had been taken beside the Coulomb level, with a static
     level 17 to 52 times it. The valid samples must resolve a curve's fall."""
     from designspace.identify.methods.loop import identify_logs
-    from designspace.identify.model.stribeck import STRIBECK_BAND, stribeck_resolved
     from designspace.identify.model.nominal import nominal_context
     from designspace.identify.model.problem import Problem
+    from designspace.identify.model.stribeck import STRIBECK_BAND, stribeck_resolved
 
     case = draw_cases(360, 2026)[index]
     assert case.mechanism == LINEAR_AXIS.name and case.experiment == "speed_step"
