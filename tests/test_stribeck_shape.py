@@ -3,6 +3,7 @@ been answered with a Coulomb level. And a candidate that re-expresses an effect 
 replaces it where the log says so."""
 
 import math
+import re
 
 import pytest
 import yaml
@@ -108,6 +109,10 @@ def test_a_curve_taken_before_the_delay_gives_way_to_the_coulomb_level(tmp_path)
     assert set(case.effects) == {"coulomb", "delay", "inertia"}
     diag = identify_logs([read_log(simulate_case(case, tmp_path / "s.csv"))])
     assert {f.effect for f in diag.effects_added} == set(case.effects)
+    # its evidence states what it removed when swapped in, beside the rest (not 0 %)
+    coulomb = next(f for f in diag.effects_added if f.effect == "coulomb")
+    removed = re.search(r"removed (\d+)% of the squared error left", coulomb.evidence)
+    assert removed and int(removed.group(1)) > 50
 
 
 def test_a_drift_is_not_swapped_for_an_offset(tmp_path):

@@ -112,7 +112,7 @@ def swap(prob: Problem, accepted, candidate, base_squares):
     return best
 
 
-def simpler_swaps(prob: Problem, accepted, pool):
+def simpler_swaps(prob: Problem, accepted, pool, gains):
     """Replace, one at a time, an accepted effect by a candidate with fewer parameters wherever
     the accepted effect's extra parameters do not earn their place: the accepted set does not beat
     the set with the simpler candidate in its place with the evidence to take it, and the
@@ -121,9 +121,10 @@ def simpler_swaps(prob: Problem, accepted, pool):
     step a Stribeck curve, taken before the delay and the inertia, stood for the Coulomb level,
     and a viscous term then for its tail. Of the swaps a round allows, the one with the least
     held-out error; each lowers the parameter count, so the rounds end. A nuisance term (a drift)
-    is neither replaced nor put in: it is no physical effect's place. Returns the accepted effects
-    and the pool, with what was replaced back in it."""
-    accepted, pool = list(accepted), list(pool)
+    is neither replaced nor put in: it is no physical effect's place. Returns the accepted effects,
+    the pool with what was replaced back in it, and ``gains`` (each accepted effect's held-out gain
+    when it was taken) with a swapped-in effect's gain beside the rest."""
+    accepted, pool, gains = list(accepted), list(pool), dict(gains)
     while True:
         X, fixed = assemble(prob, accepted)
         best = None
@@ -151,18 +152,20 @@ def simpler_swaps(prob: Problem, accepted, pool):
                     continue  # the accepted effect's extra parameters earn their place
                 kept_squares = prob.cv_squares(*assemble(prob, trial[:-1]))
                 k_new = n_params(prob, [(new, nl)])
-                if not evidence(prob, kept_squares, trial_X, trial_fixed, k_new)[0].taken(
-                    prob.floor
-                ):
+                ev = evidence(prob, kept_squares, trial_X, trial_fixed, k_new)[0]
+                if not ev.taken(prob.floor):
                     continue
                 if best is None or squares.sum() < best[0]:
-                    best = (float(squares.sum()), trial, new, old)
+                    best = (float(squares.sum()), trial, new, ev.gain)
         if best is None:
-            return accepted, pool
-        _, trial, new, old = best
+            return accepted, pool, gains
+        _, trial, new, gain = best
         dropped = [e for e, _ in accepted if all(e is not t for t, _ in trial)]
         accepted = refit_nonlinear(prob, trial) if len(trial) > 1 else trial
         pool = [e for e in pool if e is not new] + dropped
+        gains[new.name] = gain
+        for e in dropped:
+            gains.pop(e.name, None)
 
 
 TIE_SHARE = 0.9  # candidates within this share of the best held-out gain count as ties
@@ -249,7 +252,7 @@ def select_greedy(prob: Problem, pool: list[Effect]) -> Selection:
             accepted = refit_nonlinear(prob, accepted)
             X, fixed = assemble(prob, accepted)
             squares = prob.cv_squares(X, fixed)
-        swapped_in, pool = simpler_swaps(prob, accepted, pool)
+        swapped_in, pool, round_gain = simpler_swaps(prob, accepted, pool, round_gain)
         if swapped_in != accepted:
             accepted = swapped_in
             X, fixed = assemble(prob, accepted)
