@@ -2,6 +2,7 @@
 been answered with a Coulomb level. And a candidate that re-expresses an effect already taken
 replaces it where the log says so."""
 
+import json
 import math
 import re
 
@@ -77,9 +78,10 @@ def test_a_coulomb_level_taken_first_is_replaced_by_the_curve_it_stood_for(tmp_p
     assert {f.effect for f in diag.effects_added} == set(case.effects)
 
 
-def test_a_saved_model_holds_the_speed_and_the_exponent(tmp_path):
-    """A model file holds the pair as ``[speed, exponent]`` and validates a log with it; a file
-    whose pair is a single number is refused in one line naming the field."""
+def test_a_saved_model_holds_the_speed_and_the_exponent(tmp_path, capsys):
+    """A model file holds the pair as ``[speed, exponent]`` and validates a log with it. A file
+    written before the exponent (a bare speed) is read as the Gaussian it was, with the same
+    prediction; a pair of the wrong length is refused in one line naming the field."""
     from designspace.identify.simulation.virtual_rig import write_experiment
 
     std = EFFECTS["stribeck"].case
@@ -88,15 +90,24 @@ def test_a_saved_model_holds_the_speed_and_the_exponent(tmp_path):
     )
     model = tmp_path / "m.yaml"
     assert main(["identify", str(log), "--save-model", str(model)]) == 0
+    capsys.readouterr()
     data = yaml.safe_load(model.read_text())
     entry = next(e for e in data["effects"] if e["effect"] == "stribeck")
     assert len(entry["nonlinear"]) == 2
     assert entry["nonlinear"][1] == pytest.approx(2.0, rel=0.1)
-    assert main(["validate", str(log), "--model", str(model)]) == 0
+    assert main(["validate", str(log), "--model", str(model), "--json"]) == 0
+    now = json.loads(capsys.readouterr().out)
+    older = tmp_path / "older.yaml"
     entry["nonlinear"] = entry["nonlinear"][0]
+    older.write_text(yaml.safe_dump(data))
+    assert main(["validate", str(log), "--model", str(older), "--json"]) == 0
+    then = json.loads(capsys.readouterr().out)
+    assert then["relative_error_after"] == pytest.approx(now["relative_error_after"], rel=1e-6)
+    entry["nonlinear"] = [entry["nonlinear"], 2.0, 1.0]
     bad = tmp_path / "bad.yaml"
     bad.write_text(yaml.safe_dump(data))
     assert main(["validate", str(log), "--model", str(bad)]) != 0
+    assert "effects[" in capsys.readouterr().err and "nonlinear" in bad.read_text()
 
 
 def test_a_curve_taken_before_the_delay_gives_way_to_the_coulomb_level(tmp_path):

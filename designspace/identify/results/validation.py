@@ -76,6 +76,10 @@ def model_dict(diag: Diagnosis) -> dict[str, Any]:
     return model
 
 
+def _finite(v) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+
+
 def _nl_json(nl):
     """A nonlinear parameter as a model file holds it: null, a number, or ``[value, shape]``."""
     key = nl_key(nl)
@@ -159,23 +163,18 @@ def load_model(path: str | Path) -> dict[str, Any]:
                 f"{where}: field effects[{i}].effect: {name!r} is not an effect of the library"
             )
         coef = e.get("coefficients")
-        if not isinstance(coef, list) or not all(
-            isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
-            for v in coef
-        ):
+        if not isinstance(coef, list) or not all(_finite(v) for v in coef):
             raise LogError(
                 f"{where}: field effects[{i}].coefficients: not a list of finite numbers"
             )
         nl = e.get("nonlinear")
-        values = nl if EFFECTS[name].shapes is not None and isinstance(nl, list) else [nl]
-        want = EFFECTS[name].n_nonlinear
-        if want and not (
-            len(values) == want
-            and all(
-                isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
-                for v in values
-            )
-        ):
+        eff = EFFECTS[name]
+        if eff.shapes is not None and _finite(nl) and eff.shape_default is not None:
+            # a file written before the effect had a shape: its value with the default shape
+            nl = e["nonlinear"] = [nl, eff.shape_default]
+        values = nl if eff.shapes is not None and isinstance(nl, list) else [nl]
+        want = eff.n_nonlinear
+        if want and not (len(values) == want and all(_finite(v) for v in values)):
             what = "a finite number" if want == 1 else f"a list of {want} finite numbers"
             raise LogError(f"{where}: field effects[{i}].nonlinear: {nl!r} is not {what}")
     if not isinstance(data.get("mechanism"), str):
