@@ -5,6 +5,7 @@ replaces it where the log says so."""
 import json
 import math
 import re
+from dataclasses import replace
 
 import pytest
 import yaml
@@ -107,7 +108,7 @@ def test_a_saved_model_holds_the_speed_and_the_exponent(tmp_path, capsys):
     bad = tmp_path / "bad.yaml"
     bad.write_text(yaml.safe_dump(data))
     assert main(["validate", str(log), "--model", str(bad)]) != 0
-    assert "effects[" in capsys.readouterr().err and "nonlinear" in bad.read_text()
+    assert re.search(r"effects\[\d+\]\.nonlinear", capsys.readouterr().err)
 
 
 def test_a_curve_taken_before_the_delay_gives_way_to_the_coulomb_level(tmp_path):
@@ -116,7 +117,8 @@ def test_a_curve_taken_before_the_delay_gives_way_to_the_coulomb_level(tmp_path)
     viscous term then for its tail; the true set has the lower held-out error. The curve's
     extra parameters do not earn their place once the delay and the inertia are in, and the
     Coulomb level replaces it (the viscous term, unphysical beside it, goes)."""
-    case = _case(20)
+    # the main draw's sidecar declares the sensors; a user's says nothing of them
+    case = replace(_case(20), sensors="omitted")
     assert set(case.effects) == {"coulomb", "delay", "inertia"}
     diag = identify_logs([read_log(simulate_case(case, tmp_path / "s.csv"))])
     assert {f.effect for f in diag.effects_added} == set(case.effects)

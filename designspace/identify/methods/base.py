@@ -273,7 +273,7 @@ def nl_derivatives(prob: Problem, eff: Effect, nl, coef) -> np.ndarray:
     the default held), by central differences: each column's derivative times the effect's
     coefficients ``coef``, one column per parameter. Beside the accepted effects' columns, a
     least-squares fit's coefficients on them are the (Gauss-Newton) steps in the parameters."""
-    vals = list(nl) if isinstance(nl, tuple) else [float(nl)]
+    vals = _nl_values(nl)
     steps = []
     for k in range(1 + eff.shape_fitted(nl)):
         h = 1e-4 * abs(vals[k]) or 1e-6
@@ -286,10 +286,14 @@ def nl_derivatives(prob: Problem, eff: Effect, nl, coef) -> np.ndarray:
 
 def stepped_nl(nl, step):
     """``nl`` moved by the steps in its free parameters (:func:`nl_derivatives`)."""
-    vals = list(nl) if isinstance(nl, tuple) else [float(nl)]
+    vals = _nl_values(nl)
     for k, d in enumerate(step):
         vals[k] += float(d)
     return _as_nl(vals, nl)
+
+
+def _nl_values(nl) -> list[float]:
+    return list(nl) if isinstance(nl, tuple) else [float(nl)]
 
 
 def _as_nl(values, like):

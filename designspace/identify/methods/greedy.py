@@ -126,19 +126,26 @@ def simpler_swaps(prob: Problem, accepted, pool, gains):
     when it was taken) with a swapped-in effect's gain beside the rest."""
     accepted, pool, gains = list(accepted), list(pool), dict(gains)
     while True:
+        # none has fewer parameters than one; a drift is no effect's place
+        sizes = [n_params(prob, [a]) for a in accepted]
+        targets = [i for i, a in enumerate(accepted) if sizes[i] > 1 and not a[0].nuisance]
+        if not targets:
+            return accepted, pool, gains
         X, fixed = assemble(prob, accepted)
+        k_all = sum(sizes)
         best = None
-        for i, (old, old_nl) in enumerate(accepted):
-            k_old = n_params(prob, [(old, old_nl)])
-            if k_old <= 1 or old.nuisance:
-                continue  # none has fewer parameters than one; a drift is no effect's place
+        for i in targets:
+            k_old = sizes[i]
             rest = accepted[:i] + accepted[i + 1 :]
             rest_X, rest_fixed = assemble(prob, rest)
             for new in pool:
                 if not applies(new, prob) or new.nuisance:
                     continue
                 nl = best_nl(prob, new, rest_X, rest_fixed) if new.nonlinear is not None else None
-                if not observable(prob, new, nl) or n_params(prob, [(new, nl)]) >= k_old:
+                if not observable(prob, new, nl):
+                    continue
+                k_new = n_params(prob, [(new, nl)])
+                if k_new >= k_old:
                     continue
                 # beside it, an effect that leaves its physical range goes (a viscous term that
                 # stood for a curve's tail)
@@ -147,11 +154,10 @@ def simpler_swaps(prob: Problem, accepted, pool, gains):
                     continue
                 trial_X, trial_fixed = assemble(prob, trial)
                 squares = prob.cv_squares(trial_X, trial_fixed)
-                k = n_params(prob, accepted) - n_params(prob, trial)
+                k = k_all - n_params(prob, trial)
                 if evidence(prob, squares, X, fixed, k)[0].taken(prob.floor):
                     continue  # the accepted effect's extra parameters earn their place
                 kept_squares = prob.cv_squares(*assemble(prob, trial[:-1]))
-                k_new = n_params(prob, [(new, nl)])
                 ev = evidence(prob, kept_squares, trial_X, trial_fixed, k_new)[0]
                 if not ev.taken(prob.floor):
                     continue
