@@ -364,7 +364,12 @@ def confounded(prob: Problem, eff: Effect, nl, base_X, base_fixed) -> bool:
     the effect no longer has the evidence to be taken (:class:`Evidence`). On a sine the Coulomb
     level's curvature along the travel is a friction that varies with the speed (the position's
     square is the speed's, mirrored), and only an excitation that moves at one speed over the
-    whole travel tells them apart."""
+    whole travel tells them apart. An effect the same both ways (``same_both_ways``) is also
+    confounded where its columns split by the direction of motion have the evidence to be taken
+    beside it: a 50 Hz line on steps at one speed is a cogging order's frequency, but its phase
+    against the angle differs from stroke to stroke."""
+    if eff.same_both_ways and _direction_dependent(prob, eff, nl, base_X, base_fixed):
+        return True
     if eff.confounders is None:
         return False
     XB = with_columns(base_X, prob.confounders(eff))
@@ -373,6 +378,18 @@ def confounded(prob: Problem, eff: Effect, nl, base_X, base_fixed) -> bool:
     X, fixed = (XB, base_fixed + col[:, 0]) if eff.fixed else (with_columns(XB, col), base_fixed)
     k = n_params(prob, [(eff, nl)])
     return not evidence(prob, without, X, fixed, k)[0].taken(prob.floor)
+
+
+def _direction_dependent(prob: Problem, eff: Effect, nl, base_X, base_fixed) -> bool:
+    """Whether the effect's columns, split by the direction of motion (its columns times the
+    reversal sign beside them), explain materially more than the columns alone, with evidence."""
+    col = prob.columns(eff, nl)
+    X = with_columns(base_X, col)
+    split = prob.smoothed(lambda c: np.asarray(eff.columns(c, nl)) * c.sgn[:, None])
+    squares = prob.cv_squares(X, base_fixed)
+    return evidence(prob, squares, with_columns(X, split), base_fixed, col.shape[1])[0].taken(
+        prob.floor
+    )
 
 
 def first_unphysical(prob: Problem, accepted) -> int | None:
@@ -387,7 +404,7 @@ def first_unphysical(prob: Problem, accepted) -> int | None:
         if w and eff.valid is not None:
             if not eff.valid(eff.to_params(coef[col : col + w], nl, prob.ctxs[0])):
                 return i
-        if eff.confounders is not None:
+        if eff.confounders is not None or eff.same_both_ways:
             if confounded(prob, eff, nl, *assemble(prob, accepted[:i] + accepted[i + 1 :])):
                 return i
         col += w

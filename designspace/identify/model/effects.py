@@ -155,8 +155,13 @@ class Effect:
     delays_prediction: bool = False
     # a basis in another quantity that the library does not model (a Context -> columns): when
     # the effect adds nothing beyond it, the log cannot tell them apart and the effect is not
-    # reported (``selection._confounded``)
+    # reported (``base.confounded``)
     confounders: Callable[[Context], np.ndarray] | None = None
+    # the effect is a function of the position alone, the same in both directions of motion (a
+    # cogging torque): where its columns split by the direction of motion explain materially more,
+    # with evidence, the residual is not this effect (a line periodic in time that one speed
+    # aliases into the angle, a mismatch at the reversals) and it is not reported
+    same_both_ways: bool = False
     # the effect scales the whole delivered torque (a torque constant): the other torque-channel
     # coefficients are in reference units and are rescaled by it when reported
     rescales_torque: bool = False
@@ -232,12 +237,18 @@ def register_effect(effect: Effect) -> Effect:
     Raises
     ------
     ValueError
-        A shape without a nonlinear parameter beside it, or on a fixed effect.
+        A shape without a nonlinear parameter beside it, or on a fixed effect; an effect the
+        same both ways that is fixed (its columns are split by the direction of motion).
     """
     if effect.shapes is not None and (effect.nonlinear is None or effect.fixed):
         raise ValueError(
             f"effect {effect.name}: a shape is searched beside a nonlinear parameter of an "
             "effect with coefficients (give nonlinear, not fixed)"
+        )
+    if effect.same_both_ways and effect.fixed:
+        raise ValueError(
+            f"effect {effect.name}: same_both_ways splits an effect's columns by the direction "
+            "of motion; a fixed effect has no coefficients to split"
         )
     EFFECTS[effect.name] = effect
     return effect

@@ -419,6 +419,7 @@ register_effect(
         nonlinear=tuple(float(n) for n in range(1, 73)),
         edge_ok=True,
         prescreen=_cogging_prescreen,
+        same_both_ways=True,
         units={"amplitude_Nm": "N m", "periods_per_rev": "1/rev", "phase_rad": "rad"},
         rig=_cogging_rig,
         rig_params=("amplitude_Nm", "periods_per_rev", "phase_rad"),
