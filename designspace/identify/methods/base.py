@@ -365,9 +365,9 @@ def confounded(prob: Problem, eff: Effect, nl, base_X, base_fixed) -> bool:
     level's curvature along the travel is a friction that varies with the speed (the position's
     square is the speed's, mirrored), and only an excitation that moves at one speed over the
     whole travel tells them apart. An effect the same both ways (``same_both_ways``) is also
-    confounded where its columns split by the direction of motion have the evidence to be taken
-    beside it: a 50 Hz line on steps at one speed is a cogging order's frequency, but its phase
-    against the angle differs from stroke to stroke."""
+    confounded where its signature is mostly the direction's (:func:`_direction_dependent`): a
+    50 Hz line on steps at one speed is a cogging order's frequency, but its phase against the
+    angle differs from stroke to stroke."""
     if eff.same_both_ways and _direction_dependent(prob, eff, nl, base_X, base_fixed):
         return True
     if eff.confounders is None:
@@ -381,15 +381,19 @@ def confounded(prob: Problem, eff: Effect, nl, base_X, base_fixed) -> bool:
 
 
 def _direction_dependent(prob: Problem, eff: Effect, nl, base_X, base_fixed) -> bool:
-    """Whether the effect's columns, split by the direction of motion (its columns times the
-    reversal sign beside them), explain materially more than the columns alone, with evidence."""
+    """Whether the effect's signature is mostly the direction's: its columns split by the
+    direction of motion (its columns times the reversal sign beside them) have the evidence to
+    be taken beside it and remove more of the held-out error than the columns alone do. A
+    cogging found while a Stribeck curve is still unexplained has a material split too, though a
+    far smaller one than its own (0.17 against 0.88 of the held-out error)."""
     col = prob.columns(eff, nl)
     X = with_columns(base_X, col)
     split = prob.smoothed(lambda c: np.asarray(eff.columns(c, nl)) * c.sgn[:, None])
+    base = float(prob.cv_squares(base_X, base_fixed).sum())
     squares = prob.cv_squares(X, base_fixed)
-    return evidence(prob, squares, with_columns(X, split), base_fixed, col.shape[1])[0].taken(
-        prob.floor
-    )
+    ev, split_squares = evidence(prob, squares, with_columns(X, split), base_fixed, col.shape[1])
+    own, more = base - float(squares.sum()), float(squares.sum() - split_squares.sum())
+    return ev.taken(prob.floor) and more > own
 
 
 def first_unphysical(prob: Problem, accepted) -> int | None:

@@ -14,6 +14,8 @@ import numpy as np
 from ..model.effects import Effect
 from ..model.problem import Problem, with_columns
 from .base import (
+    EVIDENCE_P,
+    PAIR_POOL,
     Selection,
     applies,
     assemble,
@@ -174,6 +176,75 @@ def simpler_swaps(prob: Problem, accepted, pool, gains):
             gains.pop(e.name, None)
 
 
+def exchange(prob: Problem, accepted, tried, gains):
+    """Replace an accepted effect by one candidate, or two together, wherever that lowers the
+    held-out error significantly with no more parameters (the paired test of
+    :class:`.base.Evidence`), or beats the accepted set with the evidence to take the parameters
+    it adds; every effect kept with its evidence and none out of its physical range
+    (``backward_eliminate``, ``drop_unphysical``). The forward steps take the largest gain first,
+    and what they took first may stand for two effects: on speed steps a torque constant, which
+    scales the declared inertia's and gravity's torques, took a payload's and an inertia's place,
+    and a Coulomb level what was left; on a rotor a Coulomb level took the place of a Stribeck
+    curve and a viscous term, neither of which had the evidence to be added beside it.
+    ``tried`` holds each candidate with its nonlinear parameter from the last round it was tried.
+    Returns the accepted effects and ``gains`` with each effect put in at its held-out gain
+    beside the rest."""
+    accepted, gains = list(accepted), dict(gains)
+    seen = {frozenset(e.name for e, _ in accepted)}
+
+    def sse(effects):
+        return prob.cv_sse(*assemble(prob, effects))
+
+    while True:
+        squares0 = prob.cv_squares(*assemble(prob, accepted))
+        sse0, k0 = float(squares0.sum()), n_params(prob, accepted)
+        names = {e.name for e, _ in accepted}
+        alts = [
+            t
+            for t in tried
+            if t[0].name not in names and not t[0].nuisance and observable(prob, *t)
+        ]
+        best = None
+        for i, (eff, _) in enumerate(accepted):
+            if eff.nuisance:
+                continue
+            rest = accepted[:i] + accepted[i + 1 :]
+            singles = sorted(((sse(rest + [a]), j) for j, a in enumerate(alts)))
+            top = [alts[j] for _, j in singles[:PAIR_POOL]]
+            options = [[alts[j]] for _, j in singles] + [
+                [a, b] for j, a in enumerate(top) for b in top[j + 1 :]
+            ]
+            for new in options:
+                if sse(rest + new) >= sse0:
+                    continue  # no better before the elimination: none after it
+                # the nonlinear parameters sought again beside the new ones (a Stribeck speed
+                # found beside the Coulomb level it is to replace is not its own)
+                trial = refit_nonlinear(prob, rest + new)
+                trial = backward_eliminate(prob, drop_unphysical(prob, trial))
+                kept = {e.name for e, _ in trial}
+                if not all(a[0].name in kept for a in new) or frozenset(kept) in seen:
+                    continue  # what remains is a removal (backward elimination's) or met before
+                X, fixed = assemble(prob, trial)
+                k = n_params(prob, trial)
+                ev, squares = evidence(prob, squares0, X, fixed, max(k - k0, 1))
+                # more parameters: the evidence to take them; no more: a significant gain (on a
+                # Kempe speed step a payload and an inertia beside a drift fit alike, to 1e-16)
+                if not (ev.taken(prob.floor) if k > k0 else ev.gain > 0 and ev.p < EVIDENCE_P):
+                    continue
+                value = float(squares.sum())
+                if best is None or value < best[0]:
+                    best = (value, trial, new)
+        if best is None:
+            return accepted, gains
+        value, trial, new = best
+        accepted = refit_nonlinear(prob, trial) if len(trial) > 1 else trial
+        seen.add(frozenset(e.name for e, _ in accepted))
+        gains = {e.name: gains[e.name] for e, _ in accepted if e.name in gains}
+        for a in new:
+            without = sse([t for t in accepted if t[0] is not a[0]])
+            gains[a[0].name] = 1 - value / without if without > 0 else 0.0
+
+
 TIE_SHARE = 0.9  # candidates within this share of the best held-out gain count as ties
 
 
@@ -269,4 +340,6 @@ def select_greedy(prob: Problem, pool: list[Effect]) -> Selection:
         seen.add(state)
         base_X, base_fixed, base_squares = X, fixed, squares
     accepted = backward_eliminate(prob, accepted)
+    tried = [(e, last_nl.get(e.name)) for e in pool if e.name in last_nl and applies(e, prob)]
+    accepted, round_gain = exchange(prob, accepted, tried, round_gain)
     return Selection(accepted, first_round, round_gain, last_gain, last_nl, last_evidence)

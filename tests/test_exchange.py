@@ -1,0 +1,59 @@
+"""The greedy selection's exchange step: an accepted effect replaced by one candidate or two
+wherever the held-out error falls with no more parameters. Cases of a fresh draw (seed 2027), the
+sidecars silent on the sensors, as a user's are."""
+
+import re
+
+import pytest
+
+from designspace.identify.data.logs import read_log
+from designspace.identify.methods.loop import identify_logs
+from designspace.identify.simulation.stress import draw_cases, simulate_case
+from designspace.models.mechanisms import SCOTT_RUSSELL
+
+
+@pytest.fixture(scope="module")
+def fresh_draw():
+    return draw_cases(360, 2027)
+
+
+def _identify(case, tmp_path):
+    assert case.sensors == "omitted"
+    return identify_logs([read_log(simulate_case(case, tmp_path / f"case{case.index}.csv"))])
+
+
+def test_a_torque_constant_gives_way_to_the_payload_and_inertia_it_stood_for(fresh_draw, tmp_path):
+    """Scott-Russell speed steps with a payload and an inertia: the torque constant (which scales
+    the declared gravity's and inertia's torques) took the first round, a Coulomb level the
+    second, and the two stood. The payload and the inertia in their place leave a lower held-out
+    error with the same two parameters; both are now found, each within 2 %, and each states its
+    own held-out gain."""
+    case = fresh_draw[349]
+    assert case.mechanism == SCOTT_RUSSELL.name and case.experiment == "speed_step"
+    diag = _identify(case, tmp_path)
+    found = {f.effect: f for f in diag.effects_added}
+    assert set(found) == {"payload", "inertia"}
+    truth = case.effects
+    assert found["payload"].params["seat_payload_kg"] == pytest.approx(
+        truth["payload"]["seat_payload_kg"], rel=0.02
+    )
+    assert found["inertia"].params["inertia_extra_kg_m2"] == pytest.approx(
+        truth["inertia"]["inertia_extra_kg_m2"], rel=0.02
+    )
+    for f in found.values():
+        removed = float(re.search(r"removed (\d+)%", f.evidence).group(1))
+        assert removed > 0
+
+
+def test_a_travel_friction_gives_way_to_the_joint_friction_and_viscous_term(fresh_draw, tmp_path):
+    """A Scott-Russell sine with viscous friction, a joint friction and a Coulomb level: the
+    Coulomb level varying along the travel had stood for the joint friction and the viscous term.
+    Now the three injected, each parameter within 5 %."""
+    case = fresh_draw[271]
+    assert set(case.effects) == {"viscous", "position_friction", "coulomb"}
+    diag = _identify(case, tmp_path)
+    found = {f.effect: f.params for f in diag.effects_added}
+    assert set(found) == set(case.effects)
+    for name, params in case.effects.items():
+        for key, value in params.items():
+            assert found[name][key] == pytest.approx(value, rel=0.05), (name, key)
