@@ -54,3 +54,17 @@ def test_a_fixed_effect_cannot_be_the_same_both_ways():
     with pytest.raises(ValueError, match="fixed_cogging: same_both_ways"):
         register_effect(bad)
     assert "fixed_cogging" not in EFFECTS
+
+
+def test_a_cogging_beside_an_unexplained_curve_is_kept(tmp_path):
+    """The fresh draw's Scott-Russell multi-sine with a Coulomb level, a cogging of order 11 and
+    a Stribeck curve of exponent 0.5. When the cogging is tried the curve is not yet explained,
+    and the cogging's columns split by the direction of motion take a material part of it (0.17
+    of the held-out error), far less than the cogging's own 0.88: it is no direction's signature,
+    and all three are found."""
+    case = draw_cases(360, 2027)[98]
+    assert set(case.effects) == {"coulomb", "cogging", "stribeck"}
+    diag = identify_logs([read_log(simulate_case(case, tmp_path / "s.csv"))])
+    found = {f.effect: f.params for f in diag.effects_added}
+    assert set(found) == set(case.effects)
+    assert found["cogging"]["periods_per_rev"] == 11

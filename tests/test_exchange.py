@@ -57,3 +57,29 @@ def test_a_travel_friction_gives_way_to_the_joint_friction_and_viscous_term(fres
     for name, params in case.effects.items():
         for key, value in params.items():
             assert found[name][key] == pytest.approx(value, rel=0.05), (name, key)
+
+
+def test_a_coulomb_level_gives_way_to_a_curve_and_a_viscous_term(fresh_draw, tmp_path):
+    """A rotor's multi-sine with a cogging, a Stribeck curve (exponent 1.5) and viscous friction:
+    a Coulomb level took the first round, and beside it neither the curve nor the viscous term had
+    the evidence to be added. The two in its place beat it with the evidence for the parameters
+    they add; each has its own beside the rest."""
+    case = fresh_draw[452]
+    assert case.mechanism == "rotary_axis"
+    assert set(case.effects) == {"cogging", "stribeck", "viscous"}
+    diag = _identify(case, tmp_path)
+    found = {f.effect: f.params for f in diag.effects_added}
+    assert set(found) == set(case.effects)
+    assert found["viscous"]["viscous_Nm_s_rad"] == pytest.approx(
+        case.effects["viscous"]["viscous_Nm_s_rad"], rel=0.05
+    )
+
+
+def test_no_exchange_between_explanations_the_log_cannot_tell_apart(fresh_draw, tmp_path):
+    """A Kempe speed step with a payload and a drift in time: an inertia beside the drift fits
+    as well as the payload does (to 1e-16 of the held-out error). A lower error that is no
+    significant gain exchanges nothing: the payload stays."""
+    case = fresh_draw[64]
+    assert set(case.effects) == {"payload"} and case.unexplained == ("drift",)
+    diag = _identify(case, tmp_path)
+    assert [f.effect for f in diag.effects_added] == ["payload"]
