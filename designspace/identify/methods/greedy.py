@@ -3,7 +3,8 @@
 material against the measured sensor floor: :class:`.base.Evidence`), with
 backfitting of the nonlinear parameters after each acceptance, a candidate that re-expresses an
 accepted effect in its place where the log says so, simpler effects swapped in where an accepted
-one's extra parameters do not earn their place, and backward elimination at the end."""
+one's extra parameters do not earn their place, backward elimination at the end, and an exchange
+of an accepted effect for one candidate or two where the log says so."""
 
 from __future__ import annotations
 
@@ -12,7 +13,7 @@ import math
 import numpy as np
 
 from ..model.effects import Effect
-from ..model.problem import Problem, with_columns
+from ..model.problem import HeldOutGram, Problem, with_columns
 from .base import (
     EVIDENCE_P,
     PAIR_POOL,
@@ -197,26 +198,32 @@ def exchange(prob: Problem, accepted, tried, gains):
 
     while True:
         squares0 = prob.cv_squares(*assemble(prob, accepted))
-        sse0, k0 = float(squares0.sum()), n_params(prob, accepted)
+        k0 = n_params(prob, accepted)
         names = {e.name for e, _ in accepted}
         alts = [
             t
             for t in tried
             if t[0].name not in names and not t[0].nuisance and observable(prob, *t)
         ]
+        # the screen: every set's held-out error from the folds' Gram matrices
+        gram = HeldOutGram(prob, [(prob.columns(*t), t[0].fixed) for t in accepted + alts])
+        n = len(accepted)
+        screen0 = gram.sse(range(n))
         best = None
         for i, (eff, _) in enumerate(accepted):
             if eff.nuisance:
                 continue
             rest = accepted[:i] + accepted[i + 1 :]
-            singles = sorted(((sse(rest + [a]), j) for j, a in enumerate(alts)))
-            top = [alts[j] for _, j in singles[:PAIR_POOL]]
-            options = [[alts[j]] for _, j in singles] + [
-                [a, b] for j, a in enumerate(top) for b in top[j + 1 :]
+            kept_idx = [j for j in range(n) if j != i]
+            singles = sorted((gram.sse(kept_idx + [n + j]), j) for j in range(len(alts)))
+            top = [j for _, j in singles[:PAIR_POOL]]
+            options = [[j] for _, j in singles] + [
+                [a, b] for m, a in enumerate(top) for b in top[m + 1 :]
             ]
-            for new in options:
-                if sse(rest + new) >= sse0:
+            for idx in options:
+                if gram.sse(kept_idx + [n + j for j in idx]) >= screen0:
                     continue  # no better before the elimination: none after it
+                new = [alts[j] for j in idx]
                 # the nonlinear parameters sought again beside the new ones (a Stribeck speed
                 # found beside the Coulomb level it is to replace is not its own)
                 trial = refit_nonlinear(prob, rest + new)
@@ -258,7 +265,8 @@ def parsimonious(trials, prob):
 
 def select_greedy(prob: Problem, pool: list[Effect]) -> Selection:
     """Forward selection by held-out gain (ties to the simpler effect, :func:`parsimonious`),
-    each effect taken on evidence (:class:`.base.Evidence`), then backward elimination."""
+    each effect taken on evidence (:class:`.base.Evidence`), then backward elimination and the
+    exchanges (:func:`exchange`)."""
     accepted: list[tuple[Effect, float | None]] = []
     base_X, base_fixed = None, np.zeros_like(prob.y)
     base_squares = prob.cv_squares(base_X, base_fixed)

@@ -165,3 +165,44 @@ class Problem:
 def with_columns(X, extra):
     """``X`` with the columns ``extra`` beside it (``X`` None: no columns yet)."""
     return extra if X is None else np.column_stack([X, extra])
+
+
+class HeldOutGram:
+    """The held-out squared error (:meth:`Problem.cv_sse`) of any set of effects drawn from one
+    pool, from each fold's Gram matrix of the pool's columns and the target: one pass over the
+    rows, then a small solve per set, where each set refitted on the rows costs a pass. Equal to
+    :meth:`Problem.cv_sse` up to rounding (the normal equations'); a screen, not the evidence.
+    ``pool`` holds each effect's smoothed columns and whether it is fixed (its column enters
+    with coefficient 1)."""
+
+    def __init__(self, prob: Problem, pool):
+        self.spans, start = [], 0
+        for cols, fixed in pool:
+            self.spans.append((start, cols.shape[1], fixed))
+            start += cols.shape[1]
+        Z = np.column_stack([cols for cols, _ in pool] + [prob.y])
+        self.folds = []
+        for train in (prob.train, ~prob.train):
+            tr, te = train & prob.mask, ~train & prob.mask
+            self.folds.append((Z[tr].T @ Z[tr], Z[te].T @ Z[te]))
+
+    def sse(self, chosen) -> float:
+        """The held-out squared error with the pool's effects ``chosen`` (their indices)."""
+        free = [i for j in chosen for i in range(*self._range(j)) if not self.spans[j][2]]
+        target = np.zeros(self.folds[0][0].shape[0])
+        target[-1] = 1.0  # the target y, less each fixed effect's column
+        for j in chosen:
+            if self.spans[j][2]:
+                target[self.spans[j][0]] = -1.0
+        total = 0.0
+        for g_train, g_test in self.folds:
+            v = target.copy()
+            if free:
+                a, b = g_train[np.ix_(free, free)], g_train[free] @ target
+                v[free] -= np.linalg.lstsq(a, b, rcond=None)[0]
+            total += float(v @ g_test @ v)
+        return total
+
+    def _range(self, j):
+        start, width, _ = self.spans[j]
+        return start, start + width
