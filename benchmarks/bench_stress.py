@@ -126,6 +126,11 @@ def comparison(summaries: dict) -> list[str]:
     ]
     for label, fn in rows:
         lines.append(f"| {label} | " + " | ".join(fn(summaries[n]) for n in names) + " |")
+    lines += [
+        "",
+        "Each column is its own run's results file: the times are that run's, on its machine "
+        "and load, and compare only between runs made together.",
+    ]
     return lines
 
 
