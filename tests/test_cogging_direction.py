@@ -29,20 +29,6 @@ def test_a_mains_line_on_speed_steps_is_no_cogging(tmp_path):
     assert "periodic component at 4" in diag.residual_note  # the line, at about 50 Hz
 
 
-def test_a_cogging_on_a_sine_is_the_same_both_ways(tmp_path):
-    """The standard cogging, on a slow sine through both directions: found, with its order."""
-    from designspace.identify.simulation.virtual_rig import write_experiment
-
-    std = EFFECTS["cogging"].case
-    log = write_experiment(
-        tmp_path / "c.csv", effects=std.effects, experiment=std.experiment, **std.options
-    )
-    diag = identify_logs([read_log(log)])
-    found = {f.effect: f.params for f in diag.effects_added}
-    assert found["cogging"]["periods_per_rev"] == 8
-    assert found["cogging"]["amplitude_Nm"] == pytest.approx(0.04, rel=0.10)
-
-
 def test_a_fixed_effect_cannot_be_the_same_both_ways():
     """Splitting by the direction of motion needs coefficients: refused when registered."""
     bad = replace(

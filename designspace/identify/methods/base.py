@@ -388,7 +388,7 @@ def _direction_dependent(prob: Problem, eff: Effect, nl, base_X, base_fixed) -> 
     far smaller one than its own (0.17 against 0.88 of the held-out error)."""
     col = prob.columns(eff, nl)
     X = with_columns(base_X, col)
-    split = prob.smoothed(lambda c: np.asarray(eff.columns(c, nl)) * c.sgn[:, None])
+    split = prob.split_by_direction(eff, nl)
     base = float(prob.cv_squares(base_X, base_fixed).sum())
     squares = prob.cv_squares(X, base_fixed)
     ev, split_squares = evidence(prob, squares, with_columns(X, split), base_fixed, col.shape[1])

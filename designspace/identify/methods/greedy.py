@@ -348,6 +348,6 @@ def select_greedy(prob: Problem, pool: list[Effect]) -> Selection:
         seen.add(state)
         base_X, base_fixed, base_squares = X, fixed, squares
     accepted = backward_eliminate(prob, accepted)
-    tried = [(e, last_nl.get(e.name)) for e in pool if e.name in last_nl and applies(e, prob)]
+    tried = [(e, last_nl[e.name]) for e in pool if e.name in last_nl and applies(e, prob)]
     accepted, round_gain = exchange(prob, accepted, tried, round_gain)
     return Selection(accepted, first_round, round_gain, last_gain, last_nl, last_evidence)

@@ -110,6 +110,12 @@ class Problem:
         """The effect's ``confounders`` basis, smoothed as its columns are (cached)."""
         return self._cached(("confounders", effect.name), effect.confounders)
 
+    def split_by_direction(self, effect: Effect, nl) -> np.ndarray:
+        """The effect's columns times the reversal sign, smoothed as its columns are (cached):
+        beside the columns, the effect fitted apart in each direction of motion."""
+        key = ("split", effect.name, nl_key(nl))
+        return self._cached(key, lambda c: np.asarray(effect.columns(c, nl)) * c.sgn[:, None])
+
     def bandwidth_share(self, effect: Effect, nl, smoothed) -> np.ndarray:
         """Per time block, the RMS of the smoothed columns over the RMS of the raw ones (1:
         inside the filter's passband; 1 where the columns are zero)."""
@@ -176,9 +182,10 @@ class HeldOutGram:
     with coefficient 1)."""
 
     def __init__(self, prob: Problem, pool):
-        self.spans, start = [], 0
-        for cols, fixed in pool:
-            self.spans.append((start, cols.shape[1], fixed))
+        self.index, self.fixed, start = [], [], 0
+        for cols, fixed in pool:  # each effect's columns' places in the stacked matrix
+            self.index.append(list(range(start, start + cols.shape[1])))
+            self.fixed.append(bool(fixed))
             start += cols.shape[1]
         Z = np.column_stack([cols for cols, _ in pool] + [prob.y])
         self.folds = []
@@ -188,12 +195,12 @@ class HeldOutGram:
 
     def sse(self, chosen) -> float:
         """The held-out squared error with the pool's effects ``chosen`` (their indices)."""
-        free = [i for j in chosen for i in range(*self._range(j)) if not self.spans[j][2]]
+        free = [i for j in chosen if not self.fixed[j] for i in self.index[j]]
         target = np.zeros(self.folds[0][0].shape[0])
         target[-1] = 1.0  # the target y, less each fixed effect's column
         for j in chosen:
-            if self.spans[j][2]:
-                target[self.spans[j][0]] = -1.0
+            if self.fixed[j]:
+                target[self.index[j][0]] = -1.0
         total = 0.0
         for g_train, g_test in self.folds:
             v = target.copy()
@@ -202,7 +209,3 @@ class HeldOutGram:
                 v[free] -= np.linalg.lstsq(a, b, rcond=None)[0]
             total += float(v @ g_test @ v)
         return total
-
-    def _range(self, j):
-        start, width, _ = self.spans[j]
-        return start, start + width
