@@ -83,3 +83,20 @@ def test_no_exchange_between_explanations_the_log_cannot_tell_apart(fresh_draw, 
     assert set(case.effects) == {"payload"} and case.unexplained == ("drift",)
     diag = _identify(case, tmp_path)
     assert [f.effect for f in diag.effects_added] == ["payload"]
+
+
+def test_a_simpler_pair_takes_the_place_of_three_that_fit_no_better(tmp_path):
+    """Scott-Russell speed steps with a Coulomb level and a payload (a third draw, seed 2028): a
+    torque constant, a Coulomb level and an inertia had been taken, three parameters with a
+    held-out RMS of 0.0019358 N m, against the injected pair's two and 0.0019397. The three do not
+    beat the pair with the evidence for the parameter they add, so the pair is reported, each
+    parameter within 1 %."""
+    case = draw_cases(360, 2028)[125]
+    assert case.mechanism == SCOTT_RUSSELL.name and case.experiment == "speed_step"
+    assert set(case.effects) == {"coulomb", "payload"}
+    diag = _identify(case, tmp_path)
+    found = {f.effect: f.params for f in diag.effects_added}
+    assert set(found) == set(case.effects)
+    for name, params in case.effects.items():
+        for key, value in params.items():
+            assert found[name][key] == pytest.approx(value, rel=0.01), (name, key)

@@ -16,6 +16,7 @@ from ..model.effects import Effect
 from ..model.problem import HeldOutGram, Problem, with_columns
 from .base import (
     EVIDENCE_P,
+    MATERIAL_FLOOR_SHARE,
     PAIR_POOL,
     Selection,
     applies,
@@ -182,7 +183,11 @@ def exchange(prob: Problem, accepted, tried, gains):
     held-out error significantly with no more parameters (the paired test of
     :class:`.base.Evidence`), or beats the accepted set with the evidence to take the parameters
     it adds; every effect kept with its evidence and none out of its physical range
-    (``backward_eliminate``, ``drop_unphysical``). The forward steps take the largest gain first,
+    (``backward_eliminate``, ``drop_unphysical``). Where no set is better, a set with fewer
+    parameters takes the accepted set's place when the accepted set does not beat it with the
+    evidence for the parameters it has over it (:func:`simpler_swaps`' rule, for a replacement
+    whose saving comes after the elimination: on speed steps a torque constant and an inertia
+    stood for a payload alone). The forward steps take the largest gain first,
     and what they took first may stand for two effects: on speed steps a torque constant, which
     scales the declared inertia's and gravity's torques, took a payload's and an inertia's place,
     and a Coulomb level what was left; on a rotor a Coulomb level took the place of a Stribeck
@@ -209,7 +214,11 @@ def exchange(prob: Problem, accepted, tried, gains):
         gram = HeldOutGram(prob, [(prob.columns(*t), t[0].fixed) for t in accepted + alts])
         n = len(accepted)
         screen0 = gram.sse(range(n))
-        best = None
+        # a set no better may still be simpler: within the materiality of the accepted set's
+        # held-out RMS before the elimination, it can be after it too
+        near = (math.sqrt(screen0 / prob.n_eval) + MATERIAL_FLOOR_SHARE * prob.floor) ** 2
+        near *= prob.n_eval
+        best, simpler = None, None
         for i, (eff, _) in enumerate(accepted):
             if eff.nuisance:
                 continue
@@ -221,8 +230,9 @@ def exchange(prob: Problem, accepted, tried, gains):
                 [a, b] for m, a in enumerate(top) for b in top[m + 1 :]
             ]
             for idx in options:
-                if gram.sse(kept_idx + [n + j for j in idx]) >= screen0:
-                    continue  # no better before the elimination: none after it
+                screened = gram.sse(kept_idx + [n + j for j in idx])
+                if screened >= near or (screened >= screen0 and best is not None):
+                    continue  # no better (nor near) before the elimination: none after it
                 new = [alts[j] for j in idx]
                 # the nonlinear parameters sought again beside the new ones (a Stribeck speed
                 # found beside the Coulomb level it is to replace is not its own)
@@ -234,16 +244,23 @@ def exchange(prob: Problem, accepted, tried, gains):
                 X, fixed = assemble(prob, trial)
                 k = n_params(prob, trial)
                 ev, squares = evidence(prob, squares0, X, fixed, max(k - k0, 1))
+                value = float(squares.sum())
                 # more parameters: the evidence to take them; no more: a significant gain (on a
                 # Kempe speed step a payload and an inertia beside a drift fit alike, to 1e-16)
-                if not (ev.taken(prob.floor) if k > k0 else ev.gain > 0 and ev.p < EVIDENCE_P):
-                    continue
-                value = float(squares.sum())
-                if best is None or value < best[0]:
-                    best = (value, trial, new)
-        if best is None:
+                if ev.taken(prob.floor) if k > k0 else ev.gain > 0 and ev.p < EVIDENCE_P:
+                    if best is None or value < best[0]:
+                        best = (value, trial, new)
+                elif k < k0 and best is None:
+                    # fewer parameters, where the accepted set's extra ones do not earn their
+                    # place beside it (simpler_swaps' rule)
+                    X0, fixed0 = assemble(prob, accepted)
+                    if evidence(prob, squares, X0, fixed0, k0 - k)[0].taken(prob.floor):
+                        continue
+                    if simpler is None or (k, value) < simpler[:2]:
+                        simpler = (k, value, trial, new)
+        if best is None and simpler is None:
             return accepted, gains
-        value, trial, new = best
+        value, trial, new = best if best is not None else simpler[1:]
         accepted = refit_nonlinear(prob, trial) if len(trial) > 1 else trial
         seen.add(frozenset(e.name for e, _ in accepted))
         gains = {e.name: gains[e.name] for e, _ in accepted if e.name in gains}
