@@ -100,3 +100,16 @@ def test_a_simpler_pair_takes_the_place_of_three_that_fit_no_better(tmp_path):
     for name, params in case.effects.items():
         for key, value in params.items():
             assert found[name][key] == pytest.approx(value, rel=0.01), (name, key)
+
+
+def test_a_lone_effect_put_in_by_the_exchange_needs_its_own_evidence(tmp_path):
+    """A rotor's sine with a cogging of order 13 sized against the noise (an effect-to-noise case
+    of seed 2027, sensors omitted). The exchange's simpler set is the lone effect the elimination
+    leaves, and the elimination never judges a last effect: a delay with no evidence against no
+    effect at all had taken the cogging's place. The cogging stays."""
+    from designspace.identify.simulation.effect_to_noise import calibrate, draw_ratio_cases
+
+    case = {c.index: c for c in draw_ratio_cases(2027, 2, start=100_000)}[100284]
+    assert case.mechanism == "rotary_axis" and set(case.effects) == {"cogging"}
+    diag = _identify(calibrate(case), tmp_path)
+    assert [f.effect for f in diag.effects_added] == ["cogging"]

@@ -197,6 +197,7 @@ def exchange(prob: Problem, accepted, tried, gains):
     beside the rest."""
     accepted, gains = list(accepted), dict(gains)
     seen = {frozenset(e.name for e, _ in accepted)}
+    none_squares = prob.cv_squares(None, np.zeros_like(prob.y))
 
     def sse(effects):
         return prob.cv_sse(*assemble(prob, effects))
@@ -243,6 +244,11 @@ def exchange(prob: Problem, accepted, tried, gains):
                     continue  # what remains is a removal (backward elimination's) or met before
                 X, fixed = assemble(prob, trial)
                 k = n_params(prob, trial)
+                if len(trial) == 1 and not evidence(prob, none_squares, X, fixed, k)[0].taken(
+                    prob.floor
+                ):
+                    continue  # alone: its evidence against no effect at all (the elimination
+                    # leaves the last effect unjudged)
                 ev, squares = evidence(prob, squares0, X, fixed, max(k - k0, 1))
                 value = float(squares.sum())
                 # more parameters: the evidence to take them; no more: a significant gain (on a
