@@ -22,6 +22,15 @@ def _identify(case, tmp_path):
     return identify_logs([read_log(simulate_case(case, tmp_path / f"case{case.index}.csv"))])
 
 
+def _assert_injected_found(case, diag, rel):
+    """Exactly the injected effects found, each parameter within ``rel`` of the truth."""
+    found = {f.effect: f.params for f in diag.effects_added}
+    assert set(found) == set(case.effects)
+    for name, params in case.effects.items():
+        for key, value in params.items():
+            assert found[name][key] == pytest.approx(value, rel=rel), (name, key)
+
+
 def test_a_torque_constant_gives_way_to_the_payload_and_inertia_it_stood_for(fresh_draw, tmp_path):
     """Scott-Russell speed steps with a payload and an inertia: the torque constant (which scales
     the declared gravity's and inertia's torques) took the first round, a Coulomb level the
@@ -51,12 +60,7 @@ def test_a_travel_friction_gives_way_to_the_joint_friction_and_viscous_term(fres
     Now the three injected, each parameter within 5 %."""
     case = fresh_draw[271]
     assert set(case.effects) == {"viscous", "position_friction", "coulomb"}
-    diag = _identify(case, tmp_path)
-    found = {f.effect: f.params for f in diag.effects_added}
-    assert set(found) == set(case.effects)
-    for name, params in case.effects.items():
-        for key, value in params.items():
-            assert found[name][key] == pytest.approx(value, rel=0.05), (name, key)
+    _assert_injected_found(case, _identify(case, tmp_path), rel=0.05)
 
 
 def test_a_coulomb_level_gives_way_to_a_curve_and_a_viscous_term(fresh_draw, tmp_path):
@@ -94,12 +98,7 @@ def test_a_simpler_pair_takes_the_place_of_three_that_fit_no_better(tmp_path):
     case = draw_cases(360, 2028)[125]
     assert case.mechanism == SCOTT_RUSSELL.name and case.experiment == "speed_step"
     assert set(case.effects) == {"coulomb", "payload"}
-    diag = _identify(case, tmp_path)
-    found = {f.effect: f.params for f in diag.effects_added}
-    assert set(found) == set(case.effects)
-    for name, params in case.effects.items():
-        for key, value in params.items():
-            assert found[name][key] == pytest.approx(value, rel=0.01), (name, key)
+    _assert_injected_found(case, _identify(case, tmp_path), rel=0.01)
 
 
 def test_a_lone_effect_put_in_by_the_exchange_needs_its_own_evidence(tmp_path):

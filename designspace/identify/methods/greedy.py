@@ -203,7 +203,8 @@ def exchange(prob: Problem, accepted, tried, gains):
         return prob.cv_sse(*assemble(prob, effects))
 
     while True:
-        squares0 = prob.cv_squares(*assemble(prob, accepted))
+        X0, fixed0 = assemble(prob, accepted)
+        squares0 = prob.cv_squares(X0, fixed0)
         k0 = n_params(prob, accepted)
         names = {e.name for e, _ in accepted}
         alts = [
@@ -217,8 +218,10 @@ def exchange(prob: Problem, accepted, tried, gains):
         screen0 = gram.sse(range(n))
         # a set no better may still be simpler: within the materiality of the accepted set's
         # held-out RMS before the elimination, it can be after it too
-        near = (math.sqrt(screen0 / prob.n_eval) + MATERIAL_FLOOR_SHARE * prob.floor) ** 2
-        near *= prob.n_eval
+        near = (
+            prob.n_eval
+            * (math.sqrt(screen0 / prob.n_eval) + MATERIAL_FLOOR_SHARE * prob.floor) ** 2
+        )
         best, simpler = None, None
         for i, (eff, _) in enumerate(accepted):
             if eff.nuisance:
@@ -259,7 +262,6 @@ def exchange(prob: Problem, accepted, tried, gains):
                 elif k < k0 and best is None:
                     # fewer parameters, where the accepted set's extra ones do not earn their
                     # place beside it (simpler_swaps' rule)
-                    X0, fixed0 = assemble(prob, accepted)
                     if evidence(prob, squares, X0, fixed0, k0 - k)[0].taken(prob.floor):
                         continue
                     if simpler is None or (k, value) < simpler[:2]:
